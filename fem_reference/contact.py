@@ -1,5 +1,5 @@
 """Contact with the rigid flat: primal-dual active set on the candidate nodes, and the
-sub-element contact edge.
+contact region (one interval per run of active nodes, edges placed inside the elements).
 
 Per step the contact unknowns are the nodal forces ``lambda_j`` [N] and the approach
 ``Delta`` [m].  The surface displacement of the candidate nodes is affine in the forces,
@@ -13,6 +13,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from .errors import SolverError
+from .regions import Region, active_runs, normalise
 
 
 def _saddle(S: np.ndarray, act: np.ndarray) -> tuple[np.ndarray, float]:
@@ -181,9 +182,16 @@ def nodal_pressure(r: np.ndarray, lam: np.ndarray, weights: np.ndarray) -> np.nd
     return p
 
 
-def edges(r: np.ndarray, lam: np.ndarray, gap: np.ndarray, weights: np.ndarray,
-          active: np.ndarray, stiffness: float) -> tuple[float, float]:
-    """Outer radius a and inner radius b (0 unless the centre has separated) [m].
+def region(r: np.ndarray, lam: np.ndarray, gap: np.ndarray, weights: np.ndarray,
+           active: np.ndarray, stiffness: float) -> Region:
+    """Contact region: one interval per run of consecutive active nodes [m].
+
+    Each edge is the sub-element estimate of :func:`_edge_between` between the last active
+    and the first inactive node of the run (mirrored for an inner edge); a run that starts
+    at the axis node has ``r_in = 0.0``.  A run of a single active node is a real, narrow
+    interval: its two edges fall in the two neighbouring elements, both fitted with that
+    node's pressure.  Touching intervals are joined and a lone zero-width interval of the
+    axis node dropped (``regions.normalise``).
 
     Parameters
     ----------
@@ -191,16 +199,32 @@ def edges(r: np.ndarray, lam: np.ndarray, gap: np.ndarray, weights: np.ndarray,
         Radii [m], nodal forces [N], gaps [m], unit-pressure weights [m^2], active flags.
     stiffness : float
         Plane-strain modulus E* = 2 mu / (1 - nu) [Pa] of the local edge solution.
+
+    Returns
+    -------
+    tuple of (float, float)
+        Sorted disjoint intervals ``(r_in, r_out)`` [m].
+
+    Raises
+    ------
+    SolverError
+        The contact reached the last candidate node (its edge cannot be placed).
     """
-    idx = np.nonzero(active)[0]
     p = nodal_pressure(r, lam, weights)
-    J = idx[-1]
-    if J + 1 >= r.size:
-        raise SolverError(f"contact reached the last candidate node (r = {r[J]:.4g} m)")
-    a = _edge_between(r[J], r[J + 1], p[J], gap[J + 1], stiffness)
-    b = 0.0
-    I = idx[0]
-    if I > 0:
-        # mirror image of the outer edge: active node I, inactive node I-1 towards the axis
-        b = -_edge_between(-r[I], -r[I - 1], p[I], gap[I - 1], stiffness)
-    return a, b
+    out = []
+    for i, j in active_runs(active):
+        if j + 1 >= r.size:
+            raise SolverError(f"contact reached the last candidate node (r = {r[j]:.4g} m)")
+        r_out = _edge_between(r[j], r[j + 1], p[j], gap[j + 1], stiffness)
+        # mirror image of the outer edge: active node i, inactive node i-1 towards the axis
+        r_in = 0.0 if i == 0 else -_edge_between(-r[i], -r[i - 1], p[i], gap[i - 1], stiffness)
+        out.append((r_in, r_out))
+    return normalise(out)
+
+
+def edges(r: np.ndarray, lam: np.ndarray, gap: np.ndarray, weights: np.ndarray,
+          active: np.ndarray, stiffness: float) -> tuple[float, float]:
+    """Outer radius a and inner radius b (0 unless the centre has separated) [m]: the
+    outermost edge and the innermost edge of :func:`region` (same arguments)."""
+    reg = region(r, lam, gap, weights, active, stiffness)
+    return reg[-1][1], reg[0][0]
