@@ -20,6 +20,9 @@ Method (details in the module docstrings):
   plus a dense problem on the contact candidates (``solver``, ``contact``); the radius is
   placed inside the element from the local square-root / three-halves edge solution; a
   cycling active set falls back to one node at a time;
+* contact regions of any shape: one interval per run of active nodes
+  (``Result.regions``), and the changes between levels classified and timed inside the
+  step (``stats["events"]``, ``regions``);
 * robustness: condition estimates in ``stats["condition_max"]`` with a RuntimeWarning above
   ``solver.CONDITION_BOUND``; ``solve(..., rtol=)`` checks the time-step error of a(t) by a
   companion run at 2 dt.
@@ -30,4 +33,4 @@ from .parameters import BETA, Parameters
 from .result import Result
 from .solver import solve
 
-__all__ = ["Parameters", "solve", "Result", "SCHEMES", "BETA", "InputError", "SolverError"]
+__all__ = ["BETA", "SCHEMES", "InputError", "Parameters", "Result", "SolverError", "solve"]

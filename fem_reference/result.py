@@ -18,7 +18,9 @@ class Result:
     t : ndarray
         Times [s], starting at 0 (the isothermal Hertz state).
     a, b : ndarray
-        Outer and inner contact radius [m] (``b = 0`` while the contact is a disk).
+        Outer and inner contact radius [m]: ``a[n] = regions[n][-1][1]``, the outermost
+        edge, and ``b[n] = regions[n][0][0]``, the inner edge of the innermost interval
+        (``b = 0`` while the centre is in contact).
     approach : ndarray
         Approach Delta of the rigid flat [m].
     temperature : dict
@@ -31,7 +33,9 @@ class Result:
     multiplier_min : ndarray
         Smallest nodal contact force at every step [N] (>= 0).
     stats : dict
-        ``wall_s``, ``wall_setup_s``, ``wall_precompute_s``, ``wall_steps_s``,
+        ``events``: list of ``(t [s], kind, r [m])`` between consecutive levels, kind one
+        of ``fem_reference.regions.KINDS`` (timed inside the step, see
+        ``fem_reference.regions``); ``wall_s``, ``wall_setup_s``, ``wall_precompute_s``, ``wall_steps_s``,
         ``wall_fields_s``, ``steps``, ``dofs`` (displacement + temperature),
         ``displacement_dofs``, ``temperature_dofs``, ``contact_nodes``, ``factorisations``,
         ``back_substitutions``, ``active_set_iterations``, ``contact_solves`` (output steps
@@ -50,6 +54,10 @@ class Result:
         (N, 2) vertex coordinates (r, z) [m] (set when fields were requested).
     mesh_cells : ndarray or None
         (M, 4) quadrilateral vertex indices.
+    regions : list
+        Contact region per time level (same length as ``t``): a sorted tuple of disjoint
+        intervals ``((r_in, r_out), ...)`` of floats [m], ``r_in = 0.0`` for a central
+        disk; one interval per run of active nodes (``contact.region``).
     """
 
     t: np.ndarray
@@ -65,8 +73,50 @@ class Result:
     fields: dict = field(default_factory=dict)
     mesh_points: Any = None
     mesh_cells: Any = None
+    regions: list = field(default_factory=list)
 
     def write_vtk(self, folder):
         """Write the requested fields as a ``.pvd`` + ``.vtu`` series into ``folder``."""
         from .vtk import write_series
         return write_series(self, folder)
+
+    def to_json(self) -> dict:
+        """JSON-ready summary in SI units.
+
+        Returns
+        -------
+        dict
+            ``solver`` ("fem"), ``units``, ``t`` [s], ``a``, ``b``, ``approach`` [m],
+            ``regions`` (per level a list of ``[r_in, r_out]`` [m]), ``events`` (a list of
+            ``[t, kind, r]``, the same as ``stats["events"]``), ``temperature`` (a list of
+            ``{"r": r [m], "T": [K per level]}``), ``pressure`` (a list of ``{"t": t [s],
+            "r": [m], "p": [Pa]}``), ``parameters`` (the SI inputs) and ``stats``.
+        """
+        return {
+            "solver": "fem",
+            "units": {"t": "s", "length": "m", "temperature": "K", "pressure": "Pa"},
+            "t": _floats(self.t),
+            "a": _floats(self.a),
+            "b": _floats(self.b),
+            "approach": _floats(self.approach),
+            "regions": [[[r_in, r_out] for r_in, r_out in reg] for reg in self.regions],
+            "events": [[float(t), kind, float(r)] for t, kind, r in
+                       self.stats.get("events", [])],
+            "temperature": [{"r": float(r), "T": _floats(T)}
+                            for r, T in self.temperature.items()],
+            "pressure": [{"t": float(t), "r": _floats(r), "p": _floats(p)}
+                         for t, (r, p) in self.pressure.items()],
+            "parameters": self.params.as_dict(),
+            "stats": {k: _plain(v) for k, v in self.stats.items()},
+        }
+
+
+def _floats(x) -> list[float]:
+    return [float(v) for v in np.asarray(x, float).ravel()]
+
+
+def _plain(v):
+    """A stats value as JSON types (numpy scalars to Python, tuples to lists)."""
+    if isinstance(v, (list, tuple)):
+        return [_plain(x) for x in v]
+    return v.item() if isinstance(v, np.generic) else v

@@ -14,7 +14,7 @@ import inspect
 import math
 import time
 import warnings
-from typing import Callable, Iterable
+from collections.abc import Callable, Iterable
 
 import numpy as np
 
@@ -23,6 +23,7 @@ from .errors import InputError, SolverError
 from .heat import SCHEMES, History, history_vector, step_plan
 from .model import Model, default_geometry
 from .parameters import Parameters
+from .regions import EventLog, margin
 from .result import Result
 
 #: columns per block of the multi-right-hand-side precomputation (bounds the memory)
@@ -227,14 +228,21 @@ def solve(prm: Parameters, t_end: float, level: int = 2, dt: float | None = None
     stiff = prm.plane_modulus
     NT = disc.n_temperature
     T_now = np.zeros(NT)
-    past: list[np.ndarray] = [T_now]
     act = np.zeros(n, bool)
     lam, delta, act, gap, its = contact.active_set(C, shape, prm.load, act, 0, rc,
                                                    max_active_set_iterations)
     ts, A, B, D, F, Lmin = [0.0], [], [], [delta], [lam.sum()], [lam[wj > 0].min()]
-    a, b = contact.edges(rc, lam, gap, wj, act, stiff)
-    A.append(a)
-    B.append(b)
+    log = EventLog(rc)
+
+    def record(t_q, lam_q, gap_q, act_q, S_q) -> float:
+        """Keep the region, a and b of a level and log its events; returns a [m]."""
+        reg = contact.region(rc, lam_q, gap_q, wj, act_q, stiff)
+        log.add(t_q, reg, act_q, margin(lam_q, gap_q, act_q, np.diag(S_q), wj))
+        A.append(reg[-1][1])
+        B.append(reg[0][0])
+        return reg[-1][1]
+
+    record(0.0, lam, gap, act, C)
     temps = {r: [float(v)] for r, v in zip(radii, probe @ T_now)} if radii else {}
     pressure: dict[float, tuple] = {}
     fields: dict[float, dict] = {}
@@ -298,10 +306,8 @@ def solve(prm: Parameters, t_end: float, level: int = 2, dt: float | None = None
         t_prev, t_new = (step - 1) * dt, step * dt
         lam_prev, T_prev = lam_out, T_out
         lam_out, T_out = lam, T_now
-        a, b = contact.edges(rc, lam, gap, wj, act, stiff)
         ts.append(t_new)
-        A.append(a)
-        B.append(b)
+        a = record(t_new, lam, gap, act, S)
         D.append(delta)
         F.append(lam.sum())
         Lmin.append(lam[wj > 0].min())
@@ -352,12 +358,14 @@ def solve(prm: Parameters, t_end: float, level: int = 2, dt: float | None = None
         "r_out_m": disc.r_out,
         "z_out_m": disc.z_out,
         "r_extra": geo["r_extra"],
+        "events": log.events,
     }
     res = Result(t=np.asarray(ts), a=np.asarray(A), b=np.asarray(B), approach=np.asarray(D),
                  temperature={r: np.asarray(v) for r, v in temps.items()},
                  pressure={tq: pressure[tq] for tq in sorted(pressure)},
                  force=np.asarray(F), multiplier_min=np.asarray(Lmin), stats=stats,
-                 params=prm, fields={tq: fields[tq] for tq in sorted(fields)})
+                 params=prm, fields={tq: fields[tq] for tq in sorted(fields)},
+                 regions=log.regions)
     if fields:
         res.mesh_points = disc.mesh.p.T.copy()
         res.mesh_cells = disc.mesh.t.T.copy()

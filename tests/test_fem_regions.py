@@ -1,12 +1,16 @@
 """Contact regions of any shape in the FE model: extraction from the active set, the event
-classifier and event timing."""
+classifier, event timing, and real runs whose regions must agree with a and b."""
 from __future__ import annotations
+
+import json
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+import fem_reference as fr
+from comparison.mapping import parameters_for_a0
 from fem_reference import contact, regions
 from fem_reference.errors import SolverError
 from fem_reference.regions import Change, classify, event_time, is_region, normalise
@@ -262,3 +266,74 @@ def test_is_region_rejects_contract_violations():
     assert not is_region(((2.0, 3.0), (0.0, 1.0)))          # not ascending
     assert not is_region(((0.0, np.float64(1.0)),))         # not a Python float
     assert not is_region([(0.0, 1.0)]) and not is_region(())
+
+
+# ------------------------------------------------------------------------- real runs
+def run(a0: float, t_end: float, level: int = 0):
+    prm = fr.Parameters(**parameters_for_a0(a0))
+    return prm, fr.solve(prm, t_end * prm.time_scale, level=level)
+
+
+def check_consistent(res):
+    """One contract region per level, a and b its outer and inner edges, and the logged
+    events exactly the classifier's on consecutive levels, each inside its step."""
+    assert len(res.regions) == len(res.t)
+    expected = {}
+    for n, reg in enumerate(res.regions):
+        assert is_region(reg), (n, reg)
+        assert res.a[n] == reg[-1][1] and res.b[n] == reg[0][0], n
+        if n:
+            expected.update({(c.kind, c.r): (res.t[n - 1], res.t[n])
+                             for c in classify(res.regions[n - 1], reg)})
+    events = res.stats["events"]
+    assert sorted((k, r) for _, k, r in events) == sorted(expected)
+    for t, k, r in events:
+        t0, t1 = expected[k, r]
+        assert t0 <= t <= t1, (t, k, r)
+    assert [e[0] for e in events] == sorted(e[0] for e in events)
+
+
+@pytest.fixture(scope="module")
+def run10():
+    return run(10.0, 5.5)
+
+
+def test_a0_10_annulus_opens_and_closes_inside_its_steps(run10):
+    prm, res = run10
+    check_consistent(res)
+    ts = prm.time_scale
+    assert [k for _, k, _ in res.stats["events"]] == ["centre-opens", "centre-closes"]
+    (t_open, _, _), (t_close, _, _) = res.stats["events"]
+    ann = np.nonzero(res.b > 0)[0]
+    assert res.t[ann[0] - 1] <= t_open <= res.t[ann[0]]
+    assert res.t[ann[-1]] <= t_close <= res.t[ann[-1] + 1]
+    assert 3.5 < t_open / ts < 3.9 and 4.3 < t_close / ts < 4.7, (t_open / ts, t_close / ts)
+    # the margin interpolation moves the time inside the step, not onto a level
+    assert t_open < res.t[ann[0]] and t_close < res.t[ann[-1] + 1]
+
+
+def test_a0_15_disk_ring_annulus_disk():
+    """BIE fast (README): a disk plus a separate outer ring from t ~ 5.3, then an annulus
+    near 6.7 that closes into a disk again near 11 (level 0 here, times within 0.3)."""
+    prm, res = run(15.0, 12.0)
+    check_consistent(res)
+    ts, acr = prm.time_scale, prm.a_cr
+    ev = [(t / ts, k, r / acr) for t, k, r in res.stats["events"]]
+    assert [k for _, k, _ in ev] == ["ring-separates", "centre-opens", "interval-vanishes",
+                                     "centre-closes"], ev
+    assert 4.9 < ev[0][0] < 5.6 and 2.0 < ev[0][2] < 4.0, ev
+    assert 6.4 < ev[1][0] < 7.0 and ev[1][0] == pytest.approx(ev[2][0], abs=0.1), ev
+    assert 10.7 < ev[3][0] < 11.6, ev
+    shapes = {len(reg) for reg in res.regions}
+    assert shapes == {1, 2}
+
+
+def test_to_json_is_plain_json(run10):
+    prm, res = run10
+    doc = json.loads(json.dumps(res.to_json()))
+    assert doc["solver"] == "fem" and len(doc["regions"]) == len(doc["t"]) == len(res.t)
+    assert doc["a"] == [float(x) for x in res.a] and doc["b"] == [float(x) for x in res.b]
+    n = int(np.argmax(res.b))
+    assert doc["regions"][n] == [list(iv) for iv in res.regions[n]]
+    assert [e[1] for e in doc["events"]] == [e[1] for e in doc["stats"]["events"]]
+    assert doc["parameters"]["load"] == prm.load
