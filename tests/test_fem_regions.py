@@ -337,3 +337,24 @@ def test_to_json_is_plain_json(run10):
     assert doc["regions"][n] == [list(iv) for iv in res.regions[n]]
     assert [e[1] for e in doc["events"]] == [e[1] for e in doc["stats"]["events"]]
     assert doc["parameters"]["load"] == prm.load
+
+
+@pytest.mark.slow
+def test_a0_20_two_annuli_then_the_outer_one_vanishes():
+    """a0 = 20 to t = 10: a disk, an outer ring from t ~ 6.3, two annuli from ~ 7.5, the
+    outer annulus gone by ~ 9.3 (measured: level 0 6.331 / 7.532 / 9.284, level 1 6.343 /
+    7.520 / 9.371); the two levels give the same events within 0.15."""
+    ev = {}
+    for level in (0, 1):
+        prm, res = run(20.0, 10.0, level)
+        check_consistent(res)
+        ts, acr = prm.time_scale, prm.a_cr
+        ev[level] = [(t / ts, k, r / acr) for t, k, r in res.stats["events"]]
+        two = [n for n, reg in enumerate(res.regions) if len(reg) == 2 and reg[0][0] > 0]
+        assert two and 7.3 < res.t[two[0]] / ts < 7.8 and 9.0 < res.t[two[-1]] / ts < 9.6
+    assert [k for _, k, _ in ev[1]] == ["ring-separates", "centre-opens", "interval-vanishes"]
+    (t_sep, _, r_sep), (t_open, _, _), (t_gone, _, r_gone) = ev[1]
+    assert 6.0 < t_sep < 6.7 and 5.0 < r_sep < 7.0, ev[1]
+    assert 7.2 < t_open < 7.8 and 9.0 < t_gone < 9.7 and 5.0 < r_gone < 7.0, ev[1]
+    assert [k for _, k, _ in ev[0]] == [k for _, k, _ in ev[1]], ev
+    assert max(abs(x[0] - y[0]) for x, y in zip(ev[0], ev[1])) < 0.15, ev
