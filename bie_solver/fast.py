@@ -1,76 +1,61 @@
 """The default scheme (``method="fast"``): spectral in space, Hankel-space history in time.
 
-Design (issue 2, "The default scheme")
---------------------------------------
-*Space, disk.*  While the contact region is a disk ``r <= a`` the pressure is expanded in
-the Legendre basis of :mod:`bie_solver.fast_disk`, ``p = sum_k c_k P_{2k}(w)/w`` with
-``w = sqrt(1 - r^2/a^2)``, ``k < M`` (``M`` is the ``rings`` argument: the number of
-pressure unknowns).  The Boussinesq operator is diagonal and exact in this basis; the
-thermal operators act in Hankel space, where the basis transforms are spherical Bessel
-functions.  The equation is collocated at the ``M`` positive Gauss nodes of ``P_{2M}`` in
-``w``; with the load condition this fixes ``c`` and ``Delta0`` for any trial radius.  The
-radius comes from the smooth-edge condition: the square-root-singular coefficient
-``sum_k c_k P_{2k}(0)`` (a stress-intensity factor) must vanish.  It is smooth in ``a``; a
-secant iteration started from a cubic extrapolation of the previous radii (and the previous
-slope) finds the root to ``1e-10 a`` in 3-4 solves: nothing is quantised to a ring.
-Observed convergence in ``M``: algebraic, order about 4 (tests): the moving edge leaves a
-weak (non-polynomial in ``w``) singularity of the thermal history at the edge.
+Design (docs/methods.md, "The fast scheme")
+-------------------------------------------
+*Space.*  The contact region is a set of intervals (:mod:`bie_solver.regions`).  An
+interval on the axis carries the Legendre basis of :mod:`bie_solver.fast_disk`,
+``p = sum_k c_k P_{2k}(w)/w`` with ``w = sqrt(1 - r^2/a^2)``, ``k < M`` (``M`` is the
+``rings`` argument), in which the Boussinesq operator is diagonal and exact; every other
+interval carries the graded Chebyshev basis of :mod:`bie_solver.fast_annulus` with ``2M``
+unknowns.  :mod:`bie_solver.fast_region` assembles any K intervals into one collocation
+system; the thermal operators act in Hankel space.  The edges are the unknowns of a
+nonlinear search: every edge's square-root (stress-intensity-like) coefficient must
+vanish.  A lone disk uses a secant iteration started from a cubic extrapolation of the
+previous radii (3-4 solves to ``1e-10 a``); any other region a damped Newton-Broyden
+iteration whose Jacobian carries over between the steps of one topology.
 
-*Space, separated regions.*  When the converged disk solution has negative pressure the
-contact region is not a disk.  If the centre pulls, the step is redone on an annulus
-``b <= r <= a`` (:mod:`bie_solver.fast_annulus`: ``2M`` Chebyshev nodes graded towards the
-inner edge, the ring kernel split exactly into a logarithmic part integrated in closed
-form and an analytic rest; two edge coefficients, damped Newton-Broyden).  If it pulls on
-an inner ring while the centre presses, the step is redone on a disk plus an annulus
-``[0, b1] U [b2, a]`` (:mod:`bie_solver.fast_ring`, three edge coefficients).  Every step
-first tries the disk (the solution with p >= 0 and gap >= 0 is unique, so an admissible
-disk is the answer and holes close by themselves), then continues the previous topology,
-then opens the one the disk solution asks for; a candidate is accepted only with p >= 0.
-Measured: a0 = 10: annulus for 3.7 <= t <= 4.5, b up to 0.649 at t = 4.0 (dt = 0.05,
-M = 12; 0.642 at dt = 0.025, M = 16).  a0 = 15: ring separation from t = 5.3 (at
-r ~ 2.6-3.3), the inner disk is lost at t = 6.7 (annulus), disk again at t = 11.1.
-Other topologies (e.g. two annuli, a0 = 20 near t = 6.8) raise a SolverError that names
-the time and the candidates tried.
+*Topology.*  Each step starts from the previous topology with predicted edges.  A solved
+level that has negative pressure inside an interval, or negative gap in a hole or outside,
+marks an event inside the step; :mod:`bie_solver.fast_events` locates it in time by
+interpolating the violated margin, builds the new region from the local asymptotics of the
+opening, and the step is solved again.  Features whose square width reaches zero within the
+step (an interval vanishing, a hole closing or two intervals merging) are removed before
+the solve.  Events are recorded in ``stats["events"]`` as ``(t, kind, r)``.
 
 *Time.*  The pressure is piecewise linear in time between uniform levels ``t_j = j dt``
 (hat functions; the initial level is the Hertz solution, exact at ``t = 0``) and every
 kernel is integrated exactly against the hats (:mod:`bie_solver.hankel`): trapezoidal
-product integration, second order on smooth solutions.  The kernels' square-root layer
-in ``t - tau`` is inside the exact weights; the solution's own initial layer
-(``a(t) - a0 ~ t (c + 0.72 ln t)``, measured) costs a log factor: observed order 1.7 for
-t <= 0.5 and 2.0-2.1 later (benchmarks/bie_reference.py).  The transforms ``p^_j(xi)`` of
-the levels are stored on one xi grid, whatever the contact region did; the history sum
-uses per-lag weights computed once per run, truncated where ``exp(-xi^2 L dt) < 1e-18``,
-so a step costs ``O(K sqrt(n))`` multiply-adds for the history (``K`` xi nodes, ``n``
-steps so far) plus ``O(M K)`` per radius trial.  Beyond ``xi_near = 6.5/sqrt(dt)`` only the
-current interval contributes (weights ``~ 1/(2 xi^2)``); that far part, up to
-``xi_far = 320``, is evaluated once per step.
+product integration, second order on smooth solutions.  The transforms ``p^_j(xi)`` of the
+levels are stored on one xi grid whatever the contact region did; the history sum uses
+per-lag weights computed once per run, truncated where ``exp(-xi^2 L dt) < 1e-18``, so a
+step costs ``O(K sqrt(n))`` multiply-adds for the history plus the trials.  Beyond
+``xi_near = 6.5/sqrt(dt)`` only the current interval contributes; that far part is
+evaluated once per step (and again when an inner edge moves by more than 1% of the
+smallest hole).
 
-*Defaults* (``dt=None``, ``rings=None``): ``dt = 1/60``, ``M = 14``.  Documented accuracy
-target: max relative error of ``a(t)`` on ``t in [0, 3]`` for ``a0 = 5`` below ``1e-4``
-against the project's converged reference (``tests/data/bie_reference_a0_5.json``,
-Richardson over dt and rings, ``benchmarks/bie_reference.py``).  Measured
-(``benchmarks/bie_fast_vs_paper.py``, 2 shared cores, load ~3): dt = 0.1, M = 8: 2.7e-3
-in 0.13 s; dt = 0.05, M = 10: 6.6e-4 in 0.26 s; dt = 0.025, M = 12: 1.7e-4 in 0.63 s;
-defaults: 7.4e-5 in 1.05 s; dt = 0.0125, M = 16: 4.2e-5 in 1.5 s.  The error is
-dominated by dt (about ``0.25 dt^2`` relative).
+*Defaults* (``dt=None``, ``rings=None``): ``dt = 1/60``, ``M = 14``: max relative error of
+``a(t)`` on ``t in [0, 3]`` for ``a0 = 5`` below ``1e-4`` against the project's converged
+reference (``tests/data/bie_reference_a0_5.json``); measured 7.4e-5 in about 1.2 s.
 
-Failure modes raise :class:`~bie_solver.errors.SolverError`: non-convergent edge search,
-non-finite values, negative pressure or interpenetration beyond the discretisation level,
-a radius that leaves ``(0, 1.5 a0]`` or an annulus that leaves ``0 < b < a``.
+Failure modes raise :class:`~bie_solver.errors.SolverError`: no admissible region after
+the topology attempts of a step (the message lists them), non-finite values, or
+interpenetration beyond the discretisation level.
 """
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 
 from . import fast_disk as fd
-from . import fast_ring as fr
+from . import fast_events as ev
 from . import fast_steps as fs
-from .checks import CONDITION_BOUND  # noqa: F401  (documented bound; solve() warns above it)
+from . import stepping
 from .errors import InputError, SolverError
+from .fast_blocks import AnnulusBlock, DiskBlock
+from .fast_checks import check_level
+from .fast_region import RegionLevel, RegionSystem, find_edges
+from .regions import classify, make_region, topology
 from .result import Result
 
 BETA = fs.BETA
@@ -79,6 +64,8 @@ C_T = fs.C_T
 DEFAULT_DT = 1.0 / 60.0
 DEFAULT_M = 14
 DEFAULT_XI_FAR = 320.0
+#: topology changes tried within one step before giving up
+MAX_ATTEMPTS = 8
 
 
 def _extrapolate(vals, order):
@@ -90,21 +77,266 @@ def _extrapolate(vals, order):
     return float(sum(c * v for c, v in zip(coef, vals[::-1])))
 
 
+def predict_edge(tr: ev.Track, t_n: float, outer: bool) -> float:
+    """Next value of one edge.  An edge born at an event grows like ``sqrt(t - t_e)`` from
+    the event radius, so its square distance from there is extrapolated (linearly in time
+    from the birth for the first levels); other edges are extrapolated directly (cubic for
+    the outer edge, which is the smoothest, quadratic otherwise)."""
+    v = tr.values
+    if tr.birth is not None and len(v) < 10:
+        t_e, r_e = tr.birth
+        sgn = 1.0 if v[-1] >= r_e else -1.0
+        y = [(u - r_e) ** 2 for u in v]
+        if len(v) <= 2 and tr.times[-1] > t_e:
+            y_next = y[-1] * (t_n - t_e) / (tr.times[-1] - t_e)
+        else:
+            y_next = max(_extrapolate(y[-3:], 2), 0.25 * y[-1])
+        return r_e + sgn * math.sqrt(max(y_next, 0.0))
+    return _extrapolate(v[-4:], 3) if outer else _extrapolate(v[-3:], 2)
+
+
+class FastStepper:
+    """Stepper of the fast scheme (see :mod:`bie_solver.stepping` for the contract).
+
+    ``state`` a test can inspect: ``n``, ``t``, ``level`` (the accepted
+    :class:`~bie_solver.fast_region.RegionLevel`), ``check`` (its
+    :class:`~bie_solver.fast_checks.LevelCheck`), ``tracks`` (edge histories) and
+    ``events`` (located in the last step).
+    """
+
+    def __init__(self, a0: float, t_end: float, dt: float, M: int, radii: tuple,
+                 thermal: bool, xi_near: float, xi_far: float, xi_panel: float,
+                 far_panel: float, tol: float):
+        self.a0, self.dt, self.M, self.thermal, self.tol = a0, dt, M, thermal, tol
+        self.nsteps = max(1, int(round(t_end / dt)))
+        self.a_max = 1.5 * a0
+        self.hist = fs.History(a0, dt, self.nsteps, xi_near, max(xi_far, xi_near), xi_panel,
+                               bool(radii), far_panel)
+        self.disk, self.annulus = DiskBlock(M), AnnulusBlock(2 * M)
+        self._systems: dict = {}
+        Phi = a0 * a0 * fd.transform(M, a0 * self.hist.xi)
+        self.level = RegionLevel(True, np.array([a0]), [fd.hertz_coefficients(a0, M)], 1.0,
+                                 Phi, [self.disk])
+        self.hist.P[0] = self.level.Phi @ self.level.coef
+        self.check = check_level(self.level, a0, self.hist, 0, False)
+        self.n, self.t = 0, 0.0
+        self.tracks = [ev.Track([a0], [0.0])]
+        self.older = None                     # edges of level n-1 (same topology) or None
+        self.carry = None                     # secant slope / Jacobian of the topology
+        self.events: list = []
+        self.per_step = {"equilibrium_error": [], "min_pressure": [], "min_gap": [],
+                         "residual": [], "iterations": [], "attempts": [], "unknowns": []}
+        self.per_step["equilibrium_error"].append(self.check.load_error)
+        self.per_step["min_pressure"].append(self.check.min_pressure)
+        self.per_step["min_gap"].append(self.check.min_gap)
+        self.per_step["residual"].append(self.check.max_residual)
+        self.topology_steps: dict[str, int] = {}
+        self.cond_max = 1.0
+
+    # ------------------------------------------------------------------ pieces of a step
+    def system(self, central: bool, K: int) -> RegionSystem:
+        key = (central, K)
+        if key not in self._systems:
+            self._systems[key] = RegionSystem(self.a0, self.M, self.hist, self.thermal,
+                                              central, K, self.disk, self.annulus)
+        return self._systems[key]
+
+    def _predicted_trial(self, t_n: float) -> ev.Trial:
+        lev = self.level
+        x = np.array([predict_edge(tr, t_n, k == len(self.tracks) - 1)
+                      for k, tr in enumerate(self.tracks)])
+        a_last = lev.edges[-1]
+        # kept within [0.5, 1.2] x the last radius (large dt)
+        x[-1] = min(max(x[-1], 0.5 * a_last), 1.2 * a_last, self.a_max)
+        if not (np.all(np.diff(x) > 0) and x[0] > 0):
+            x = lev.edges.copy()
+        return ev.Trial(lev.central, x, list(self.tracks), fresh=False)
+
+    def _solve(self, trial: ev.Trial, hist_w):
+        """Converged level on the trial's topology, or (None, reason)."""
+        sysm = self.system(trial.central, trial.K)
+        starts = [(trial.x, None if trial.fresh else self.carry)]
+        if not trial.fresh:                  # a stale carried model: restart from level n-1
+            starts.append((self.level.edges.copy(), None))
+        why = ""
+        for x0, carry in starts:
+            if not (x0[0] > 0 and np.all(np.diff(x0) > 0) and x0[-1] <= self.a_max):
+                why = f"start {tuple(np.round(x0, 6))} is not ordered in (0, a_max]"
+                continue
+            sysm.begin_step(x0, self.level)
+            try:
+                lev, _, carry = find_edges(sysm, hist_w, x0, carry, self.a_max, self.tol)
+                return lev, carry, sysm
+            except SolverError as exc:
+                why = str(exc)
+        return None, why, sysm
+
+    def _shrinking(self, trial: ev.Trial, t_prev: float):
+        """The feature of the trial closest to collapse (square width linear in t), with
+        the located time, or None when nothing shrinks."""
+        best = None
+        for kind, i, j in ev.removable(trial):
+            tr = [trial.tracks[k] for k in (i, j) if k >= 0]
+            if any(len(t.values) < 2 for t in tr):
+                continue
+            w1 = (trial.tracks[j].values[-1] - (trial.tracks[i].values[-1] if i >= 0 else 0.0))
+            w0 = (trial.tracks[j].values[-2] - (trial.tracks[i].values[-2] if i >= 0 else 0.0))
+            if w1 >= w0:
+                continue
+            y1, y0 = w1 * w1, w0 * w0
+            steps_left = y1 / (y0 - y1)      # levels until the square width reaches zero
+            if best is None or steps_left < best[0]:
+                best = (steps_left, kind, i, j)
+        if best is None:
+            return None
+        steps_left, kind, i, j = best
+        return kind, i, j, t_prev + self.dt * min(1.0, steps_left)
+
+    def _locate_open(self, v: ev.Violation, t_prev: float, t_n: float) -> float:
+        """Event time of a separation or a new contact: the violated margin, positive on
+        level n-1 and negative on the trial, interpolated linearly in time."""
+        if v.what == "pressure":
+            m0 = float(self.level.pressure(np.array([v.r]))[0])
+        else:
+            order = np.argsort(self.check.gap_r)
+            gr, gg = self.check.gap_r[order], self.check.gap[order]
+            inside = gr.size and gr[0] <= v.r <= gr[-1]
+            m0 = float(np.interp(v.r, gr, gg)) if inside else 0.0
+        return ev.crossing(t_prev, m0, t_n, v.value)
+
+    # ---------------------------------------------------------------------- the step
+    def step(self) -> None:
+        n = self.n + 1
+        t_n, t_prev = n * self.dt, self.n * self.dt
+        hist_w = self.hist.hist_disp_weights(n) if self.thermal else None
+        trial = self._predicted_trial(t_n)
+        found: list = []
+        tried: list[str] = []
+        solves0 = sum(s.solves for s in self._systems.values())
+        for key in ev.collapsing(trial, self.level.edges, self.older, trial.x)[:1]:
+            frac, kind, i, j = key
+            trial, name, r = ev.remove_feature(trial, kind, i, j)
+            found.append((t_prev + frac * self.dt, name, r))
+        for attempt in range(MAX_ATTEMPTS):
+            lev, carry, sysm = self._solve(trial, hist_w)
+            if lev is None:
+                tried.append(f"{topology(_region_of(trial))}: {carry}")
+                shrink = self._shrinking(trial, t_prev)
+                if shrink is None:
+                    break
+                kind, i, j, t_e = shrink
+                trial, name, r = ev.remove_feature(trial, kind, i, j)
+                found.append((t_e, name, r))
+                continue
+            self.hist.store(n, lev)
+            chk = check_level(lev, self.a0, self.hist, n, self.thermal)
+            p_tol = 1e-6 * 3.0 / (2 * math.pi * lev.a ** 2)
+            g_tol = max(1e-6 * 3.0 / (8.0 * self.a0), 10.0 * chk.max_residual)
+            v = ev.find_violation(chk, p_tol, g_tol)
+            if v is None:
+                self._accept(n, lev, chk, carry, sysm, trial, found, solves0, attempt + 1)
+                return
+            tried.append(f"{topology(lev.region)}: {v.what} {v.value:.3g} at r = {v.r:.4g}")
+            t_e = self._locate_open(v, t_prev, t_n)
+            base = ev.Trial(lev.central, lev.edges.copy(), trial.tracks)
+            opener = ev.open_separation if v.what == "pressure" else ev.open_contact
+            trial, name, r = opener(base, v, t_e)
+            found.append((t_e, name, r))
+        raise SolverError(f"fast: no admissible contact region at t = {t_n:.4g} "
+                          f"(tried {'; '.join(tried)})")
+
+    def _accept(self, n, lev, chk, carry, sysm, trial, found, solves0, attempts) -> None:
+        if not (np.all(np.isfinite(lev.coef)) and np.isfinite(lev.d0)):
+            raise SolverError(f"fast: non-finite solution at t = {n * self.dt:.4g}")
+        if chk.min_gap < -1e-3 * 3.0 / (8.0 * self.a0):
+            raise SolverError(f"fast: interpenetration (gap {chk.min_gap:.3g}) "
+                              f"at t = {n * self.dt:.4g}")
+        same = (lev.central, lev.edges.size) == (self.level.central, self.level.edges.size)
+        self.events = _match_events(classify(self.level.region, lev.region), found)
+        self.older = self.level.edges.copy() if same and not self.events else None
+        self.carry = carry
+        self.n, self.t = n, n * self.dt
+        for tr, x in zip(trial.tracks, lev.edges):
+            tr.values.append(float(x))
+            tr.times.append(self.t)
+        self.tracks = list(trial.tracks)
+        self.level, self.check = lev, chk
+        self.cond_max = max(self.cond_max, float(np.linalg.cond(sysm.last_matrix)))
+        name = topology(lev.region)
+        self.topology_steps[name] = self.topology_steps.get(name, 0) + 1
+        ps = self.per_step
+        for key, val in (("equilibrium_error", chk.load_error), ("min_pressure",
+                         chk.min_pressure), ("min_gap", chk.min_gap),
+                         ("residual", chk.max_residual), ("attempts", attempts),
+                         ("unknowns", sysm.N + 1),
+                         ("iterations", sum(s.solves for s in self._systems.values()) - solves0)):
+            ps[key].append(val)
+
+    def temperature(self, radii: np.ndarray) -> np.ndarray:
+        return self.hist.temperature(self.n, radii)
+
+    def stats(self) -> dict:
+        ps = self.per_step
+        its = ps["iterations"]
+        return {
+            "rings": self.M,
+            "unknowns": self.M + 1,
+            "unknowns_max": int(max(ps["unknowns"], default=self.M + 1)),
+            "solves": sum(s.solves for s in self._systems.values()),
+            "radius_iterations": int(sum(its)),
+            "radius_iterations_max": int(max(its, default=0)),
+            "topology_steps": dict(self.topology_steps),
+            "annulus_steps": int(sum(v for k, v in self.topology_steps.items()
+                                     if "annul" in k)),
+            "ring_steps": int(sum(v for k, v in self.topology_steps.items() if "ring" in k)),
+            "topology_attempts_max": int(max(ps["attempts"], default=1)),
+            "condition_max": self.cond_max,
+            "far_updates": sum(s.far_updates for s in self._systems.values()),
+            "xi_nodes": int(self.hist.xi.size),
+            "xi_near": float(self.hist.xi_near),
+            "xi_far": float(self.hist.xi_far),
+            "equilibrium_error": float(max(ps["equilibrium_error"])),
+            "min_pressure": float(min(ps["min_pressure"])),
+            "min_gap": float(min(ps["min_gap"])),
+            "max_residual": float(max(ps["residual"])),
+            "per_step_equilibrium_error": [float(x) for x in ps["equilibrium_error"]],
+            "per_step_min_pressure": [float(x) for x in ps["min_pressure"]],
+            "per_step_min_gap": [float(x) for x in ps["min_gap"]],
+            "per_step_residual": [float(x) for x in ps["residual"]],
+        }
+
+
+def _region_of(trial: ev.Trial):
+    return make_region(trial.x, trial.central)
+
+
+def _match_events(net: list, found: list) -> list:
+    """Times for the net events of a step (classify) from the located candidates."""
+    out = []
+    pool = list(found)
+    for kind, r in net:
+        cands = [f for f in pool if f[1] == kind]
+        if cands:
+            best = min(cands, key=lambda f: abs(f[2] - r))
+            pool.remove(best)
+            out.append((best[0], kind, r))
+        else:                         # e.g. a merge read off two removals: the last time
+            out.append((max((f[0] for f in found), default=math.nan), kind, r))
+    return out
+
+
 def solve_fast(a0, t_end, dt=None, rings=None, pressure_times=(), temperature_radii=(),
                thermal=True, progress=None, xi_near=None, xi_far=None, xi_panel=None,
-               far_panel=5.0, tol=1e-10, **options):
+               far_panel=5.0, tol=1e-10, **options) -> Result:
     """Fast scheme; see the module docstring.
 
     Extra options: ``xi_near`` (end of the history grid, default ``max(20, 6.5/sqrt(dt))``),
     ``xi_far`` (end of the current-interval grid, default 320), ``xi_panel`` (panel width
     of the 10-point Gauss rule on the near grid, default ``12 / (a0 + r_max)``, about two
     periods of the fastest oscillation ``cos(xi (a0 + r_max))`` per panel), ``far_panel``
-    (far-grid panel times ``a``, default 5), ``tol`` (relative radius tolerance of the
-    edge search).  Coarser panels change a(t) by < 1e-11 (measured), i.e. the xi quadrature
-    is far from limiting."""
+    (far-grid panel times ``a``, default 5), ``tol`` (relative edge tolerance)."""
     if options:
         raise InputError(f"fast: unknown option(s) {sorted(options)}")
-    t0 = time.perf_counter()
     dt = DEFAULT_DT if dt is None else float(dt)
     M = DEFAULT_M if rings is None else int(rings)
     if M > 40:
@@ -116,223 +348,6 @@ def solve_fast(a0, t_end, dt=None, rings=None, pressure_times=(), temperature_ra
     panel = xi_panel if xi_panel is not None else 12.0 / (a0 + rmax)
     xnear = xi_near if xi_near is not None else max(20.0, 6.5 / math.sqrt(dt))
     xfar = xi_far if xi_far is not None else DEFAULT_XI_FAR
-    hist = fs.History(a0, dt, nsteps, xnear, max(xfar, xnear), panel, bool(radii),
-                      far_panel)
-    disk = fs.DiskStep(a0, M, hist, thermal)
-    ann = fs.AnnulusStep(a0, 2 * M, hist, thermal)
-    ring = fr.RingStep(a0, M, 2 * M, hist, thermal, fs._assemble_and_solve)
-    a_max = 1.5 * a0
-
-    t = np.linspace(0.0, t_end, nsteps + 1)
-    a = np.zeros(nsteps + 1)
-    b = np.zeros(nsteps + 1)
-    d0 = np.zeros(nsteps + 1)
-    temps = {r: np.zeros(nsteps + 1) for r in radii}
-    snaps_at = {tp: int(round(tp / dt)) for tp in pressure_times}
-    pressure = {}
-    lev = fs.Level("disk", a0, 0.0, fd.hertz_coefficients(a0, M), 1.0,
-                   a0 * a0 * fd.transform(M, a0 * hist.xi))
-    a[0], d0[0] = a0, 1.0
-    hist.P[0] = lev.Phi @ lev.coef
-    checks = [fs.diagnostics(lev, a0, hist, 0, False)]
-    iters = []
-
-    def snap(n, lv):
-        for tp, k in snaps_at.items():
-            if k == n:
-                rr = np.linspace(0.0, lv.a, 401)
-                pressure[tp] = (rr, lv.pressure(rr))
-
-    snap(0, lev)
-    slope, jac = None, None
-    ann_hist: list[tuple[float, float]] = []
-    ring_hist: list[tuple[float, float, float]] = []
-    jac3 = None
-    n_ann = n_ring = 0
-    ring_b = np.zeros((nsteps + 1, 2))
-    cond_max = 1.0
-
-    def self_try(cand):
-        """One candidate topology for level n (closure over the loop state)."""
-        nonlocal jac, jac3
-        if cand == "annulus":
-            h3 = ann_hist[-3:]
-            b2 = _extrapolate([x[1] ** 2 for x in h3], 2)   # b^2 smooth near the opening
-            ab = (_extrapolate([x[0] for x in h3], 2),
-                  math.sqrt(max(b2, (0.5 * h3[-1][1]) ** 2)))
-            jac_in = jac
-        elif cand == "annulus-new":
-            ab, jac_in = (dlev.a, _first_zero(dlev, t[n])), None
-        elif cand == "annulus-from-ring":
-            ab, jac_in = (ring_hist[-1][2], ring_hist[-1][1]), None
-        if cand.startswith("annulus"):
-            ann.begin_step(*ab, prev)
-            lv, it2, jac = fs.find_edges(ann, hist_w, ab, jac_in, a_max, tol)
-            return lv, it2, ann
-        if cand == "ring":
-            h3 = ring_hist[-3:]
-            mid = _extrapolate([(x[0] + x[1]) / 2 for x in h3], 2)
-            w2 = _extrapolate([(x[1] - x[0]) ** 2 for x in h3], 2)
-            w = math.sqrt(max(w2, (0.5 * (h3[-1][1] - h3[-1][0])) ** 2))
-            x0 = (mid - w / 2, mid + w / 2, _extrapolate([x[2] for x in h3], 2))
-            jac_in = jac3
-        else:
-            x0, jac_in = _pull_ring(dlev, t[n]) + (dlev.a,), None
-        ring.begin_step(np.array(x0), prev)
-        lv, it2, jac3 = fr.find_ring(ring, hist_w, x0, jac_in, a_max, tol)
-        return lv, it2, ring
-
-    for n in range(1, nsteps + 1):
-        hist_w = hist.hist_disp_weights(n) if thermal else None
-        # cubic extrapolation, kept within [0.5, 1.2] x the last radius (large dt)
-        a_pred = min(max(_extrapolate(list(a[max(0, n - 4):n]), 3), 0.5 * a[n - 1]),
-                     1.2 * a[n - 1], a_max)
-        prev = lev
-        mode = prev.kind
-        # 1. the disk: admissible (p >= 0) means it is the solution (uniqueness)
-        disk.begin_step(a_pred, prev)
-        dlev, pull = None, None
-        try:
-            dlev, it, slope = fs.find_radius(disk, hist_w, a_pred, slope, a_max, tol)
-            pscale = 3.0 / (2 * math.pi * dlev.a ** 2)
-            if fs.diagnostics(dlev, a0, hist, n, False)[1] >= -1e-6 * pscale:
-                pull = "none"
-            else:
-                pull = "centre" if float(dlev.pressure(np.array([0.0]))[0]) < 0 else "ring"
-        except SolverError:
-            if mode == "disk":              # nothing to fall back on: a genuine failure
-                raise
-            it, slope = 0, None
-        if pull == "none":
-            lev, step = dlev, disk
-            ann_hist, ring_hist, jac, jac3 = [], [], None, None
-        else:
-            # 2. a separated region: continue the previous topology first
-            cands = []
-            if mode == "ring":
-                cands += ["ring", "annulus-from-ring"]
-            elif mode == "annulus":
-                cands += ["annulus"]
-            if pull == "centre" and "annulus" not in cands:
-                cands.append("annulus-new")
-            if pull == "ring" and "ring" not in cands:
-                cands.append("ring-new")
-            lev, why = None, []
-            for cand in cands:
-                try:
-                    lev_c, it2, step_c = self_try(cand)
-                except SolverError as exc:
-                    why.append(f"{cand}: {exc}")
-                    continue
-                it += it2
-                pscale = 3.0 / (2 * math.pi * lev_c.a ** 2)
-                chk_c = (fr.ring_diagnostics(lev_c, a0, hist, n, False) if lev_c.kind == "ring"
-                         else fs.diagnostics(lev_c, a0, hist, n, False))
-                if chk_c[1] >= -1e-6 * pscale:
-                    lev, step = lev_c, step_c
-                    break
-                why.append(f"{cand}: negative pressure {chk_c[1]:.3g}")
-            if lev is None:
-                raise SolverError(f"fast: no admissible contact region at t = {t[n]:.4g} "
-                                  f"({'; '.join(why)})")
-            if lev.kind == "annulus":
-                ann_hist.append((lev.a, lev.b))
-                ring_hist, jac3 = [], None
-                n_ann += 1
-            else:
-                ring_hist.append((lev.b1, lev.b2, lev.a))
-                ann_hist, jac = [], None
-                n_ring += 1
-        ring_b[n] = (lev.b1, lev.b2) if lev.kind == "ring" else (0.0, 0.0)
-        if not (np.all(np.isfinite(lev.coef)) and np.isfinite(lev.d0)):
-            raise SolverError(f"fast: non-finite solution at t = {t[n]:.4g}")
-        a[n], b[n], d0[n] = lev.a, lev.b, lev.d0
-        hist.P[n] = lev.Phi @ lev.coef
-        if hist.xf.size:
-            hist.Pf = lev.transform(hist.xf)
-        iters.append(it)
-        # 2-norm condition number of the collocation system at the accepted region
-        cond_max = max(cond_max, float(np.linalg.cond(step.last_matrix)))
-        chk = (fr.ring_diagnostics(lev, a0, hist, n, thermal) if lev.kind == "ring"
-               else fs.diagnostics(lev, a0, hist, n, thermal))
-        checks.append(chk)
-        pscale = 3.0 / (2 * math.pi * lev.a ** 2)
-        if chk[1] < -1e-6 * pscale:
-            raise SolverError(f"fast: negative pressure {chk[1]:.3g} at t = {t[n]:.4g}")
-        if chk[2] < -1e-3 * 3.0 / (8.0 * a0):
-            raise SolverError(f"fast: interpenetration (gap {chk[2]:.3g}) at t = {t[n]:.4g}")
-        if radii:
-            Tn = hist.temperature(n, np.array(radii))
-            for i, rr in enumerate(radii):
-                temps[rr][n] = Tn[i]
-        snap(n, lev)
-        if progress is not None:
-            progress(n, t[n], lev.a)
-
-    eq, pm, gm, rs = (list(x) for x in zip(*checks))
-    stats = {
-        "wall_s": time.perf_counter() - t0,
-        "steps": nsteps,
-        "dt": dt,
-        "rings": M,
-        "unknowns": M + 1,
-        "unknowns_annulus": ann.Q + 1,
-        "solves": disk.solves + ann.solves + ring.solves,
-        "radius_iterations": int(sum(iters)),
-        "radius_iterations_max": int(max(iters)),
-        "annulus_steps": n_ann,
-        "ring_steps": n_ring,
-        "separated_ring": ring_b.tolist(),
-        "condition_max": cond_max,
-        "annulus_far_updates": ann.far_updates,
-        "xi_nodes": int(hist.xi.size),
-        "xi_near": float(xnear),
-        "xi_far": float(xfar),
-        "equilibrium_error": float(max(eq)),
-        "min_pressure": float(min(pm)),
-        "min_gap": float(min(gm)),
-        "per_step_equilibrium_error": [float(x) for x in eq],
-        "per_step_min_pressure": [float(x) for x in pm],
-        "per_step_min_gap": [float(x) for x in gm],
-        "per_step_residual": [float(x) for x in rs],
-        "max_residual": float(max(rs)),
-    }
-    return Result(method="fast", a0=a0, t=t, a=a, b=b, delta0=d0, temperature=temps,
-                  pressure=pressure, stats=stats)
-
-
-def _pull_ring(lev, t):
-    """``(b1, b2)``: the first inner ring where a disk pressure is negative (start of the
-    disk-plus-annulus search)."""
-    r = np.linspace(0.0, lev.a, 1601)[:-1]
-    p = lev.pressure(r)
-    neg = np.flatnonzero(p < 0)
-    if neg.size == 0 or neg[0] == 0:
-        raise SolverError(f"fast: at t = {t:.4g} no inner ring of negative pressure found")
-    i = neg[0]
-    j = i + int(np.argmax(p[i:] >= 0))
-    if j == i:
-        raise SolverError(f"fast: at t = {t:.4g} the negative pressure reaches the edge")
-    b1 = r[i - 1] - p[i - 1] * (r[i] - r[i - 1]) / (p[i] - p[i - 1])
-    b2 = r[j - 1] - p[j - 1] * (r[j] - r[j - 1]) / (p[j] - p[j - 1])
-    return float(b1), float(b2)
-
-
-def _first_zero(lev, t):
-    """First sign change of a disk pressure from the axis (start of the annulus search).
-
-    Only a centre that pulls opens an annulus; a disk solution that is negative on an
-    inner ring while the centre still presses means a disk plus an annulus (measured for
-    a0 >= 15 around t = 5-7), which this scheme does not represent: SolverError.
-    """
-    r = np.linspace(0.0, lev.a, 801)[:-1]
-    p = lev.pressure(r)
-    if p[0] >= 0:
-        neg = r[p < 0]
-        raise SolverError(
-            f"fast: at t = {t:.4g} the disk solution pulls on the ring {neg.min():.4g} <= r <= "
-            f"{neg.max():.4g} (a = {lev.a:.4g}) while the centre presses: a disk-plus-annulus "
-            "contact region is not supported by the fast scheme")
-    k = int(np.argmax(p >= 0))
-    r0, r1, p0, p1 = r[k - 1], r[k], p[k - 1], p[k]
-    return float(r0 - p0 * (r1 - r0) / (p1 - p0))
+    stepper = FastStepper(a0, nsteps * dt, dt, M, radii, thermal, xnear, xfar, panel,
+                          far_panel, tol)
+    return stepping.run(stepper, "fast", a0, nsteps, dt, pressure_times, radii, progress)

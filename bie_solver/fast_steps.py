@@ -1,19 +1,15 @@
-"""One time level of the fast scheme: the Hankel history state, the disk and annulus
-collocation systems, the edge searches and the per-level checks.
+"""Pieces of one time level of the fast scheme: the Hankel history state, the linear
+solve and the edge searches (secant for a lone disk, Newton-Broyden for any region).
 
 See :mod:`bie_solver.fast` for the design.  Everything here is dimensionless.
 """
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from functools import lru_cache
 
 import numpy as np
 from scipy import special as sp
 
-from . import fast_annulus as fa
-from . import fast_disk as fd
 from . import hankel as hk
 from .errors import SolverError
 
@@ -77,6 +73,12 @@ class History:
         """xi-quadrature factor of the part of u_T(t_n) known before level n is solved."""
         return THERM * self.wq * self.xi * hk.history(self.C, self.B, self.cut, self.P, n)
 
+    def store(self, n, level):
+        """Record level ``n`` (a trial or the accepted one) in the transforms."""
+        self.P[n] = level.Phi @ level.coef
+        if self.xf.size:
+            self.Pf = level.transform(self.xf)
+
     def temperature(self, n, radii):
         J = hk.history(self.Ce, self.Be, self.cute, self.P, n) + self.Ce[0] * self.P[n]
         near = sp.j0(np.outer(radii, self.xi)) @ (self.wq * J)
@@ -92,31 +94,9 @@ class History:
         return THERM * near + far
 
 
-@dataclass
-class Level:
-    """A solved time level: region ``[b, a]`` (``b = 0``: disk), coefficients, approach."""
-    kind: str
-    a: float
-    b: float
-    coef: np.ndarray
-    d0: float
-    Phi: np.ndarray          # near-grid transform matrix at (a, b)
-
-    def transform(self, xi):
-        """Hankel transform of the level's pressure at ``xi``."""
-        if self.kind == "disk":
-            return self.a ** 2 * fd.transform(self.coef.size, self.a * xi) @ self.coef
-        Q = self.coef.size
-        xm = float(np.max(xi)) if np.size(xi) else 0.0
-        return fa.transform(Q, self.a, self.b, xi, fa.q_points(xm, self.a, self.b, Q)) @ self.coef
-
-    def pressure(self, r):
-        if self.kind == "disk":
-            return fd.pressure(self.coef, self.a, r)
-        return fa.pressure(self.coef, self.a, self.b, r)
-
-
-def _assemble_and_solve(a0, E, Tm, J, hist_w, r, load, hfar):
+def assemble_and_solve(a0, E, Tm, J, hist_w, r, load, hfar):
+    """Solve the collocation system ``(E - Tm) c - (3/(8 a0)) Delta0 = rhs`` with the load
+    row; returns (coefficients, Delta0, matrix)."""
     n = E.shape[0]
     A = np.zeros((n + 1, n + 1))
     rhs = np.zeros(n + 1)
@@ -129,111 +109,6 @@ def _assemble_and_solve(a0, E, Tm, J, hist_w, r, load, hfar):
     rhs[n] = 1.0
     x = np.linalg.solve(A, rhs)
     return x[:n], x[n], A
-
-
-class DiskStep:
-    """Collocation system of one time level on a disk of trial radius ``a``."""
-
-    def __init__(self, a0, M, hist, thermal):
-        self.a0, self.M, self.h, self.thermal = a0, M, hist, thermal
-        self.w = fd.collocation_w(M)
-        self.rho = np.sqrt(1.0 - self.w ** 2)
-        self.E1 = fd.elastic_inside(M, self.w)
-        self.solves = 0
-        self.Tfar = np.zeros((M, M))
-
-    def far_transform(self, a):
-        return a * a * fd.transform(self.M, a * self.h.xf)
-
-    def begin_step(self, a, prev):
-        """Far (current-interval-only) part of the thermal operator at radius ``a`` and the
-        far contribution of the previous level ``prev``; both kept for the trials (they
-        change by < 1e-8 relative over the trial radii)."""
-        self.h.set_far(a, prev)
-        self.Tfar = np.zeros((self.M, self.M))
-        self.hfar = np.zeros(self.M)
-        if self.thermal and self.h.xf.size:
-            J = sp.j0(np.outer(a * self.rho, self.h.xf))
-            self.Tfar = (J * self.h.wxaf) @ self.far_transform(a)
-            self.hfar = J @ (self.h.wxbf * self.h.Pf_prev)
-
-    def solve(self, a, hist_w):
-        r = a * self.rho
-        Phi = a * a * fd.transform(self.M, a * self.h.xi)
-        J = Tm = None
-        Tm = self.Tfar
-        if self.thermal:
-            J = sp.j0(np.outer(r, self.h.xi))
-            Tm = (J * self.h.wxa) @ Phi + self.Tfar
-        load = np.zeros(self.M)
-        load[0] = 2.0 * math.pi * a * a
-        c, d0, self.last_matrix = _assemble_and_solve(self.a0, a * self.E1, Tm, J, hist_w, r,
-                                                      load, self.hfar)
-        self.solves += 1
-        return fd.edge_coefficient(c), Level("disk", a, 0.0, c, d0, Phi)
-
-
-class AnnulusStep:
-    """Collocation system of one time level on an annulus ``[b, a]`` (Q Chebyshev nodes)."""
-
-    def __init__(self, a0, Q, hist, thermal):
-        if Q % 2:
-            Q += 1                         # even Q keeps collocation and quadrature apart
-        self.a0, self.Q, self.h, self.thermal = a0, Q, hist, thermal
-        self.xc = fa.colloc_nodes(Q)
-        self.ep, self.em = fa.edge_rows(Q)
-        self.solves = 0
-        self.far_updates = 0
-        self.Tfar = np.zeros((Q, Q))
-        self.hfar = np.zeros(Q)
-        self._far_at = None
-
-    def far_transform(self, a, b):
-        xm = float(self.h.xf[-1]) if self.h.xf.size else 0.0
-        return fa.transform(self.Q, a, b, self.h.xf, fa.q_points(xm, a, b, self.Q))
-
-    #: far-grid end in annulus steps: the dense annulus transforms cost ~ xi_far^2, and the
-    #: truncation error (~ xi_far^-3, 3e-5 relative in a at 120) is acceptable there
-    XI_FAR = 120.0
-
-    def begin_step(self, a, b, prev):
-        self.h.set_far(a, prev, self.XI_FAR)
-        self._far_at = None
-        self._update_far(a, b)
-
-    def _update_far(self, a, b):
-        """Far part of the thermal operator, re-evaluated whenever the trial region moved
-        by more than 1e-2 of b (the inner edge coefficient is small and sensitive: a far
-        operator frozen at a guess 20% off in b puts 1e-5 noise on it)."""
-        if not (self.thermal and self.h.xf.size):
-            return
-        if self._far_at is not None:
-            a1, b1 = self._far_at
-            if abs(a - a1) <= 1e-2 * b and abs(b - b1) <= 1e-2 * b:
-                return
-        r = fa.Map(a, b).s(self.xc)
-        J = sp.j0(np.outer(r, self.h.xf))
-        self.Tfar = (J * self.h.wxaf) @ self.far_transform(a, b)
-        self.hfar = J @ (self.h.wxbf * self.h.Pf_prev)
-        self._far_at = (a, b)
-        self.far_updates += 1
-
-    def solve(self, ab, hist_w):
-        a, b = ab
-        self._update_far(a, b)
-        r = fa.Map(a, b).s(self.xc)
-        E = fa.elastic_inside(self.Q, a, b, r)
-        Phi = fa.transform(self.Q, a, b, self.h.xi,
-                           fa.q_points(self.h.xi_near, a, b, self.Q))
-        J = None
-        Tm = self.Tfar
-        if self.thermal:
-            J = sp.j0(np.outer(r, self.h.xi))
-            Tm = (J * self.h.wxa) @ Phi + self.Tfar
-        G, d0, self.last_matrix = _assemble_and_solve(self.a0, E, Tm, J, hist_w, r,
-                                                      fa.load_row(self.Q, a, b), self.hfar)
-        self.solves += 1
-        return np.array([self.ep @ G, self.em @ G]), Level("annulus", a, b, G, d0, Phi)
 
 
 def find_radius(step, hist_w, a_pred, slope, a_max, tol):
@@ -329,86 +204,3 @@ def newton_broyden(solve, x0, jac, *, name: str, coords: str, admissible, region
         jac = jac + np.outer((fn - f) - jac @ s, s) / (s @ s)
         fresh = False
         x, f, lev = xn, fn, levn
-
-
-def _annulus_limit(x, dx) -> float:
-    """``b`` changes by at most a factor 2 and ``a`` by at most 10% per iteration."""
-    lim = min(1.0, 0.1 * x[0] / max(abs(dx[0]), 1e-300))
-    if dx[1] < 0:
-        return min(lim, 0.5 * x[1] / -dx[1])
-    return min(lim, x[1] / max(dx[1], 1e-300))
-
-
-def find_edges(step, hist_w, ab_pred, jac, a_max, tol):
-    """Damped Newton-Broyden iteration on the two edge coefficients of an annulus.
-
-    Returns (level, iterations, jacobian); see :func:`newton_broyden`.  Steps are cut so
-    that ``b`` changes by at most a factor 2 and ``a`` by at most 10% per iteration.
-    """
-    def admissible(y):
-        return 0 < y[1] < y[0] <= a_max
-
-    if not admissible(ab_pred):
-        raise SolverError(f"fast: annulus guess (a, b) = {tuple(ab_pred)} is not 0 < b < a")
-    return newton_broyden(lambda x: step.solve(x, hist_w), ab_pred, jac, name="annulus",
-                          coords="(a, b)", admissible=admissible, region="0 < b < a",
-                          fd_step=lambda x: 1e-6 * x[0], limit=_annulus_limit,
-                          scale=lambda x: x[0], tol=tol, max_iter=60)
-
-
-@lru_cache(maxsize=64)
-def _leggauss(n):
-    return np.polynomial.legendre.leggauss(n)
-
-
-RHO_GAP = 1.0 + np.geomspace(1e-3, 0.5, 14)     # gap check points r / a outside the contact
-_OUTSIDE_CACHE: dict = {}
-
-
-def _disk_outside(M):
-    if M not in _OUTSIDE_CACHE:
-        _OUTSIDE_CACHE[M] = fd.elastic_outside(M, RHO_GAP)
-    return _OUTSIDE_CACHE[M]
-
-
-def diagnostics(lev, a0, hist, n, thermal):
-    """Independent checks of one level: |load - 1| by quadrature of the pressure
-    representation, min p inside (sampled), min gap outside (and in the hole), and the
-    max residual of the contact equation between the collocation points (the accuracy to
-    which ``gap = 0`` holds inside, hence the noise level of the gap outside)."""
-    if lev.kind == "disk":
-        M = lev.coef.size
-        xg, wg = _leggauss(M + 4)
-        wv, ww = (xg + 1) / 2, wg / 2
-        r = lev.a * np.sqrt(1 - wv ** 2)
-        load = 2 * math.pi * lev.a ** 2 * np.sum(ww * fd.pressure(lev.coef, lev.a, r) * wv)
-        wfine = np.linspace(0.0, 1.0, 201)[1:]
-        pmin = float(np.min(fd.legendre_even(M, wfine) @ lev.coef / wfine))
-        ro = lev.a * RHO_GAP
-        ue = lev.a * _disk_outside(M) @ lev.coef
-        wc = fd.collocation_w(M)
-        wm = np.concatenate([(wc[1:] + wc[:-1]) / 2, [wc[0] / 2, (1 + wc[-1]) / 2]])
-        ri = lev.a * np.sqrt(1 - wm ** 2)
-        ui = lev.a * fd.elastic_inside(M, wm) @ lev.coef
-    else:
-        Q = lev.coef.size
-        a, b = lev.a, lev.b
-        mp = fa.Map(a, b)
-        Qf = 4 * Q
-        xf = fa.cheb_nodes(Qf)
-        Gf = fa.interp_matrix(Q, xf) @ lev.coef
-        load = 2 * np.pi * (np.pi / Qf) * np.sum(Gf * mp.s(xf))
-        yfine = np.cos(np.linspace(0, np.pi, 203)[1:-1])
-        pmin = float(np.min(fa.interp_matrix(Q, yfine) @ lev.coef
-                            / (np.sqrt(1 - yfine ** 2) * mp.ds(yfine))))
-        hole = b * np.linspace(0.0, 1 - 1e-3, 12)
-        ro = np.concatenate([hole, a * RHO_GAP])
-        ue = fa.elastic_outside(Q, a, b, ro) @ lev.coef
-        i = np.arange(Q + 1)
-        ri = mp.s(np.cos((i + 0.5) * np.pi / (Q + 1)))
-        ui = fa.elastic_inside(Q, a, b, ri) @ lev.coef
-    rr = np.concatenate([ro, ri])
-    ut = hist.displacement(rr, n) if thermal else np.zeros(rr.size)
-    gap = ue - ut[:ro.size] - 3.0 / (8.0 * a0) * (lev.d0 - ro ** 2 / (2 * a0 ** 2))
-    res = ui - ut[ro.size:] - 3.0 / (8.0 * a0) * (lev.d0 - ri ** 2 / (2 * a0 ** 2))
-    return abs(load - 1.0), pmin, float(np.min(gap)), float(np.max(np.abs(res)))

@@ -29,6 +29,11 @@ class Result:
         ``T(r, t) / T0`` series for each requested radius ``r`` (empty if none requested).
     pressure : dict[float, tuple[ndarray, ndarray]]
         ``(r, p)`` at each requested time (the stored snapshot closest to it).
+    regions : list of tuple
+        Contact region per time level: a sorted tuple of intervals ``(r_in, r_out)``
+        (``r_in = 0`` for a central disk); ``a`` is the last ``r_out`` and ``b`` the first
+        ``r_in`` (:mod:`bie_solver.regions`).  Schemes that track only ``a`` and ``b`` get
+        the disk or annulus they describe.
     stats : dict
         Cost counters: ``wall_s``, ``steps``, ``rings``, ``unknowns``, ``solves``,
         ``radius_iterations`` (total and max per step), plus scheme-specific entries.
@@ -43,6 +48,12 @@ class Result:
     temperature: dict = field(default_factory=dict)
     pressure: dict = field(default_factory=dict)
     stats: dict = field(default_factory=dict)
+    regions: list | None = None
+
+    def __post_init__(self):
+        if self.regions is None:
+            self.regions = [((0.0, float(a)),) if b <= 0 else ((float(b), float(a)),)
+                            for a, b in zip(self.a, self.b)]
 
     def to_json(self) -> dict:
         """Serialisable dict following the ``--json`` contract of architecture.md."""
@@ -54,11 +65,14 @@ class Result:
             "t": self.t.tolist(),
             "a": self.a.tolist(),
             "b": self.b.tolist(),
+            "regions": [[[float(lo), float(hi)] for lo, hi in reg] for reg in self.regions],
             "delta0": self.delta0.tolist(),
             "T_center": self.temperature[0.0].tolist() if 0.0 in self.temperature else None,
             "temperature": {repr(float(r)): v.tolist() for r, v in self.temperature.items()},
             "pressure": {repr(float(tp)): {"r": rp[0].tolist(), "p": rp[1].tolist()}
                          for tp, rp in self.pressure.items()},
-            "stats": {k: (v.item() if hasattr(v, "item") else v) for k, v in self.stats.items()},
+            "stats": {k: (v.item() if hasattr(v, "item") else
+                          [list(e) for e in v] if k == "events" else v)
+                      for k, v in self.stats.items()},
         }
         return out

@@ -268,6 +268,9 @@ def test_a0_10_centre_separates_into_an_annulus():
     assert np.all(res.b < res.a)
     st = res.stats
     assert st["annulus_steps"] == on.sum()
+    assert [e[1] for e in st["events"]] == ["centre-opens", "centre-closes"]
+    assert all(reg == ((b, a),) if b > 0 else reg == ((0.0, a),)
+               for reg, a, b in zip(res.regions, res.a, res.b))
     assert min(st["per_step_min_pressure"]) >= 0.0
     gap = np.array(st["per_step_min_gap"])                 # hole and outside
     resid = np.array(st["per_step_residual"])
@@ -330,42 +333,29 @@ def test_edge_search_failures_are_solver_errors():
 
 
 def test_a0_15_separated_ring_then_annulus():
-    """Measured here (not in physics.md): for a0 = 15 the disk solution first pulls on an
-    inner ring while the centre presses (t ~ 5.3): contact = disk + annulus; the inner disk
-    shrinks and is lost (t ~ 6.7): an annulus.  Every level keeps p >= 0, gap >= 0 to the
-    equation's residual in the separated ring and outside, and the load."""
+    """Measured here (docs/verification.md): for a0 = 15 a ring separates inside the disk
+    while the centre presses (t ~ 5.3): contact = disk + ring; the inner disk shrinks and
+    vanishes (t ~ 6.7): an annulus.  Every level keeps p >= 0, gap >= 0 to the equation's
+    residual in the separated ring and outside, and the load."""
     res = bie_solver.solve(a0=15.0, t_end=7.0, method="fast", dt=0.1, rings=12,
                            pressure_times=(6.0,))
     st = res.stats
-    ring = np.array(st["separated_ring"])
-    on = ring[:, 0] > 0
-    assert st["ring_steps"] == on.sum() >= 5
-    assert 4.8 <= res.t[on][0] <= 5.8 and np.all(res.b[on] == 0)
-    assert np.all((ring[on, 0] < ring[on, 1]) & (ring[on, 1] < res.a[on]))
-    assert st["annulus_steps"] >= 1 and res.b[-1] > 0 and res.t[on][-1] < 7.0
+    two = np.array([len(reg) == 2 and reg[0][0] == 0.0 for reg in res.regions])
+    assert st["ring_steps"] == two.sum() >= 5
+    assert 4.8 <= res.t[two][0] <= 5.8 and np.all(res.b[two] == 0)
+    kinds = [e[1] for e in st["events"]]
+    assert kinds[:2] == ["ring-separates", "interval-vanishes"], st["events"]
+    t_sep = st["events"][0][0]
+    assert res.t[two][0] - 0.1 <= t_sep <= res.t[two][0]      # located inside its step
+    assert st["annulus_steps"] >= 1 and res.b[-1] > 0 and res.t[two][-1] < 7.0
     assert min(st["per_step_min_pressure"]) >= 0.0
     gap, resid = np.array(st["per_step_min_gap"]), np.array(st["per_step_residual"])
     assert np.all(gap >= -2 * resid), (gap.min(), resid.max())
     assert max(st["per_step_equilibrium_error"]) <= 1e-12
     r, p = res.pressure[6.0]
-    k = int(round(6.0 / 0.1))
-    assert np.all(p[(r > ring[k, 0] + 1e-9) & (r < ring[k, 1] - 1e-9)] == 0)
+    (_, a1), (b2, _) = res.regions[int(round(6.0 / 0.1))]
+    assert np.all(p[(r > a1 + 1e-9) & (r < b2 - 1e-9)] == 0)
     assert p[0] > 0 and np.all(p >= 0)
-
-
-def test_unsupported_topology_is_a_named_solver_error():
-    """A pull on an inner ring found where no ring exists is an error naming the time."""
-    from bie_solver import fast
-    M = 6
-    c = np.zeros(M)
-    c[0], c[1] = 1.0, 2.0                 # p w = 1 + 2 P2(w) > 0: nothing pulls
-    lev = fs.Level("disk", 1.0, 0.0, c, 1.0, None)
-    with pytest.raises(SolverError, match=r"t = 6.3"):
-        fast._pull_ring(lev, 6.3)
-    with pytest.raises(SolverError, match=r"t = 6.3 .*ring"):
-        c2 = c.copy()
-        c2[2] = 2.6                       # dips below 0 inside while p(0) > 0
-        fast._first_zero(fs.Level("disk", 1.0, 0.0, c2, 1.0, None), 6.3)
 
 
 def test_large_steps_stay_robust():
