@@ -38,6 +38,7 @@ from .contact_region import solve_contact
 from .elastic import ring_displacement
 from .checks import CONDITION_BOUND  # noqa: F401  (documented bound; solve() warns above it)
 from .errors import InputError, SolverError
+from .regions import classify, from_flags
 from .result import Result
 from .thermal_hankel import HankelHistory
 from .thermal_kernels import disp_ring_matrix, temp_ring_matrix
@@ -171,6 +172,8 @@ def solve_paper(a0: float, t_end: float, dt: float | None = None, rings: int | N
     t = np.linspace(0.0, t_end, steps + 1)
     a_out, b_out, d_out = np.empty(steps + 1), np.empty(steps + 1), np.empty(steps + 1)
     a_out[0], b_out[0], d_out[0] = a0, 0.0, 1.0
+    regions: list = [((0.0, float(a0)),)]
+    events: list = []
     temps = {float(r): np.zeros(steps + 1) for r in t_radii}
     want_p = sorted(set(float(x) for x in pressure_times))
     snap_index = {tp: int(np.argmin(np.abs(t - tp))) for tp in want_p}
@@ -235,6 +238,9 @@ def solve_paper(a0: float, t_end: float, dt: float | None = None, rings: int | N
             raise SolverError(f"non-finite solution at step {step} (t = {t[step]:.4g})")
         a_prev, b_prev = a_new, float(region[0])
         a_out[step], b_out[step], d_out[step] = a_new, b_prev, res.delta0
+        regions.append(from_flags(g.edges, res.active))
+        # ring-quantised: an event is known only to the level at which it shows
+        events.extend((float(t[step]), kind, r) for kind, r in classify(regions[-2], regions[-1]))
         if t_radii.size:
             cur = g.temp_now @ p if thermal else np.zeros(t_radii.size)
             past = hist.temperature(t_radii, t_field) if thermal else 0.0
@@ -270,10 +276,10 @@ def solve_paper(a0: float, t_end: float, dt: float | None = None, rings: int | N
                  dt=dt_used, extra_rings=extra, c_T=C_T, intervals=intervals,
                  xi_nodes=int(hist.xi.size) if hist is not None else 0,
                  equilibrium_residual_max=eq_max, pressure_min=p_min_all, gap_min=gap_min_all,
-                 **counters)
+                 events=events, **counters)
     if check:
         stats["checks"] = checks
     if keep_thermal:
         stats["thermal_term"] = thermal_term
     return Result(method="paper", a0=a0, t=t, a=a_out, b=b_out, delta0=d_out,
-                  temperature=temps, pressure=pressure, stats=stats)
+                  temperature=temps, pressure=pressure, stats=stats, regions=regions)

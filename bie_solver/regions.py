@@ -13,6 +13,8 @@ from __future__ import annotations
 
 from typing import Sequence
 
+import numpy as np
+
 Interval = tuple[float, float]
 Region = tuple[Interval, ...]
 
@@ -42,6 +44,23 @@ def make_region(edges: Sequence[float], central_disk: bool) -> Region:
     if len(e) % 2:
         raise ValueError(f"an edge list of a region needs pairs, got {e}")
     return tuple((e[i], e[i + 1]) for i in range(0, len(e), 2))
+
+
+def from_flags(edges: np.ndarray, active: np.ndarray) -> Region:
+    """Region of a ring grid: each run of active rings is one interval.
+
+    Parameters
+    ----------
+    edges : ndarray, shape (N + 1,)
+        Ring edges [a_cr], ``edges[0] = 0``.
+    active : ndarray of bool, shape (N,)
+        Whether each ring is in contact.
+    """
+    act = np.asarray(active, bool)
+    padded = np.concatenate([[False], act, [False]])
+    starts = np.flatnonzero(~padded[:-1] & padded[1:])
+    ends = np.flatnonzero(padded[:-1] & ~padded[1:])
+    return tuple((float(edges[i]), float(edges[j])) for i, j in zip(starts, ends))
 
 
 def outer_radius(region: Region) -> float:

@@ -183,3 +183,15 @@ def test_step_cap_and_condition_reported():
         bie_solver.solve(a0=5.0, t_end=100.0, dt=1e-7, method="paper")
     res = bie_solver.solve(a0=5.0, t_end=0.1, dt=0.05, rings=10, method="paper")
     assert 1.0 <= res.stats["condition_max"] < 1e8
+
+
+def test_paper_regions_are_runs_of_active_rings():
+    """a0 = 10: the ring-quantised region is an annulus while the centre is open, every
+    edge is a ring edge, and the events are the centre opening then closing."""
+    res = bie_solver.solve(10.0, 5.0, method="paper", dt=0.05, rings=20)
+    assert len(res.regions) == res.t.size
+    for reg, a, b in zip(res.regions, res.a, res.b):
+        assert reg[-1][1] == a and reg[0][0] == b
+    assert [e[1] for e in res.stats["events"]] == ["centre-opens", "centre-closes"]
+    t_open = res.stats["events"][0][0]
+    assert 3.2 <= t_open <= 3.9 and res.b[int(round(t_open / 0.05))] > 0
