@@ -27,9 +27,31 @@ Rules (also printed in the report):
 * **p(r)**: at each requested time, both profiles (zero outside their support) on a common
   uniform radial grid of ``N_R`` points over ``[0, max a]``; relative L2 difference with the
   area weight ``r dr``, and the signed relative difference of the peak value.
+* **Contact regions** (any shape: a sorted tuple of disjoint intervals ``(r_in, r_out)``
+  per level, ``r_in = 0.0`` for a central disk). On the common grid each solver's region is
+  its own level there (shared levels), else its edges interpolated linearly between the
+  bracketing levels when those have the same number of intervals, else its nearest level.
+  *Count*: the number of intervals must agree at every level except within one step (the
+  larger local step of the two solvers) of an event of either solver; reported: the
+  disagreeing levels and the first one. *Edges*: where the counts agree, edges are matched
+  by order (edge ``2k-1`` inner, ``2k`` outer edge of interval ``k``); per edge the max
+  ``|r_test - r_ref|`` [a_cr] over all those levels (judged), and beside it the max away
+  from events (an edge born at an event grows like ``sqrt(t - t_e)``, so next to the event
+  its difference mostly reflects the event times). *Events* ``(t, kind, r)``: the same kinds
+  in the same order (events of one step ordered by kind, :func:`canonical_order`), each
+  pair of times compared in steps of the larger local step of the two solvers (infinitely
+  many steps when the sequences differ).
+* **Regions of older results**: a result without ``regions`` (stored before the solvers
+  reported them) gets them from ``a`` and ``b`` (a disk if ``b <= B_EPS``, else the
+  annulus ``(b, a)``), split by the gap ``stats["separated_ring"]`` where the fast BIE
+  scheme recorded one; a result without ``stats["events"]`` gets its events read off its
+  regions by :func:`region_events`. A present ``regions`` field is always used as it is,
+  and each series records where its regions and events came from (``provenance``), which
+  the report prints.
 """
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -40,7 +62,14 @@ T_TINY = 0.05    # T counts as tiny below this fraction of the reference's peak
 N_R = 401        # points of the common radial grid
 MIN_SHARED = 10  # shared time levels needed to compare on them alone
 
-#: tolerance key -> (metric group, metric name, description)
+#: the event kinds of the solvers' ``stats["events"]`` contract, in the order used to sort
+#: simultaneous events at the same radius
+EVENT_KINDS = ("centre-opens", "centre-closes", "ring-separates", "contact-appears",
+               "interval-vanishes", "merge")
+Region = tuple[tuple[float, float], ...]
+Event = tuple[float, str, float]
+
+#: tolerance key -> (metric group, metric name)
 CHECKS: dict[str, tuple[str, str]] = {
     "radius_rel": ("radius", "max_rel"),
     "radius_rms_rel": ("radius", "rms_rel"),
@@ -49,12 +78,21 @@ CHECKS: dict[str, tuple[str, str]] = {
     "pressure_rel_l2": ("pressure", "max_rel_l2"),
     "pressure_peak_rel": ("pressure", "max_abs_peak_rel"),
     "approach_abs": ("approach", "max_abs_increment"),
+    "region_count": ("regions", "count_mismatch"),
+    "edge_abs": ("regions", "edge_max_abs"),
+    "event_time_steps": ("regions", "event_max_steps"),
 }
 
 
 @dataclass
 class Series:
-    """One solver's dimensionless solution (the neutral form metrics and reports use)."""
+    """One solver's dimensionless solution (the neutral form metrics and reports use).
+
+    ``t`` in k t/a_cr^2; ``a``, ``b`` and the edges of ``regions`` in a_cr; ``events`` as
+    ``(t, kind, r)`` with ``kind`` in :data:`EVENT_KINDS`. Without ``regions`` they are
+    derived from ``a`` and ``b`` (see the module notes); without ``events`` they come from
+    ``stats["events"]``, else from the regions. ``provenance`` says which, per field.
+    """
 
     label: str
     t: np.ndarray
@@ -64,6 +102,39 @@ class Series:
     temperature: dict[float, np.ndarray] = field(default_factory=dict)
     pressure: dict[float, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
     stats: dict[str, Any] = field(default_factory=dict)
+    regions: list[Region] | None = None
+    events: list[Event] | None = None
+    provenance: dict[str, str] = field(default_factory=dict)
+
+    def __post_init__(self):
+        self._init_regions()
+        self._init_events()
+
+    def _init_regions(self) -> None:
+        """The solver's regions, checked; without them the documented fallback."""
+        if self.regions is None:
+            self.regions, how = regions_from_radii(self.a, self.b,
+                                                   self.stats.get("separated_ring"))
+            self.provenance.setdefault("regions", how)
+        else:
+            self.regions = [check_region(reg, f"{self.label}: regions[{i}]")
+                            for i, reg in enumerate(self.regions)]
+            self.provenance.setdefault("regions", "solver")
+        if len(self.regions) != len(self.t):
+            raise ValueError(f"{self.label}: {len(self.regions)} regions for {len(self.t)} "
+                             "time levels (one region per level expected)")
+
+    def _init_events(self) -> None:
+        """Events given, else ``stats["events"]``, else read off the regions."""
+        if self.events is None and self.stats.get("events") is not None:
+            self.events = self.stats["events"]
+        if self.events is None:
+            self.events = region_events(self.t, self.regions)
+            self.provenance.setdefault("events", "derived from the regions")
+        else:
+            self.events = [_event(e, f"{self.label}: events[{i}]")
+                           for i, e in enumerate(self.events)]
+            self.provenance.setdefault("events", "solver")
 
     @classmethod
     def from_result(cls, label: str, res) -> "Series":
@@ -80,10 +151,16 @@ class Series:
         return cls(label=label, t=arr(get("t")), a=arr(get("a")), b=arr(get("b")),
                    delta0=arr(get("delta0")),
                    temperature={float(r): arr(v) for r, v in (get("temperature") or {}).items()},
-                   pressure=pressure, stats=dict(get("stats") or {}))
+                   pressure=pressure, stats=dict(get("stats") or {}),
+                   regions=get("regions"), events=get("events"),
+                   provenance=dict(get("provenance") or {}))
 
     def to_json(self) -> dict[str, Any]:
-        """Plain lists; keys of the dicts as repr strings of floats."""
+        """Plain lists; keys of the dicts as repr strings of floats.
+
+        ``regions``: one list per level of ``[r_in, r_out]`` pairs; ``events``: a list of
+        ``[t, kind, r]``.
+        """
         def lst(x):
             return None if x is None else np.asarray(x, dtype=float).tolist()
         return {"label": self.label, "t": lst(self.t), "a": lst(self.a), "b": lst(self.b),
@@ -91,6 +168,9 @@ class Series:
                 "temperature": {repr(r): lst(v) for r, v in self.temperature.items()},
                 "pressure": {repr(tp): {"r": lst(r), "p": lst(p)}
                              for tp, (r, p) in self.pressure.items()},
+                "regions": [[list(iv) for iv in reg] for reg in self.regions],
+                "events": [list(e) for e in self.events],
+                "provenance": dict(self.provenance),
                 "stats": _plain(self.stats)}
 
 
@@ -105,6 +185,268 @@ def _plain(obj):
     if isinstance(obj, np.generic):
         return obj.item()
     return obj
+
+
+# ------------------------------------------------------------------------------ regions
+def check_region(reg, where: str) -> Region:
+    """A region as a tuple of float pairs, checked against the contract.
+
+    Parameters
+    ----------
+    reg : sequence of (r_in, r_out)
+        Intervals [a_cr]: ``0 <= r_in < r_out``, ascending and disjoint (a lone
+        zero-width interval is allowed: an axis point carrying no load).
+    where : str
+        Names the level in the error message.
+
+    Raises
+    ------
+    ValueError
+        One line naming ``where`` and the offending intervals.
+    """
+    try:
+        out = tuple((float(lo), float(hi)) for lo, hi in reg)
+    except (TypeError, ValueError):
+        raise ValueError(f"{where}: not a sequence of (r_in, r_out) pairs: {reg!r}") from None
+    finite = bool(out) and all(np.isfinite([x for iv in out for x in iv]))
+    widths = all(lo < hi for lo, hi in out) or (len(out) == 1 and out[0][0] == out[0][1])
+    disjoint = all(x[1] < y[0] for x, y in itertools.pairwise(out))
+    if not (finite and out[0][0] >= 0.0 and widths and disjoint):
+        raise ValueError(f"{where}: intervals must be finite, 0 <= r_in < r_out, ascending "
+                         f"and disjoint, got {out!r}")
+    return out
+
+
+def _event(e, where: str) -> Event:
+    """``(t, kind, r)`` with a known kind (a new kind would silently fail to match)."""
+    try:
+        t, kind, r = e
+        t, r = float(t), float(r)
+    except (TypeError, ValueError):
+        raise ValueError(f"{where}: an event is (t, kind, r), got {e!r}") from None
+    if kind not in EVENT_KINDS:
+        raise ValueError(f"{where}: unknown event kind {kind!r} (known: {', '.join(EVENT_KINDS)})")
+    return t, str(kind), r
+
+
+def regions_from_radii(a, b=None, separated_ring=None) -> tuple[list[Region], str]:
+    """Regions of a result that has none, from ``a`` and ``b`` [a_cr] (the fallback).
+
+    A disk ``((0, a),)`` where ``b <= B_EPS``, else the annulus ``((b, a),)``; where the
+    fast BIE scheme recorded a separated ring ``(g_in, g_out)`` (``stats["separated_ring"]``,
+    zeros where there is none) inside it, the region is split by that gap.
+
+    Returns
+    -------
+    regions : list of tuple
+        One region per level.
+    source : str
+        How they were derived (for ``Series.provenance``).
+    """
+    a = np.asarray(a, float)
+    b = np.zeros_like(a) if b is None else np.asarray(b, float)
+    gaps = None
+    if separated_ring is not None and np.shape(separated_ring) == (len(a), 2):
+        gaps = np.asarray(separated_ring, float)
+    out, split = [], False
+    for i in range(len(a)):
+        lo = float(b[i]) if b[i] > B_EPS else 0.0
+        g = gaps[i] if gaps is not None else (0.0, 0.0)
+        if lo < g[0] < g[1] < a[i]:
+            out.append(((lo, float(g[0])), (float(g[1]), float(a[i]))))
+            split = True
+        else:
+            out.append(((lo, float(a[i])),))
+    return out, "derived from a, b" + (" and stats['separated_ring']" if split else "")
+
+
+def _overlap(x, y) -> bool:
+    return min(x[1], y[1]) > max(x[0], y[0])
+
+
+def transition(old: Region, new: Region) -> list[tuple[str, float]]:
+    """Topology events between two consecutive regions, ``(kind, r)`` ascending in r.
+
+    Intervals are matched by overlap and every condition that holds is reported: an old
+    interval overlapping no new one vanished (r: its middle), a new one overlapping no old
+    one appeared (its middle), an old one overlapping two new ones separated (the middle of
+    the new gap), a new one overlapping two old ones is a merge (the middle of the closed
+    gap), and the first r_in leaving / returning to 0 is centre-opens / centre-closes
+    (r = 0). So a central disk vanishing beside an outer ring is both interval-vanishes and
+    centre-opens.
+    """
+    out = []
+    for i in old:
+        kids = [j for j in new if _overlap(i, j)]
+        out += [("interval-vanishes", 0.5 * (i[0] + i[1]))] if not kids else []
+        out += [("ring-separates", 0.5 * (x[1] + y[0])) for x, y in itertools.pairwise(kids)]
+    for j in new:
+        parents = [i for i in old if _overlap(i, j)]
+        out += [("contact-appears", 0.5 * (j[0] + j[1]))] if not parents else []
+        out += [("merge", 0.5 * (x[1] + y[0])) for x, y in itertools.pairwise(parents)]
+    centre_old, centre_new = old[0][0] == 0.0, new[0][0] == 0.0
+    if centre_old != centre_new:
+        out.append(("centre-opens" if centre_old else "centre-closes", 0.0))
+    return sorted(out, key=lambda e: (e[1], EVENT_KINDS.index(e[0])))
+
+
+def region_events(t, regions: list[Region]) -> list[Event]:
+    """Events read off a series' own levels: each at the first level that shows it."""
+    return [(float(t[i]), kind, r) for i in range(1, len(regions))
+            for kind, r in transition(regions[i - 1], regions[i])]
+
+
+def regions_on_grid(g: np.ndarray, t: np.ndarray, regions: list[Region]) -> list[Region]:
+    """A series' regions on the levels ``g`` [k t/a_cr^2] (see the module notes).
+
+    Shared levels are taken as they are; between two levels with the same number of
+    intervals the edges are interpolated linearly (as b(t) is), otherwise the nearer
+    level is taken, because a region cannot be interpolated across a topology change.
+    """
+    t = np.asarray(t, float)
+    if len(t) < 2:
+        return [regions[0]] * len(g)
+    eps = 1e-9 * max(abs(t[-1]), 1.0)
+    out = []
+    for x in g:
+        j = int(np.clip(np.searchsorted(t, x), 1, len(t) - 1))
+        r0, r1 = regions[j - 1], regions[j]
+        w = float(np.clip((x - t[j - 1]) / (t[j] - t[j - 1]), 0.0, 1.0))
+        if abs(t[j] - x) <= eps or abs(t[j - 1] - x) <= eps or len(r0) != len(r1):
+            out.append(r1 if w >= 0.5 else r0)
+        else:
+            out.append(tuple((p0 + w * (p1 - p0), q0 + w * (q1 - q0))
+                             for (p0, q0), (p1, q1) in zip(r0, r1)))
+    return out
+
+
+def edge_name(k: int) -> str:
+    """``edge 3 (inner edge of interval 2)`` for the 0-based edge index ``k``."""
+    return f"edge {k + 1} ({'inner' if k % 2 == 0 else 'outer'} edge of interval {k // 2 + 1})"
+
+
+def _near_events(g: np.ndarray, ref: Series, test: Series) -> np.ndarray:
+    """Levels within one step (the larger local step of the two) of an event of either."""
+    ev_t = np.array([e[0] for e in ref.events + test.events])
+    if not len(ev_t):
+        return np.zeros(len(g), bool)
+    step = np.array([max(_local_step(ref.t, x), _local_step(test.t, x)) for x in g])
+    return np.min(np.abs(g[:, None] - ev_t[None, :]), axis=1) <= step * (1 + 1e-9)
+
+
+def _count_check(g, near, rr, rt) -> dict[str, Any]:
+    """Interval counts per level, except at the levels ``near`` an event."""
+    n_ref = np.array([len(x) for x in rr])
+    n_test = np.array([len(x) for x in rt])
+    bad = np.nonzero((n_ref != n_test) & ~near)[0]
+    first = None if not len(bad) else {"t": float(g[bad[0]]), "count_ref": int(n_ref[bad[0]]),
+                                       "count_test": int(n_test[bad[0]])}
+    return {"count_mismatch": len(bad), "levels_judged": int((~near).sum()),
+            "levels_near_events": int(near.sum()), "first_mismatch": first,
+            "mismatch_t": g[bad].tolist()}
+
+
+def _edge_check(g, near, rr, rt) -> dict[str, Any]:
+    """Per edge (matched by order where the counts agree) the max |difference| [a_cr].
+
+    Every such level is judged. ``max_abs_away`` leaves out the levels ``near`` an event
+    beside it: an edge born at an event moves like ``sqrt(t - t_e)``, so there its
+    difference mostly says where inside the step each solver put the event.
+    """
+    edges: dict[str, dict[str, Any]] = {}
+    for x, close, reg_r, reg_t in zip(g, near, rr, rt):
+        if len(reg_r) != len(reg_t):
+            continue
+        er = [v for iv in reg_r for v in iv]
+        et = [v for iv in reg_t for v in iv]
+        for k, (u, v) in enumerate(zip(er, et)):
+            e = edges.setdefault(edge_name(k), {"max_abs": -1.0, "t_at_max": None,
+                                                "near_event": False, "max_abs_away": 0.0,
+                                                "levels": 0})
+            e["levels"] += 1
+            if abs(v - u) > e["max_abs"]:
+                e.update(max_abs=abs(v - u), t_at_max=float(x), near_event=bool(close))
+            if not close:
+                e["max_abs_away"] = max(e["max_abs_away"], abs(v - u))
+    worst = max(edges, key=lambda k: edges[k]["max_abs"], default=None)
+    return {"edges": edges, "edge_max_abs": None if worst is None else edges[worst]["max_abs"],
+            "edge_max_abs_away": max((e["max_abs_away"] for e in edges.values()), default=None),
+            "worst_edge": worst}
+
+
+def canonical_order(events: list[Event], t: np.ndarray) -> list[Event]:
+    """Events by time, those of one step (within the local step of the first) by kind.
+
+    Two conditions met in one step (a central disk lost beside a ring: interval-vanishes
+    and centre-opens) have no physical order, and solvers list them differently (by time
+    inside the step, by radius, by name), so they are put in the order of
+    :data:`EVENT_KINDS` before the sequences are compared.
+    """
+    out, group = [], []
+    for e in sorted(events, key=lambda e: e[0]):
+        if group and e[0] - group[0][0] > _local_step(t, group[0][0]) * (1 + 1e-9):
+            out += sorted(group, key=lambda g: EVENT_KINDS.index(g[1]))
+            group = []
+        group.append(e)
+    return out + sorted(group, key=lambda g: EVENT_KINDS.index(g[1]))
+
+
+def _event_check(ref: Series, test: Series, t_lo: float, t_hi: float) -> dict[str, Any]:
+    """Pairs of events in order; their time differences in (larger local) steps."""
+    eps = 1e-9 * max(abs(t_hi), 1.0)
+
+    def inside(ev):
+        return [e for e in ev if t_lo - eps <= e[0] <= t_hi + eps]
+    er = canonical_order(inside(ref.events), ref.t)
+    et = canonical_order(inside(test.events), test.t)
+    pairs = []
+    for (tr, kr, r_r), (tt, kt, r_t) in zip(er, et):
+        step = max(_local_step(ref.t, tr), _local_step(test.t, tt))
+        pairs.append({"kind_ref": kr, "kind_test": kt, "t_ref": tr, "t_test": tt,
+                      "r_ref": r_r, "r_test": r_t, "dt": abs(tt - tr), "step": step,
+                      "steps": abs(tt - tr) / step})
+    same = [e[1] for e in er] == [e[1] for e in et]
+    steps = max((p["steps"] for p in pairs), default=0.0) if same else float("inf")
+    return {"events_ref": er, "events_test": et, "event_pairs": pairs, "sequence_ok": same,
+            "event_max_steps": steps, "event_max_dt": max((p["dt"] for p in pairs), default=0.0)}
+
+
+def region_metrics(ref: Series, test: Series) -> dict[str, Any]:
+    """Interval counts, edges and events of the two contact regions (module notes)."""
+    g = common_grid(ref.t, test.t)
+    rr = regions_on_grid(g, ref.t, ref.regions)
+    rt = regions_on_grid(g, test.t, test.regions)
+    near = _near_events(g, ref, test)
+    m = {"provenance": {ref.label: dict(ref.provenance), test.label: dict(test.provenance)},
+         **_count_check(g, near, rr, rt), **_edge_check(g, near, rr, rt),
+         **_event_check(ref, test, float(g[0]), float(g[-1]))}
+    first = m["first_mismatch"]
+    names = {ref.label: [e[1] for e in m["events_ref"]], test.label: [e[1] for e in m["events_test"]]}
+    m["where"] = {
+        "count_mismatch": "" if first is None else
+        f"first at t = {first['t']:.4g}: {first['count_ref']} vs {first['count_test']} intervals",
+        "edge_max_abs": _edge_where(m),
+        "event_max_steps": _event_where(m, names)}
+    return m
+
+
+def _edge_where(m: dict[str, Any]) -> str:
+    if m["worst_edge"] is None:
+        return ""
+    e = m["edges"][m["worst_edge"]]
+    return f"{m['worst_edge']}, t = {e['t_at_max']:.4g}" + (
+        f" (within one step of an event; away from events {m['edge_max_abs_away']:.3g})"
+        if e["near_event"] else "")
+
+
+def _event_where(m: dict[str, Any], names: dict[str, list[str]]) -> str:
+    if not m["sequence_ok"]:
+        return "event sequences differ: " + "; ".join(
+            f"{lab}: {', '.join(k) or 'none'}" for lab, k in names.items())
+    if not m["event_pairs"]:
+        return ""
+    p = max(m["event_pairs"], key=lambda q: q["steps"])
+    return f"{p['kind_ref']} at t = {p['t_ref']:.4g} vs {p['t_test']:.4g}"
 
 
 # ---------------------------------------------------------------------------- time grid
@@ -295,6 +637,7 @@ def compare(ref: Series, test: Series, tolerances: dict[str, float], *,
         metrics["radius"] = radius_metrics(ref, test)
         if ref.b is not None and test.b is not None:
             metrics["inner_radius"] = inner_radius_metrics(ref, test)
+        metrics["regions"] = region_metrics(ref, test)
     if ref.temperature and test.temperature:
         metrics["temperature"] = temperature_metrics(ref, test)
     if pressure_times and ref.pressure and test.pressure:
@@ -316,8 +659,10 @@ def verdict(metrics: dict[str, Any], tolerances: dict[str, float]) -> dict[str, 
             continue
         ok = bool(value <= tol)
         checks[key] = {"value": value, "tolerance": tol, "pass": ok,
-                       "excess": 0.0 if ok else value / tol - 1.0,
-                       "where": _where(metrics[group], name)}
+                       "excess": _excess(value, tol, ok), "where": _where(metrics[group], name)}
+        if checks[key]["excess"] is None:   # no ratio to print: say what was measured
+            checks[key]["note"] = f"{value:g} where at most {tol:g} is allowed" + \
+                (f" ({checks[key]['where']})" if checks[key]["where"] else "")
     ir = metrics.get("inner_radius")
     if ir and (ir["events_ref"] or ir["events_test"]):
         checks["annulus_timing"] = {
@@ -330,8 +675,18 @@ def verdict(metrics: dict[str, Any], tolerances: dict[str, float]) -> dict[str, 
             "failed": [k for k, c in checks.items() if c["pass"] is False]}
 
 
+def _excess(value: float, tol: float, ok: bool) -> float | None:
+    """value/tol - 1 of a failed check; None when that ratio means nothing (a tolerance
+    of 0, as for region_count, or an unmatched event sequence, whose value is inf)."""
+    if ok:
+        return 0.0
+    return value / tol - 1.0 if tol > 0 and np.isfinite(value) else None
+
+
 def _where(m: dict[str, Any], name: str) -> str:
     """Where a worst value occurs, for messages ("t = 2.58", "r = 0.0, t = 0.01")."""
+    if isinstance(m.get("where"), dict):
+        return m["where"].get(name, "")
     if "t_at_max" in m:
         return f"t = {m['t_at_max']:.4g}"
     if "radii" in m:

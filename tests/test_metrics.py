@@ -163,3 +163,27 @@ def test_non_nested_grids_compare_on_shared_levels():
     # beyond the first interval (where sqrt(t) defeats any polynomial) 10x better than lines
     assert rel[1:].max() < 0.1 * lin_rel[1:].max()
     np.testing.assert_array_equal(on_grid(t2[::2], t2, f(t2)), f(t2)[::2])  # exact at shared levels
+
+
+def test_region_metrics_of_an_annulus_agree_with_the_b_metrics():
+    """Regions derived from a and b: two implementations of one annulus check agree."""
+    ref = make("bie", 0.02, b_window=(0.6, 1.2))
+    test = make("fem", 0.02, scale=1.01, b_window=(0.6, 1.2), shift=0.02)
+    m = compare(ref, test, {})["metrics"]
+    g, ir = m["regions"], m["inner_radius"]
+    assert g["edges"]["edge 1 (inner edge of interval 1)"]["max_abs"] == pytest.approx(ir["max_abs"])
+    assert [e[1] for e in g["events_ref"]] == ["centre-opens", "centre-closes"]
+    assert [(p["t_ref"], p["t_test"]) for p in g["event_pairs"]] == \
+        [(pytest.approx(p["t_ref"]), pytest.approx(p["t_test"])) for p in ir["event_pairs"]]
+    assert g["event_max_steps"] == pytest.approx(1.0) and ir["timing_ok"]
+    # the outer edge is a: 1% of 5 - 1.7 t, largest at t = 0
+    assert g["edges"]["edge 2 (outer edge of interval 1)"]["max_abs"] == pytest.approx(0.05)
+    assert g["count_mismatch"] == 0
+
+
+def test_zero_tolerance_failure_has_a_note_not_a_ratio():
+    v = verdict({"regions": {"count_mismatch": 3, "where": {"count_mismatch": "first at t = 1"}}},
+                {"region_count": 0})
+    c = v["checks"]["region_count"]
+    assert c["pass"] is False and c["excess"] is None
+    assert c["note"] == "3 where at most 0 is allowed (first at t = 1)"
