@@ -133,7 +133,8 @@ def fem_to_dimensionless(res: Any, prm: Any) -> dict:
     ----------
     res : fem_reference.Result
         ``t`` [s], ``a`` [m], ``b`` [m], ``approach`` [m], ``temperature`` {r [m]: T [K]},
-        ``pressure`` {t [s]: (r [m], p [Pa])}.
+        ``pressure`` {t [s]: (r [m], p [Pa])}; when present, ``regions`` (per level a
+        tuple of ``(r_in, r_out)`` [m]) and ``stats["events"]`` (``(t [s], kind, r [m])``).
     prm : fem_reference.Parameters or dict
         The SI inputs of the run (only the inputs are read; the scales are recomputed).
 
@@ -142,7 +143,10 @@ def fem_to_dimensionless(res: Any, prm: Any) -> dict:
     dict
         ``a0``; ``t`` = k t / a_cr^2; ``a``, ``b`` in a_cr; ``delta0`` = Delta / Delta(0);
         ``temperature`` {r/a_cr: T/T0}; ``T_center`` (T/T0 at r = 0 when it was requested,
-        else None); ``pressure`` {k t/a_cr^2: (r/a_cr, p a_cr^2/P)}; ``scales``.
+        else None); ``pressure`` {k t/a_cr^2: (r/a_cr, p a_cr^2/P)}; ``scales``; and, only
+        when the result has them, ``regions`` (edges in a_cr) and ``events``
+        (``(k t/a_cr^2, kind, r/a_cr)``). A result without them has no such keys, so that
+        the harness's documented fallback (regions from a and b) applies and says so.
     """
     import numpy as np
 
@@ -161,6 +165,14 @@ def fem_to_dimensionless(res: Any, prm: Any) -> dict:
                      for t, (r, p) in res.pressure.items()},
         "scales": s,
     }
+    regions = getattr(res, "regions", None)
+    if regions is not None:
+        out["regions"] = [tuple((float(lo) / acr, float(hi) / acr) for lo, hi in reg)
+                          for reg in regions]
+    events = (getattr(res, "stats", None) or {}).get("events")
+    if events is not None:
+        out["events"] = [(float(t) / s["time_scale"], kind, float(r) / acr)
+                         for t, kind, r in events]
     centre = [T for r, T in res.temperature.items() if float(r) == 0.0]
     out["T_center"] = np.asarray(centre[0], float) / s["T0"] if centre else None
     return out

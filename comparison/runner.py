@@ -42,6 +42,7 @@ PAPER = {"linear_slope_paper_unit": -0.425, "linear_slope": -0.425 * 4.0,
          "limit_radius": 1.0, "hertz_shape_limit": 0.783, "active_set_iterations": 5}
 _STALE = ("results.json", "report.html", "report.md", "figures/radius.png",
           "figures/pressure.png", "figures/temperature.png", "figures/radius_error.png",
+          "figures/contact_map.png",
           "figures/T_t*.png", "figures/von_mises_t*.png", "vtk/fields*.vtu", "vtk/fields*.pvd")
 #: the FE package's own a0 must equal the scene's (mapping and FE derive the scales apart)
 A0_CONSISTENCY = 1e-9
@@ -229,7 +230,9 @@ def _run_fem(scene, be, p, quiet, calls, out_dir, skipped):
     finally:
         close()
     d = mapping.fem_to_dimensionless(res, prm)
-    d["stats"] = getattr(res, "stats", {})
+    d["stats"] = dict(getattr(res, "stats", None) or {})
+    if "events" in d:   # the series is dimensionless throughout; SI events would mislead
+        d["stats"]["events"] = d["events"]
     s = Series.from_result("fem", d)
     s.temperature = _snap_keys(s.temperature, p["temperature_radii"])
     s.pressure = _snap_keys(s.pressure, p["pressure_times"])
