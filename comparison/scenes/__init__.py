@@ -23,7 +23,9 @@ Format (every key optional unless marked; times in ``k t / a_cr^2``, radii in ``
     [outputs]     radius = true, pressure_times = [..], temperature_radii = [..],
                   vtk = false (needs fem), vtk_times = [..] (default [t_end]), report = true
     [tolerances]  radius_rel, radius_rms_rel, inner_radius_abs, temperature_rel,
-                  pressure_rel_l2, pressure_peak_rel, approach_abs   (see TOLERANCE_KEYS)
+                  pressure_rel_l2, pressure_peak_rel, approach_abs,  (numbers in (0, 10])
+                  region_count (integer in [0, 200000]: levels), edge_abs (a_cr, (0, 10]),
+                  event_time_steps (steps, (0, 100])               (see TOLERANCE_KEYS)
 
 With SI physics the FE model gets exactly those parameters; with ``a0`` alone the runner
 maps it through :func:`comparison.mapping.parameters_for_a0` (steel-like material).
@@ -44,7 +46,7 @@ from comparison.errors import SceneError
 
 __all__ = ["Scene", "Physics", "BieSettings", "FemSettings", "Solvers", "Outputs",
            "Tolerances", "load_scene", "parse_scene", "shipped_scenes", "resolve_scene",
-           "BETA_PAPER", "TOLERANCE_KEYS"]
+           "BETA_PAPER", "TOLERANCE_KEYS", "TOLERANCE_RANGES"]
 
 #: the paper's rounded eigenvalue; a_cr is defined with it (physics.md, "Scales")
 BETA_PAPER = 1.566
@@ -58,6 +60,17 @@ TOLERANCE_KEYS: dict[str, str] = {
     "pressure_rel_l2": "relative L2 difference of p(r) at each requested time (worst)",
     "pressure_peak_rel": "relative difference of the pressure peak (worst time)",
     "approach_abs": "max absolute difference of Delta0(t) - Delta0(0) [Delta(0)]",
+    "region_count": "levels whose number of contact intervals differs (away from events)",
+    "edge_abs": "max absolute difference of any contact-region edge [a_cr]",
+    "event_time_steps": "max time difference of matched region events [time steps]",
+}
+
+#: allowed range per tolerance key: (kind, lo, hi), lower bound open for "number"; the
+#: others are numbers in (0, 10]. region_count counts levels (at most the BIE's 200 000
+#: steps); event_time_steps is in steps, and more than 100 would not be a timing check.
+TOLERANCE_RANGES: dict[str, tuple[str, float, float]] = {
+    "region_count": ("integer", 0, 200_000),
+    "event_time_steps": ("number", 0.0, 100.0),
 }
 
 #: a0 range of scenes and of `crosscheck fem`: the FE model is sized for it (above, the
@@ -301,6 +314,14 @@ def _outputs(cx: _Ctx, doc: dict, t_end: float) -> Outputs:
     return out
 
 
+def _tolerance(cx: _Ctx, key: str, value) -> float | int:
+    """One tolerance, checked against its range (:data:`TOLERANCE_RANGES`)."""
+    kind, lo, hi = TOLERANCE_RANGES.get(key, ("number", 0.0, 10.0))
+    if kind == "integer":
+        return cx.integer(f"[tolerances].{key}", value, int(lo), int(hi))
+    return cx.number(f"[tolerances].{key}", value, lo, hi)
+
+
 def parse_scene(text: str, source: str = "<scene>") -> Scene:
     """Parse and validate scene TOML ``text``; ``source`` names the file in messages.
 
@@ -329,7 +350,7 @@ def parse_scene(text: str, source: str = "<scene>") -> Scene:
     if outputs.vtk and solvers.fem is None:
         raise cx.fail("[outputs].vtk", "needs the FE solver ([solvers].fem): only it has fields")
     tol = cx.table(doc.get("tolerances", {}), "tolerances", set(TOLERANCE_KEYS))
-    tolerances = Tolerances({k: cx.number(f"[tolerances].{k}", v, 0.0, 10.0) for k, v in tol.items()})
+    tolerances = Tolerances({k: _tolerance(cx, k, v) for k, v in tol.items()})
     return Scene(name=name, description=description, source=source, physics=physics,
                  t_end=t_end, solvers=solvers, outputs=outputs, tolerances=tolerances, text=text)
 
