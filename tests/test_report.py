@@ -46,7 +46,7 @@ def test_report_files_and_figures(quick_run):
     outcome, res = quick_run
     out = outcome.out_dir
     keys = {f["key"] for f in res["report"]["figures"]}
-    assert {"radius", "pressure", "temperature", "radius_error"} <= keys
+    assert {"radius", "pressure", "temperature", "radius_error", "contact_map"} <= keys
     import matplotlib.image as mpimg
     for f in res["report"]["figures"]:
         img = mpimg.imread(out / f["file"])
@@ -77,6 +77,9 @@ def _numbers(res):
     nums += [fmt(m["radius"]["max_rel"]), fmt(m["radius"]["rms_rel"])]
     nums += [fmt(e["rel_l2"]) for e in m["pressure"]["times"].values()]
     nums += [fmt(e["max_rel"]) for e in m["temperature"]["radii"].values()]
+    g = m["regions"]
+    nums += [fmt(g["count_mismatch"]), fmt(g["event_max_steps"])]
+    nums += [fmt(e["max_abs"]) for e in g["edges"].values()]
     nums += [fmt(res["stats"][lab]["wall_s"]) for lab in ("bie", "fem")]
     nums += [fmt(res["stats"][lab]["steps"]) for lab in ("bie", "fem")]
     nums += [fmt(c["measured"]) for c in res["claims"] if c["measured"] is not None]
@@ -93,6 +96,9 @@ def test_report_numbers_match_results_json(quick_run, name):
     assert res["verdict"]["overall"].upper() in text
     assert "a0 - 1.7 t" in text                # the paper's law in our time unit is stated
     assert f"T_ref| >= {T_TINY:g}" in text.replace("&gt;", ">")   # the T rule is stated
+    assert "edge 2 (outer edge of interval 1)" in text         # every edge has its row
+    assert "derived from a, b" in text or "regions solver" in text   # the regions' source
+    assert "Contact map" in text                               # the figure's caption
     for c in res["claims"]:                    # every claim row is there
         assert html.escape(c["claim"]) in text if name.endswith("html") else c["claim"] in text
 

@@ -81,6 +81,8 @@ def metrics_table(res: dict[str, Any]) -> Table:
                        for e in b["event_pairs"]) or "no annulus in either solver"
         rows.append(["b(t)", "annulus open/close times (BIE vs FE)",
                      fmt(b["timing_ok"]), ev])
+    if "regions" in m:
+        rows += region_rows(m["regions"])
     if "temperature" in m:
         for r, e in m["temperature"]["radii"].items():
             rows.append([f"T(r={r})", "max relative difference (T not tiny)", fmt(e["max_rel"]),
@@ -95,6 +97,35 @@ def metrics_table(res: dict[str, Any]) -> Table:
     if "approach" in m:
         rows.append(["Delta0", "max |increment difference|", fmt(m["approach"]["max_abs_increment"]), ""])
     return "Agreement metrics (BIE is the reference)", ["quantity", "metric", "value", "detail"], rows
+
+
+SOLVER_NAMES = {"bie": "BIE", "fem": "FE"}
+
+
+def region_rows(g: dict[str, Any]) -> list[list[str]]:
+    """Rows of the contact-region metrics: counts, every edge, events, data source."""
+    first = g["first_mismatch"]
+    rows = [["regions", "interval-count mismatches (levels)", fmt(g["count_mismatch"]),
+             f"{g['levels_judged']} levels judged, {g['levels_near_events']} within one step "
+             "of an event not judged" + ("" if first is None else
+                                         f"; first at t = {fmt(first['t'])}: BIE "
+                                         f"{first['count_ref']}, FE {first['count_test']}")]]
+    for name, e in g["edges"].items():
+        rows.append(["regions", f"{name}: max |difference| [a_cr]", fmt(e["max_abs"]),
+                     f"at t = {fmt(e['t_at_max'])}" +
+                     (" (within one step of an event)" if e["near_event"] else "") +
+                     f"; away from events {fmt(e['max_abs_away'])}; {e['levels']} levels "
+                     "with equal counts"])
+    pairs = "; ".join(f"{p['kind_ref']} {fmt(p['t_ref'])} vs "
+                      f"{'' if p['kind_test'] == p['kind_ref'] else p['kind_test'] + ' '}"
+                      f"{fmt(p['t_test'])} ({fmt(p['steps'])} steps)" for p in g["event_pairs"])
+    rows.append(["regions", "events: max time difference [steps]", fmt(g["event_max_steps"]),
+                 (pairs or "no events in either solver") +
+                 ("" if g["sequence_ok"] else f"; {g['where']['event_max_steps']}")])
+    src = "; ".join(f"{SOLVER_NAMES.get(lab, lab)}: regions {p['regions']}, events "
+                    f"{p['events']}" for lab, p in g["provenance"].items())
+    rows.append(["regions", "where the regions come from", "–", src])
+    return rows
 
 
 COST_KEYS = ("wall_s", "steps", "unknowns", "rings", "dofs", "solves", "factorisations",
@@ -146,6 +177,20 @@ def notes(res: dict[str, Any]) -> list[str]:
         "relative L2 with the area weight r dr; peak difference relative to the BIE peak.",
         "Delta0: compared as increments Delta0(t) - Delta0(0), and only with an approach_abs "
         "tolerance (the half-space approach grows like ln t; the FE body has its own compliance).",
+        ("Contact regions: sorted disjoint intervals (r_in, r_out) per level [a_cr]. The "
+         "interval counts must agree at every common level except within one step (the larger "
+         "of the two solvers' local steps) of an event of either solver; where they agree, "
+         "edges are matched by order (edge 2k-1 inner, 2k outer edge of interval k) and their "
+         "max |difference| over those levels is judged, the max away from events shown beside "
+         "it (an edge born at an event grows like sqrt(t - t_e)); events (centre-opens, "
+         "centre-closes, ring-separates, contact-appears, interval-vanishes, merge) must come "
+         "in the same kinds and order, their time difference counted in the larger local step "
+         "(inf when the sequences differ)."),
+        ("A result without regions (stored before the solvers reported them) gets them from a "
+         f"and b: a disk where b <= {B_EPS:g} a_cr, else the annulus (b, a), split by the gap "
+         "stats['separated_ring'] where the fast BIE scheme recorded one; without "
+         "stats['events'] its events are read off its regions. The region rows say which "
+         "series this applies to."),
     ]
 
 
