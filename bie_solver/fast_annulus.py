@@ -21,6 +21,7 @@ Hankel transforms use dense Gauss-Chebyshev of the interpolated ``G``.
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 
 import numpy as np
 from scipy import special as sp
@@ -137,11 +138,44 @@ def elastic_outside(Q: int, a: float, b: float, r: np.ndarray, Qf: int = 600) ->
 
 
 def transform(Q: int, a: float, b: float, xi: np.ndarray, Qf: int) -> np.ndarray:
-    """Hankel transforms of the node-value basis at ``xi``, shape (len(xi), Q)."""
+    """Hankel transforms of the node-value basis at ``xi``, shape (len(xi), Q).
+
+    ``Qf`` is the quadrature size for the largest ``xi``; smaller ``xi`` need fewer points
+    (:func:`q_points` grows linearly with ``xi``), so the xi range is cut into bands, each
+    integrated with the size its own largest ``xi`` needs (rounded up to a multiple of 32,
+    whose interpolation matrices are cached).  The J0 evaluations dominate the cost of an
+    annulus level; the bands halve them."""
+    xi = np.asarray(xi, dtype=float)
+    out = np.empty((xi.size, Q))
+    if xi.size == 0:
+        return out
+    mp = Map(a, b)
+    order = np.argsort(xi, kind="stable")
+    xs = xi[order]
+    for idx in np.array_split(np.arange(xs.size), min(N_BANDS, xs.size)):
+        q = min(Qf, _round_up(q_points(float(xs[idx[-1]]), a, b, Q)))
+        xf, Im = _quadrature(Q, q)
+        sf = mp.s(xf)
+        out[order[idx]] = (sp.j0(np.outer(xs[idx], sf)) * (sf * np.pi / q)[None, :]) @ Im
+    return out
+
+
+#: xi bands of :func:`transform`
+N_BANDS = 8
+
+
+def _round_up(q: int, step: int = 32) -> int:
+    return int(step * math.ceil(q / step))
+
+
+@lru_cache(maxsize=256)
+def _quadrature(Q: int, Qf: int) -> tuple[np.ndarray, np.ndarray]:
+    """Gauss-Chebyshev nodes of size ``Qf`` and the interpolation matrix onto them."""
     xf = cheb_nodes(Qf)
-    sf = Map(a, b).s(xf)
-    J = sp.j0(np.outer(xi, sf)) * (sf * np.pi / Qf)[None, :]
-    return J @ interp_matrix(Q, xf)
+    Im = interp_matrix(Q, xf)
+    xf.flags.writeable = False
+    Im.flags.writeable = False
+    return xf, Im
 
 
 def load_row(Q: int, a: float, b: float) -> np.ndarray:

@@ -18,6 +18,7 @@ import numpy as np
 from scipy import special as sp
 
 from . import fast_steps as fs
+from . import hankel as hk
 from .fast_blocks import AnnulusBlock, DiskBlock
 from .regions import Region, make_region
 
@@ -89,7 +90,7 @@ class RegionLevel:
     edges: np.ndarray
     coefs: list
     d0: float
-    Phi: np.ndarray           # near-grid transform matrix of all blocks
+    Phi: np.ndarray | None    # near-grid transform matrix (None: computed when stored)
     blocks: list
 
     @property
@@ -115,6 +116,10 @@ class RegionLevel:
     def block_edges(self):
         sl = edge_slices(self.central, len(self.blocks))
         return [tuple(self.edges[s]) for s in sl]
+
+    def transform_matrix(self, xi) -> np.ndarray:
+        """Transforms of every block's basis at ``xi`` (columns in coefficient order)."""
+        return np.hstack([bk.transform(e, xi) for bk, e in zip(self.blocks, self.block_edges())])
 
     def transform(self, xi) -> np.ndarray:
         return sum(bk.transform(e, xi) @ c
@@ -154,11 +159,13 @@ class RegionSystem:
         return np.hstack([bk.transform(e, xi) for bk, e in zip(self.blocks, self._edges(x))])
 
     def begin_step(self, x, prev) -> None:
-        """Far grid for the predicted region and the previous level's far contribution."""
+        """Far grid for the predicted region and the previous level's far contribution;
+        for a region other than a lone disk also the step's trial grid."""
         lone_disk = self.central and self.K == 1
         self.h.set_far(float(x[-1]), prev, None if lone_disk else XI_FAR_ANNULUS)
         self._far_at = None
         self._update_far(np.asarray(x, float))
+        self.grid = None if lone_disk else TrialGrid(self.h, float(x[-1]))
 
     def _update_far(self, x) -> None:
         if not (self.thermal and self.h.xf.size):
@@ -189,12 +196,16 @@ class RegionSystem:
         x = np.asarray(x, dtype=float)
         self._update_far(x)
         r = self.points(x)
-        Phi = self.phi(x, self.h.xi)
+        g = self.grid
+        Phi = self.phi(x, self.h.xi) if g is None else None
         J = None
         Tm = self.Tfar
         if self.thermal:
             J = sp.j0(np.outer(r, self.h.xi))
-            Tm = (J * self.h.wxa) @ Phi + self.Tfar
+            if g is None:
+                Tm = (J * self.h.wxa) @ Phi + self.Tfar
+            else:
+                Tm = (sp.j0(np.outer(r, g.xi)) * g.wxa) @ self.phi(x, g.xi) + self.Tfar
         load = np.concatenate([bk.load_row(e) for bk, e in zip(self.blocks, self._edges(x))])
         u, d0, self.last_matrix = fs.assemble_and_solve(self.a0, self.elastic(x), Tm, J,
                                                         hist_w, r, load, self.hfar)
@@ -202,6 +213,24 @@ class RegionSystem:
         coefs = [u[self.offsets[k]:self.offsets[k + 1]] for k in range(self.K)]
         f = np.array([v for bk, c in zip(self.blocks, coefs) for v in bk.edge_values(c)])
         return f * hole_scaling(self.central, x), RegionLevel(self.central, x.copy(), coefs, d0, Phi, self.blocks)
+
+
+class TrialGrid:
+    """xi grid of the current-interval operator during the trials of one step.
+
+    The near grid resolves ``cos(xi (r + s))`` for every radius the run may visit
+    (``r + s <= 2.5 a0``); the current-interval operator of a trial only couples radii
+    inside the present region (``r + s <= 2 a``), which has shrunk to a fraction of ``a0``
+    once regions separate.  The same Gauss rule on panels sized for ``2.5 a`` (with 10%
+    room for the edges to move in the step) costs ``a / a0`` of the near grid in the dense
+    annulus transforms; the accepted level is still stored on the near grid.
+    """
+
+    def __init__(self, hist: fs.History, a: float):
+        panel = max(hist.panel, 12.0 / (2.5 * 1.1 * a))
+        self.xi, wq = hk.xi_grid(hist.xi_near, panel)
+        E0, E1 = hk.erfc_moments(self.xi, hist.dt)
+        self.wxa = wq * self.xi * (E0 - E1 / hist.dt) * fs.THERM
 
 
 def region_limit(x, dx) -> float:

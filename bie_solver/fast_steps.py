@@ -32,6 +32,7 @@ class History:
                  far_panel=5.0):
         self.far_panel = far_panel
         self.xi, self.wq = hk.xi_grid(xi_near, panel)
+        self.panel = panel
         self.C, self.B = hk.lag_weights(self.xi, dt, nsteps, "erfc")
         self.cut = hk.cutoffs(self.C)
         self.wxa = self.wq * self.xi * self.C[0] * THERM   # current-interval factor
@@ -75,7 +76,9 @@ class History:
 
     def store(self, n, level):
         """Record level ``n`` (a trial or the accepted one) in the transforms."""
-        self.P[n] = level.Phi @ level.coef
+        Phi = level.Phi if level.Phi is not None else level.transform_matrix(self.xi)
+        level.Phi = Phi
+        self.P[n] = Phi @ level.coef
         if self.xf.size:
             self.Pf = level.transform(self.xf)
 

@@ -83,9 +83,9 @@ def classify(before: Region, after: Region) -> list[tuple[str, float]]:
     Intervals are matched by overlap: an interval of ``before`` overlapping two of
     ``after`` has separated (``ring-separates``), two of ``before`` overlapping one of
     ``after`` have merged, one overlapping none has vanished, and an interval of ``after``
-    overlapping none of ``before`` has appeared.  A central disk that starts at ``r > 0``
-    afterwards has opened at the centre, and the reverse closes it.  Events are returned
-    in ascending ``r``.
+    overlapping none of ``before`` has appeared.  Independently, a centre in contact before
+    and not after has opened (``centre-opens``, also when the central disk vanished), and
+    the reverse closes it.  Events are returned in ascending ``r``.
     """
     events: list[tuple[str, float]] = []
     for i in before:
@@ -97,10 +97,12 @@ def classify(before: Region, after: Region) -> list[tuple[str, float]]:
     for j in after:
         parents = [i for i in before if _overlaps(i, j)]
         if not parents:
-            events.append(("contact-appears", 0.0 if j[0] == 0.0 else 0.5 * (j[0] + j[1])))
+            events.append(("contact-appears", 0.5 * (j[0] + j[1])))
         for left, right in zip(parents[:-1], parents[1:]):
             events.append(("merge", 0.5 * (left[1] + right[0])))
-    if before and after and _overlaps(before[0], after[0]):
+    # the centre's state, whichever interval change caused it (a vanishing central disk
+    # opens the centre too): the same rule as fem_reference.regions
+    if before and after:
         if before[0][0] == 0.0 and after[0][0] > 0.0:
             events.append(("centre-opens", 0.0))
         elif before[0][0] > 0.0 and after[0][0] == 0.0:

@@ -344,7 +344,8 @@ def test_a0_15_separated_ring_then_annulus():
     assert st["ring_steps"] == two.sum() >= 5
     assert 4.8 <= res.t[two][0] <= 5.8 and np.all(res.b[two] == 0)
     kinds = [e[1] for e in st["events"]]
-    assert kinds[:2] == ["ring-separates", "interval-vanishes"], st["events"]
+    # the central disk vanishing also opens the centre (one rule with the FE)
+    assert kinds[:3] == ["ring-separates", "centre-opens", "interval-vanishes"], st["events"]
     t_sep = st["events"][0][0]
     assert res.t[two][0] - 0.1 <= t_sep <= res.t[two][0]      # located inside its step
     assert st["annulus_steps"] >= 1 and res.b[-1] > 0 and res.t[two][-1] < 7.0
