@@ -17,7 +17,8 @@ a_cr^2/k) from the SI values here, a second implementation independent of
 from __future__ import annotations
 
 import math
-from typing import Any, Mapping
+from collections.abc import Mapping
+from typing import Any
 
 #: beta of physics.md (the paper's rounded eigenvalue, defines a_cr)
 BETA = 1.566

@@ -137,7 +137,7 @@ class Series:
             self.provenance.setdefault("events", "solver")
 
     @classmethod
-    def from_result(cls, label: str, res) -> "Series":
+    def from_result(cls, label: str, res) -> Series:
         """From a bie_solver Result, a dimensionless FE result, or a dict of the same keys."""
         get = (lambda k, d=None: res.get(k, d)) if isinstance(res, dict) else \
             (lambda k, d=None: getattr(res, k, d))
@@ -498,7 +498,7 @@ def radius_metrics(ref: Series, test: Series) -> dict[str, Any]:
     rel = np.abs(at - ar) / np.abs(ar)
     k = int(np.argmax(rel))
     return {"max_rel": float(rel[k]), "t_at_max": float(g[k]),
-            "rms_rel": float(np.sqrt(np.mean(rel ** 2))), "grid_points": int(len(g)),
+            "rms_rel": float(np.sqrt(np.mean(rel ** 2))), "grid_points": len(g),
             "grid_t": g.tolist(), "rel_diff": rel.tolist(),
             "signed_rel_diff": ((at - ar) / np.abs(ar)).tolist()}
 

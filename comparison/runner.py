@@ -24,10 +24,11 @@ import platform
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from importlib import metadata
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
@@ -61,7 +62,7 @@ class Backends:
     render: Callable | None = None
 
     @classmethod
-    def real(cls) -> "Backends":
+    def real(cls) -> Backends:
         import importlib
 
         import bie_solver
@@ -197,9 +198,9 @@ def plan(scene: Scene) -> tuple[dict[str, Any], list[dict[str, str]]]:
 
 def _run_bie(scene, be, p, quiet, calls):
     st = scene.solvers.bie
-    kw = dict(a0=scene.physics.a0, t_end=scene.t_end, method=st.method, dt=st.dt,
-              rings=st.rings, pressure_times=p["pressure_times"],
-              temperature_radii=p["temperature_radii"])
+    kw = {"a0": scene.physics.a0, "t_end": scene.t_end, "method": st.method, "dt": st.dt,
+          "rings": st.rings, "pressure_times": p["pressure_times"],
+          "temperature_radii": p["temperature_radii"]}
     calls["bie"] = dict(kw)
     cb, close = _progress(f"bie:{st.method}", scene.t_end, quiet)
     try:
@@ -219,10 +220,11 @@ def _run_fem(scene, be, p, quiet, calls, out_dir, skipped):
     prm = be.fem_parameters(**si)
     sc = mapping.scales(si)
     ts, acr = sc["time_scale"], sc["a_cr"]
-    kw = dict(t_end=scene.t_end * ts, level=st.level, dt=None if st.dt is None else st.dt * ts,
-              pressure_times=[t * ts for t in p["pressure_times"]],
-              temperature_radii=[r * acr for r in p["temperature_radii"]],
-              fields_at=[t * ts for t in p["fields_at"]])
+    kw = {"t_end": scene.t_end * ts, "level": st.level,
+          "dt": None if st.dt is None else st.dt * ts,
+          "pressure_times": [t * ts for t in p["pressure_times"]],
+          "temperature_radii": [r * acr for r in p["temperature_radii"]],
+          "fields_at": [t * ts for t in p["fields_at"]]}
     calls["fem"] = dict(kw, parameters=si)
     cb, close = _progress(f"fem:L{st.level}", scene.t_end, quiet, t_scale=ts, a_scale=acr)
     try:

@@ -4,8 +4,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from comparison.metrics import (Series, annulus_events, common_grid, compare, linear_slope,
-                                pressure_pair, verdict)
+from comparison.metrics import (
+    Series,
+    annulus_events,
+    common_grid,
+    compare,
+    linear_slope,
+    pressure_pair,
+    verdict,
+)
 
 
 def hertz(r, a):
@@ -13,7 +20,7 @@ def hertz(r, a):
 
 
 def make(label, dt, t_end=2.0, scale=1.0, b_window=None, shift=0.0, temp=None, p_scale=1.0):
-    t = np.linspace(0, t_end, int(round(t_end / dt)) + 1)
+    t = np.linspace(0, t_end, round(t_end / dt) + 1)
     a = (5.0 - 1.7 * t) * scale
     b = np.zeros_like(t)
     if b_window:

@@ -13,12 +13,12 @@ import re
 
 import numpy as np
 import pytest
+from test_runner import FakeSolvers
 
 from comparison.metrics import T_TINY
 from comparison.report.tables import fmt
 from comparison.runner import Backends, run_scene
 from comparison.scenes import resolve_scene
-from test_runner import FakeSolvers
 
 
 def _real_available() -> bool:
@@ -130,7 +130,7 @@ def _real(quick_run):
 
 def test_real_quick_scene_radius_and_pressure_agree(quick_run):
     """With the real solvers the default scene meets its a(t) and p(r) tolerances."""
-    outcome, res = _real(quick_run)
+    _, res = _real(quick_run)
     checks = res["verdict"]["checks"]
     assert set(checks) == {"radius_rel", "temperature_rel", "pressure_rel_l2", "a0_consistency"}
     assert checks["radius_rel"]["pass"] and checks["pressure_rel_l2"]["pass"], checks

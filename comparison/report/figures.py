@@ -312,16 +312,16 @@ def contact_map_figure(res: dict[str, Any], path: Path) -> Path | None:
 #: figure key -> (function, file name, caption)
 FIGURES = {
     "radius": (radius_figure, "radius.png",
-               "Contact radius a(t) and inner radius b(t) from both solvers, the Hertz-shape "
-               "model and the paper's linear law in k t/a_cr^2."),
+               ("Contact radius a(t) and inner radius b(t) from both solvers, the Hertz-shape "
+                "model and the paper's linear law in k t/a_cr^2.")),
     "pressure": (pressure_figure, "pressure.png",
-                 "Contact pressure p(r) at the requested times (solid BIE, dashed FE), with the "
-                 "Hertz profile of the same load on the BIE radius (dotted)."),
+                 ("Contact pressure p(r) at the requested times (solid BIE, dashed FE), with the "
+                  "Hertz profile of the same load on the BIE radius (dotted).")),
     "temperature": (temperature_figure, "temperature.png",
                     "Surface temperature T/T0 at the requested radii."),
     "radius_error": (radius_error_figure, "radius_error.png",
-                     "Relative difference of a(t) between the solvers over time (and of T where "
-                     "it is judged), with the tolerances."),
+                     ("Relative difference of a(t) between the solvers over time (and of T where "
+                      "it is judged), with the tolerances.")),
     "contact_map": (contact_map_figure, "contact_map.png",
                     ("Contact map: where the surface is in contact, radius r/a_cr against time "
                      "k t/a_cr^2. Shaded: the BIE's contact region (every interval of every "

@@ -41,14 +41,14 @@ def render_html(res: dict[str, Any], figures: list[tuple[str, str, Path]]) -> st
     sc = res["scene"]
     v = res["verdict"]
     failed = ", ".join(v["failed"]) or "none"
-    parts = [f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>crosscheck: "
-             f"{html.escape(sc['name'])}</title><style>{CSS}</style></head><body>",
+    parts = [(f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>crosscheck: "
+              f"{html.escape(sc['name'])}</title><style>{CSS}</style></head><body>"),
              f"<h1>Verification report: {html.escape(sc['name'])}</h1>",
              f"<p>{html.escape(sc['description'])}</p>",
-             f"<p>Overall verdict: <b class='{'FAIL' if v['overall'] == 'fail' else 'PASS'}'>"
-             f"{html.escape(v['overall'].upper())}</b> (failed: {html.escape(failed)}). "
-             f"Units: time {html.escape(res['units']['time'])}, length a_cr, pressure P/a_cr^2, "
-             f"temperature T0.</p>"]
+             (f"<p>Overall verdict: <b class='{'FAIL' if v['overall'] == 'fail' else 'PASS'}'>"
+              f"{html.escape(v['overall'].upper())}</b> (failed: {html.escape(failed)}). "
+              f"Units: time {html.escape(res['units']['time'])}, length a_cr, pressure P/a_cr^2, "
+              f"temperature T0.</p>")]
     tables = all_tables(res)
     parts += [_table(t) for t in tables[:3]]
     parts.append("<h2>Figures</h2>")

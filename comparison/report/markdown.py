@@ -20,8 +20,8 @@ def render_markdown(res: dict[str, Any], figures: list[tuple[str, str, Path]],
     """The report as Markdown; image links are relative to ``out_dir``."""
     sc, v = res["scene"], res["verdict"]
     parts = [f"# Verification report: {sc['name']}", "", sc["description"], "",
-             f"Overall verdict: **{v['overall'].upper()}** (failed: {', '.join(v['failed']) or 'none'}). "
-             f"Units: time {res['units']['time']}, length a_cr, pressure P/a_cr^2, temperature T0.", ""]
+             (f"Overall verdict: **{v['overall'].upper()}** (failed: {', '.join(v['failed']) or 'none'}). "
+              f"Units: time {res['units']['time']}, length a_cr, pressure P/a_cr^2, temperature T0."), ""]
     tables = all_tables(res)
     parts += [_table(t) for t in tables[:3]]
     parts.append("## Figures\n")

@@ -86,13 +86,13 @@ def metrics_table(res: dict[str, Any]) -> Table:
     if "temperature" in m:
         for r, e in m["temperature"]["radii"].items():
             rows.append([f"T(r={r})", "max relative difference (T not tiny)", fmt(e["max_rel"]),
-                         f"at t = {fmt(e.get('t_at_max'))}; {e['points_judged']} levels judged; "
-                         f"max |dT|/peak {fmt(e['max_abs_over_peak'])}"])
+                         (f"at t = {fmt(e.get('t_at_max'))}; {e['points_judged']} levels judged; "
+                          f"max |dT|/peak {fmt(e['max_abs_over_peak'])}")])
     if "pressure" in m:
         for t, e in m["pressure"]["times"].items():
             rows.append([f"p(r, t={t})", "relative L2 difference", fmt(e["rel_l2"]),
-                         f"peak BIE {fmt(e['peak_ref'])} at r = {fmt(e['r_peak_ref'])}, "
-                         f"FE {fmt(e['peak_test'])} at r = {fmt(e['r_peak_test'])}"])
+                         (f"peak BIE {fmt(e['peak_ref'])} at r = {fmt(e['r_peak_ref'])}, "
+                          f"FE {fmt(e['peak_test'])} at r = {fmt(e['r_peak_test'])}")])
             rows.append([f"p(r, t={t})", "relative peak difference", fmt(e["peak_rel"]), ""])
     if "approach" in m:
         rows.append(["Delta0", "max |increment difference|", fmt(m["approach"]["max_abs_increment"]), ""])
@@ -163,20 +163,20 @@ def notes(res: dict[str, Any]) -> list[str]:
     from comparison.metrics import B_EPS, N_R, T_TINY
     a0 = res["parameters"]["a0"]
     return [
-        "Time is k t / a_cr^2 everywhere. The paper's linear law a(t) = a0 - 0.425 t holds in "
-        f"the unit 4 k t / a_cr^2 (physics.md, erratum 5); in ours it is a0 - 1.7 t "
-        f"(= {a0:g} - 1.7 t here).",
-        "Common time grid: the time levels both solvers share (when there are enough), so "
-        "nothing is interpolated; otherwise the coarser solver's levels with the other solver "
-        "interpolated by monotone cubics (PCHIP; linear for b). a(t): |a_FE - a_BIE| / a_BIE.",
-        f"T(r,t): relative difference only where |T_ref| >= {T_TINY:g} max|T_ref| (T not tiny); "
-        "the absolute difference over the peak is shown beside it.",
-        f"b(t): annulus open where b > {B_EPS:g} a_cr; open/close times agree when each pair "
-        "differs by at most one (the larger) time step.",
-        f"p(r): both profiles on {N_R} uniform radii over [0, max a], zero outside contact; "
-        "relative L2 with the area weight r dr; peak difference relative to the BIE peak.",
-        "Delta0: compared as increments Delta0(t) - Delta0(0), and only with an approach_abs "
-        "tolerance (the half-space approach grows like ln t; the FE body has its own compliance).",
+        ("Time is k t / a_cr^2 everywhere. The paper's linear law a(t) = a0 - 0.425 t holds in "
+         f"the unit 4 k t / a_cr^2 (physics.md, erratum 5); in ours it is a0 - 1.7 t "
+         f"(= {a0:g} - 1.7 t here)."),
+        ("Common time grid: the time levels both solvers share (when there are enough), so "
+         "nothing is interpolated; otherwise the coarser solver's levels with the other solver "
+         "interpolated by monotone cubics (PCHIP; linear for b). a(t): |a_FE - a_BIE| / a_BIE."),
+        (f"T(r,t): relative difference only where |T_ref| >= {T_TINY:g} max|T_ref| (T not tiny); "
+         "the absolute difference over the peak is shown beside it."),
+        (f"b(t): annulus open where b > {B_EPS:g} a_cr; open/close times agree when each pair "
+         "differs by at most one (the larger) time step."),
+        (f"p(r): both profiles on {N_R} uniform radii over [0, max a], zero outside contact; "
+         "relative L2 with the area weight r dr; peak difference relative to the BIE peak."),
+        ("Delta0: compared as increments Delta0(t) - Delta0(0), and only with an approach_abs "
+         "tolerance (the half-space approach grows like ln t; the FE body has its own compliance)."),
         ("Contact regions: sorted disjoint intervals (r_in, r_out) per level [a_cr]. The "
          "interval counts must agree at every common level except within one step (the larger "
          "of the two solvers' local steps) of an event of either solver; where they agree, "

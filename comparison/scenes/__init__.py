@@ -44,9 +44,22 @@ from typing import Any
 
 from comparison.errors import SceneError
 
-__all__ = ["Scene", "Physics", "BieSettings", "FemSettings", "Solvers", "Outputs",
-           "Tolerances", "load_scene", "parse_scene", "shipped_scenes", "resolve_scene",
-           "BETA_PAPER", "TOLERANCE_KEYS", "TOLERANCE_RANGES"]
+__all__ = [
+    "BETA_PAPER",
+    "TOLERANCE_KEYS",
+    "TOLERANCE_RANGES",
+    "BieSettings",
+    "FemSettings",
+    "Outputs",
+    "Physics",
+    "Scene",
+    "Solvers",
+    "Tolerances",
+    "load_scene",
+    "parse_scene",
+    "resolve_scene",
+    "shipped_scenes",
+]
 
 #: the paper's rounded eigenvalue; a_cr is defined with it (physics.md, "Scales")
 BETA_PAPER = 1.566
