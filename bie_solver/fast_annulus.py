@@ -196,5 +196,12 @@ def pressure(G: np.ndarray, a: float, b: float, r: np.ndarray) -> np.ndarray:
 
 
 def q_points(xi_max: float, a: float, b: float, Q: int) -> int:
-    """Dense quadrature size resolving ``J0(xi s(x))`` over the annulus."""
-    return int(max(2 * Q, 1.2 * xi_max * Map(a, b).max_ds() + 40))
+    """Dense quadrature size resolving ``J0(xi s(x))`` over the annulus.
+
+    In ``x = cos(theta)`` the integrand is a trigonometric series of bandwidth about
+    ``xi max|s'| + Q``, which ``Qf`` Gauss-Chebyshev points integrate exactly up to
+    ``2 Qf``: measured, ``Qf = 0.45 xi max|s'| + Q/2 + 8`` is still at round-off
+    (2e-15 relative against 6000 points for b/a from 0.005 to 0.9) and ``0.4 xi max|s'|``
+    is not (4e-9); the rule below keeps a factor 1.3 above that.
+    """
+    return int(max(2 * Q, 0.6 * xi_max * Map(a, b).max_ds() + Q // 2 + 24))

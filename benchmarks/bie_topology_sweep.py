@@ -1,0 +1,128 @@
+"""Robustness of the fast scheme through topology changes: the a0 x dt outcome table.
+
+Runs ``bie_solver.solve(a0, t_end=15, dt=dt)`` over the grid of the contact-region issue
+(a0 from 0.3 to 50, dt from 0.005 to 0.1 and the default) in a process pool and prints,
+per run: status, wall time, the topologies visited, the events, min pressure and gap
+against their tolerances and the load error.  It then checks that the event sequence is
+the same for neighbouring step sizes and that each event time agrees within two steps
+(the larger of the two).  It measures and prints; ``tests/test_stress_bie_topology.py``
+asserts the same criteria.
+
+    python benchmarks/bie_topology_sweep.py [--quick] [--jobs N] [--json FILE]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+
+import bie_solver
+from bie_solver.fast import DEFAULT_DT
+
+A0S = (0.3, 0.5, 1, 2, 3, 5, 7, 9, 10, 11, 12, 13, 14, 15, 17, 20, 25, 30, 40, 50)
+DTS = (None, 0.005, 0.01, 0.02, 0.03, 0.05, 0.1)
+QUICK_A0S = (2, 10, 15, 20)
+QUICK_DTS = (None, 0.02, 0.05)
+T_END = 15.0
+
+
+def run_one(a0: float, dt: float | None, t_end: float = T_END) -> dict:
+    """One run reduced to what the table and the checks need (plain JSON)."""
+    t0 = time.perf_counter()
+    try:
+        res = bie_solver.solve(float(a0), t_end, dt=dt)
+    except bie_solver.SolverError as exc:
+        return {"a0": a0, "dt": dt, "ok": False, "error": str(exc),
+                "wall_s": time.perf_counter() - t0}
+    st = res.stats
+    p_scale = [3.0 / (2 * math.pi * a ** 2) for a in res.a]
+    p_ok = all(p >= -1e-6 * s for p, s in zip(st["per_step_min_pressure"], p_scale))
+    g_ok = all(g >= -2 * max(r, 1e-12) for g, r in zip(st["per_step_min_gap"],
+                                                       st["per_step_residual"]))
+    return {"a0": a0, "dt": st["dt"], "dt_asked": dt, "ok": True,
+            "wall_s": time.perf_counter() - t0, "steps": st["steps"],
+            "events": [list(e) for e in st["events"]],
+            "topologies": st["topology_steps"],
+            "min_pressure_ok": p_ok, "min_gap_ok": g_ok,
+            "min_pressure": st["min_pressure"], "min_gap": st["min_gap"],
+            "equilibrium_error": st["equilibrium_error"],
+            "unknowns_max": st["unknowns_max"], "a_end": float(res.a[-1])}
+
+
+def compare_events(runs: list[dict]) -> list[dict]:
+    """Neighbouring step sizes of one a0: same event kinds, times within two steps."""
+    out = []
+    ok = sorted((r for r in runs if r["ok"]), key=lambda r: r["dt"])
+    for fine, coarse in zip(ok[:-1], ok[1:]):
+        kf = [e[1] for e in fine["events"]]
+        kc = [e[1] for e in coarse["events"]]
+        tol = 2 * max(fine["dt"], coarse["dt"])
+        dts = ([abs(e[0] - f[0]) for e, f in zip(fine["events"], coarse["events"])]
+               if kf == kc else [])
+        out.append({"a0": fine["a0"], "dt_fine": fine["dt"], "dt_coarse": coarse["dt"],
+                    "same_kinds": kf == kc, "max_dt_event": max(dts, default=0.0),
+                    "tolerance": tol, "ok": kf == kc and max(dts, default=0.0) <= tol,
+                    "kinds_fine": kf, "kinds_coarse": kc})
+    return out
+
+
+def sweep(a0s, dts, jobs: int) -> list[dict]:
+    cases = [(a0, dt) for a0 in a0s for dt in dts]
+    # the slowest (large a0, small dt) first, so the pool's tail is short
+    cases.sort(key=lambda c: -c[0] / (c[1] or DEFAULT_DT))
+    if jobs <= 1:
+        return [run_one(*c) for c in cases]
+    with ProcessPoolExecutor(jobs) as pool:
+        return list(pool.map(run_one, *zip(*cases)))
+
+
+def print_table(results: list[dict], pairs: list[dict]) -> None:
+    print(f"{'a0':>5} {'dt':>8} {'status':>6} {'wall':>7} {'p>=0':>5} {'gap>=0':>6} "
+          f"{'load err':>9}  events (t kind)")
+    for r in sorted(results, key=lambda r: (r["a0"], r.get("dt") or 0)):
+        dt = r.get("dt") or r["dt"]
+        if not r["ok"]:
+            print(f"{r['a0']:>5} {dt!s:>8} {'ERROR':>6} {r['wall_s']:7.1f}  {r['error']}")
+            continue
+        ev = ", ".join(f"{e[0]:.3f} {e[1]}" for e in r["events"]) or "-"
+        print(f"{r['a0']:>5} {r['dt']:8.5f} {'ok':>6} {r['wall_s']:7.1f} "
+              f"{'yes' if r['min_pressure_ok'] else 'NO':>5} "
+              f"{'yes' if r['min_gap_ok'] else 'NO':>6} {r['equilibrium_error']:9.1e}  {ev}")
+    print()
+    bad = [p for p in pairs if not p["ok"]]
+    print(f"neighbouring step sizes: {len(pairs) - len(bad)} of {len(pairs)} pairs agree "
+          f"(same event kinds, times within two steps)")
+    for p in bad:
+        print(f"  a0 = {p['a0']}: dt {p['dt_fine']:.4g} vs {p['dt_coarse']:.4g}: "
+              f"{p['kinds_fine']} vs {p['kinds_coarse']}, max |dt_event| "
+              f"{p['max_dt_event']:.3g} > {p['tolerance']:.3g}")
+    errors = sum(not r["ok"] for r in results)
+    total = sum(r["wall_s"] for r in results)
+    print(f"{len(results)} runs, {errors} SolverErrors, sum of run times {total:.0f} s")
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="a0 in {2, 10, 15, 20}, 3 steps")
+    ap.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1))
+    ap.add_argument("--json", help="write the raw results here")
+    args = ap.parse_args(argv)
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+    a0s, dts = (QUICK_A0S, QUICK_DTS) if args.quick else (A0S, DTS)
+    t0 = time.perf_counter()
+    results = sweep(a0s, dts, args.jobs)
+    pairs = [p for a0 in a0s for p in compare_events([r for r in results if r["a0"] == a0])]
+    print_table(results, pairs)
+    print(f"wall time of the sweep: {time.perf_counter() - t0:.0f} s with {args.jobs} jobs")
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump({"results": results, "pairs": pairs}, fh, indent=1)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
