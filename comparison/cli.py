@@ -22,6 +22,7 @@ COMMANDS: dict[str, str] = {
     "scenes": "scenes",
     "converge": "converge",
     "bench": "bench",
+    "map": "map",
 }
 
 
