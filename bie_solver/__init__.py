@@ -3,8 +3,9 @@
 Everything here is dimensionless (physics.md): lengths in ``a_cr``, time ``k t / a_cr^2``,
 pressure ``P / a_cr^2``, temperature ``T0``, approach ``Delta(0)``.
 
-``SCHEMES`` maps a method name to its solver function; every solver has the signature of
-:func:`solve` without ``method`` and returns a :class:`~bie_solver.result.Result`.
+``METHODS`` maps a method name to the import path (``"module:function"``) of its solver;
+every solver has the signature of :func:`solve` without ``method`` and returns a
+:class:`~bie_solver.result.Result`.  (``SCHEMES`` is the former name of the same dict.)
 """
 from __future__ import annotations
 
@@ -16,20 +17,21 @@ from . import checks
 from .errors import InputError, SolverError
 from .result import Result
 
-__all__ = ["solve", "SCHEMES", "Result", "InputError", "SolverError",
+__all__ = ["solve", "METHODS", "SCHEMES", "Result", "InputError", "SolverError",
            "critical_eigenvalue", "steady_radius", "hertz_shape"]
 
 #: method name -> "module:function" (imported lazily so a broken scheme cannot break the others)
-SCHEMES: dict[str, str] = {
+METHODS: dict[str, str] = {
     "paper": "bie_solver.paper:solve_paper",
     "fast": "bie_solver.fast:solve_fast",
 }
+SCHEMES = METHODS           # the former name, kept for scripts that import it
 
 
 def _scheme(method: str) -> Callable[..., Result]:
-    if method not in SCHEMES:
-        raise InputError(f"method must be one of {sorted(SCHEMES)}, got {method!r}")
-    modname, fname = SCHEMES[method].split(":")
+    if method not in METHODS:
+        raise InputError(f"method must be one of {sorted(METHODS)}, got {method!r}")
+    modname, fname = METHODS[method].split(":")
     return getattr(importlib.import_module(modname), fname)
 
 
@@ -79,7 +81,7 @@ def solve(a0: float, t_end: float, method: str = "fast", dt: float | None = None
     t_end : float
         Final time in units of ``a_cr^2 / k`` (> 0).
     method : {"fast", "paper"}
-        Scheme from :data:`SCHEMES`.
+        Scheme from :data:`METHODS`.
     dt : float or None
         Time step (units ``a_cr^2 / k``); None picks one that meets the scheme's
         documented accuracy target.

@@ -44,6 +44,7 @@ interpenetration beyond the discretisation level.
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 
@@ -131,6 +132,8 @@ class FastStepper:
         self.per_step["min_gap"].append(self.check.min_gap)
         self.per_step["residual"].append(self.check.max_residual)
         self.topology_steps: dict[str, int] = {}
+        self.topology_wall: dict[str, float] = {}      # wall time of the steps [s]
+        self._t_step = 0.0
         self.cond_max = 1.0
 
     # ------------------------------------------------------------------ pieces of a step
@@ -206,6 +209,7 @@ class FastStepper:
 
     # ---------------------------------------------------------------------- the step
     def step(self) -> None:
+        self._t_step = time.perf_counter()
         n = self.n + 1
         t_n, t_prev = n * self.dt, self.n * self.dt
         hist_w = self.hist.hist_disp_weights(n) if self.thermal else None
@@ -217,7 +221,16 @@ class FastStepper:
             frac, kind, i, j = key
             trial, name, r = ev.remove_feature(trial, kind, i, j)
             found.append((t_prev + frac * self.dt, name, r))
+        seen: dict = {}
         for attempt in range(MAX_ATTEMPTS):
+            key = trial.key()
+            seen[key] = seen.get(key, 0) + 1
+            if seen[key] > 2:
+                raise SolverError(
+                    f"fast: the contact region cycles at t = {t_n:.4g} ({'; '.join(tried)}): "
+                    f"each topology violates the contact conditions of the other, which means "
+                    f"the basis does not resolve the pressure there (rings = {self.M}; "
+                    f"try more)")
             lev, carry, sysm = self._solve(trial, hist_w)
             if lev is None:
                 tried.append(f"{topology(_region_of(trial))}: {carry}")
@@ -264,6 +277,8 @@ class FastStepper:
         self.cond_max = max(self.cond_max, float(np.linalg.cond(sysm.last_matrix)))
         name = topology(lev.region)
         self.topology_steps[name] = self.topology_steps.get(name, 0) + 1
+        self.topology_wall[name] = (self.topology_wall.get(name, 0.0)
+                                    + time.perf_counter() - self._t_step)
         ps = self.per_step
         for key, val in (("equilibrium_error", chk.load_error), ("min_pressure",
                          chk.min_pressure), ("min_gap", chk.min_gap),
@@ -286,6 +301,7 @@ class FastStepper:
             "radius_iterations": int(sum(its)),
             "radius_iterations_max": int(max(its, default=0)),
             "topology_steps": dict(self.topology_steps),
+            "topology_wall_s": dict(self.topology_wall),
             "annulus_steps": int(sum(v for k, v in self.topology_steps.items()
                                      if "annul" in k)),
             "ring_steps": int(sum(v for k, v in self.topology_steps.items() if "ring" in k)),

@@ -6,6 +6,21 @@ from dataclasses import dataclass, field
 import numpy as np
 
 
+class Stats(dict):
+    """The cost counters and checks of a run: a plain dict whose printed form summarises
+    the per-step series (``per_step_*``, events), so ``print(res.stats)`` stays readable;
+    indexing, iteration and JSON see every value."""
+
+    SHOWN = 8
+
+    def __repr__(self) -> str:
+        def short(v):
+            if isinstance(v, (list, tuple, np.ndarray)) and len(v) > self.SHOWN:
+                return f"<{len(v)} values>"
+            return repr(v)
+        return "{" + ", ".join(f"{k!r}: {short(v)}" for k, v in self.items()) + "}"
+
+
 @dataclass
 class Result:
     """Dimensionless solution of the contact problem.
@@ -51,6 +66,7 @@ class Result:
     regions: list | None = None
 
     def __post_init__(self):
+        self.stats = Stats(self.stats)
         if self.regions is None:
             self.regions = [((0.0, float(a)),) if b <= 0 else ((float(b), float(a)),)
                             for a, b in zip(self.a, self.b)]

@@ -19,14 +19,14 @@ _rings = int_in(2)
 
 
 def add_parser(sub):
-    from bie_solver import SCHEMES
+    from bie_solver import METHODS
     p = sub.add_parser("bie", help="run the integral-equation solver for one a0",
                        description=__doc__.split("\n\n")[0])
     p.add_argument("--a0", type=positive_float, default=5.0,
                    help="Hertz radius a(0)/a_cr (> 0; default 5)")
     p.add_argument("--t-end", dest="t_end", type=positive_float, default=3.0,
                    help="final time in k t / a_cr^2 (> 0; default 3)")
-    p.add_argument("--method", choices=sorted(SCHEMES), default="fast",
+    p.add_argument("--method", choices=sorted(METHODS), default="fast",
                    help="scheme (default fast)")
     p.add_argument("--dt", type=positive_float, default=None,
                    help="time step (> 0; default: the scheme's own)")
