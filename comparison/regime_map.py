@@ -62,8 +62,9 @@ __all__ = [
 A0_MIN, A0_MAX, POINTS, T_MAX, TOL = 0.3, 50.0, 25, 40.0, 0.01
 #: part of the run keys: bump it when the settle strategy of :func:`map_run` changes
 STRATEGY = "extend-v2"
-#: FE spot-checks: target a0 (the nearest map points are used), mesh level
-FE_TARGETS, FE_LEVEL = (1.0, 3.0, 10.0), 1
+#: FE spot-checks: target a0 (the nearest map points are used; the first point showing
+#: each threshold's feature is added), mesh level (level 1: 2-40 s per check, measured)
+FE_TARGETS, FE_LEVEL = (1.0, 3.0), 1
 #: event kinds of the solvers' contract, in plotting order
 EVENT_KINDS = ("centre-opens", "centre-closes", "ring-separates", "contact-appears",
                "interval-vanishes", "merge")
@@ -273,25 +274,39 @@ def _sequence(segs: list[dict], t_stop: float) -> list[str]:
     return [s["topology"] for s in segs if s["t_start"] <= t_stop]
 
 
+def _pair(tb: list[float], tf: list[float]) -> list[tuple]:
+    """Pair two lists of event times greedily by the smallest difference (an event one
+    solver has and the other has not must not shift the pairing of the rest); the
+    unpaired come back with None on the other side, everything in time order."""
+    pairs, free_b, free_f = [], set(range(len(tb))), set(range(len(tf)))
+    for _, i, j in sorted((abs(x - y), i, j) for i, x in enumerate(tb) for j, y in enumerate(tf)):
+        if i in free_b and j in free_f:
+            free_b.discard(i)
+            free_f.discard(j)
+            pairs.append((tb[i], tf[j]))
+    pairs += [(tb[i], None) for i in free_b] + [(None, tf[j]) for j in free_f]
+    return sorted(pairs, key=lambda p: p[0] if p[0] is not None else p[1])
+
+
 def compare_fem(bie: dict, fem: dict) -> dict:
     """Topology sequence and event times of the FE against the BIE on the FE's window.
 
-    Events are paired in time order per kind; they agree when ``|t_fe - t_bie|`` is at most
-    one step of the coarser solver, ``max(dt_bie, dt_fe)``.
+    Events of one kind are paired by :func:`_pair`; a pair agrees when
+    ``|t_fe - t_bie|`` is at most one step of the coarser solver, ``max(dt_bie, dt_fe)``;
+    an unpaired event disagrees.
     """
     t_stop = fem["t"][-1]
     seq_b, seq_f = _sequence(bie["segments"], t_stop), _sequence(fem["segments"], t_stop)
     step = max(bie["dt"], fem["dt"])
-    pairs, ok = [], seq_b == seq_f
+    pairs = []
     for kind in EVENT_KINDS:
         tb = [e[0] for e in bie["events"] if e[1] == kind and e[0] <= t_stop]
         tf = [e[0] for e in fem["events"] if e[1] == kind]
-        for i in range(max(len(tb), len(tf))):
-            x = tb[i] if i < len(tb) else None
-            y = tf[i] if i < len(tf) else None
-            agree = x is not None and y is not None and abs(x - y) <= step
-            pairs.append({"kind": kind, "t_bie": x, "t_fem": y, "agree": agree})
-            ok &= agree
+        pairs += [{"kind": kind, "t_bie": x, "t_fem": y,
+                   "agree": x is not None and y is not None and abs(x - y) <= step}
+                  for x, y in _pair(tb, tf)]
+    pairs.sort(key=lambda e: e["t_bie"] if e["t_bie"] is not None else e["t_fem"])
+    ok = seq_b == seq_f and all(e["agree"] for e in pairs)
     return {"sequence_bie": seq_b, "sequence_fem": seq_f, "sequence_agree": seq_b == seq_f,
             "events": pairs, "step": step, "agree": bool(ok), "t_end": t_stop}
 
@@ -404,10 +419,13 @@ def _refine(study: MapStudy, rounds: int, store, executor, code, progress) -> No
                 b["hi" if FEATURES[name](p["result"]["segments"]) else "lo"] = p["a0"]
 
 
-def _fem_points(points: list[dict], targets: Sequence[float]) -> list[dict]:
+def _fem_points(points: list[dict], targets: Sequence[float], ths: dict) -> list[dict]:
+    """The map points nearest to ``targets`` and the first point showing each feature
+    (there the FE has events to compare, not only a disk)."""
     ok = [p for p in points if p["result"] is not None]
-    chosen = {min(ok, key=lambda p: abs(math.log(p["a0"] / x)))["a0"]: None
-              for x in targets} if ok else {}
+    chosen = {min(ok, key=lambda p: abs(math.log(p["a0"] / x)))["a0"] for x in targets} if ok \
+        else set()
+    chosen |= {b["hi"] for b in ths.values() if b["hi"] is not None}
     return [p for p in ok if p["a0"] in chosen]
 
 
@@ -418,7 +436,8 @@ def _fem_t_end(res: dict) -> float:
 
 
 def _run_fem_checks(study, store, executor, code, progress, level) -> None:
-    pts = _fem_points(study.points, study.settings["fem_targets"])
+    pts = _fem_points(study.points + study.refined, study.settings["fem_targets"],
+                      study.thresholds)
     specs = [{"a0": p["a0"], "t_end": _fem_t_end(p["result"]), "level": level} for p in pts]
     if not specs:
         return
@@ -492,13 +511,19 @@ def _f(v, fmt: str = ".4g") -> str:
     return format(v, fmt) if isinstance(v, (int, float)) and not isinstance(v, bool) else str(v)
 
 
+def _short(error: str) -> str:
+    """The error without its list of tried regions (the full text is in 'Failed runs')."""
+    head = error.split(" (tried", 1)[0]
+    return head if len(head) <= 100 else head[:97] + "..."
+
+
 def event_rows(study: MapStudy) -> list[dict]:
     """One row per map point: topology sequence, event times per kind, settling, cost."""
     rows = []
     for p in sorted(study.points, key=lambda p: p["a0"]):
         r, row = p["result"], {"a0": _f(p["a0"])}
         if r is None:
-            rows.append(dict(row, status=f"failed: {p['error']}"))
+            rows.append(dict(row, status=f"failed: {_short(p['error'])}"))
             continue
         row.update(status="settled" if r["settle_t"] is not None else "not settled",
                    topologies=" > ".join(s["topology"] for s in r["segments"]))
@@ -563,38 +588,38 @@ def _column_edges(x: np.ndarray) -> np.ndarray:
     return np.exp(mid)
 
 
-def _draw_columns(ax, pts: list[dict], t_max: float, colour) -> None:
+def _draw_columns(ax, pts: list[dict], t_top: float, colour) -> None:
     from matplotlib.patches import Rectangle
-    x = np.array([p["a0"] for p in pts])
-    edges, t_lo = _column_edges(x), _t_floor(pts)
+    edges = _column_edges(np.array([p["a0"] for p in pts]))
     for p, lo, hi in zip(pts, edges[:-1], edges[1:]):
         if p["result"] is None:
-            ax.add_patch(Rectangle((lo, t_lo), hi - lo, t_max - t_lo, facecolor="0.85",
-                                   hatch="//", edgecolor="0.5", lw=0))
+            ax.add_patch(Rectangle((lo, 0.0), hi - lo, t_top, facecolor="0.85", hatch="//",
+                                   edgecolor="0.5", lw=0))
             continue
         for s in p["result"]["segments"]:
-            bottom = max(s["t_start"], t_lo)
-            ax.add_patch(Rectangle((lo, bottom), hi - lo, max(s["t_stop"] - bottom, 0.0),
+            ax.add_patch(Rectangle((lo, s["t_start"]), hi - lo, s["t_stop"] - s["t_start"],
                                    facecolor=colour(s["topology"]), lw=0))
 
 
-def _t_floor(pts: list[dict]) -> float:
-    """Bottom of the log time axis: one default step."""
-    dts = [p["result"]["dt"] for p in pts if p["result"] and p["result"]["dt"] > 0]
-    return min(dts, default=1.0 / 60.0)
+def _failure_time(error: str) -> float | None:
+    """The time a SolverError names (``... at t = 6.35 ...``), if it names one."""
+    import re
+    m = re.search(r"at t = ([0-9.]+(?:e[-+]?\d+)?)", error or "")
+    return float(m.group(1)) if m else None
 
 
 def _draw_events(ax, pts: list[dict]) -> list:
+    """Markers at every event; a line through each kind's first time per a0, broken where a
+    point lacks it (so no curve bridges a failed or event-free a0)."""
     handles = []
+    x = [p["a0"] for p in pts]
     for kind in EVENT_KINDS:
-        xs = [(p["a0"], e[0]) for p in pts if p["result"] for e in p["result"]["events"]
-              if e[1] == kind]
-        if not xs:
+        times = [[e[0] for e in p["result"]["events"] if e[1] == kind] if p["result"] else []
+                 for p in pts]
+        if not any(times):
             continue
-        first = {}
-        for a0, te in xs:
-            first.setdefault(a0, te)
-        ax.plot(list(first), list(first.values()), "-", color="k", lw=0.7, alpha=0.6)
+        ax.plot(x, [t[0] if t else np.nan for t in times], "-", color="k", lw=0.7, alpha=0.6)
+        xs = [(a0, te) for a0, ts in zip(x, times) for te in ts]
         handles.append(ax.plot(*zip(*xs), MARKERS[kind], color="k", mfc="none", ms=6,
                                ls="none", label=f"event: {kind}")[0])
     settle = [(p["a0"], p["result"]["settle_t"]) for p in pts
@@ -602,6 +627,11 @@ def _draw_events(ax, pts: list[dict]) -> list:
     if settle:
         handles.append(ax.plot(*zip(*settle), "_", color="#6a3d9a", ms=12, mew=2, ls="none",
                                label="settled: disk within tol of a_s")[0])
+    fails = [(p["a0"], _failure_time(p["error"])) for p in pts if p["result"] is None]
+    fails = [f for f in fails if f[1] is not None]
+    if fails:
+        handles.append(ax.plot(*zip(*fails), "X", color="#d62728", ms=8, ls="none",
+                               label="solver stopped (SolverError) at t")[0])
     return handles
 
 
@@ -649,7 +679,9 @@ def plot_map(study: MapStudy, path) -> Path:
     from matplotlib.patches import Patch
 
     pts = sorted(study.points, key=lambda p: p["a0"])
-    t_max = study.settings["t_max"]
+    # top: the longest run (a failed point's column is drawn to it as well)
+    t_top = max((p["result"]["t_end"] for p in pts if p["result"]),
+                default=study.settings["t_max"])
     names = list(dict.fromkeys(s["topology"] for p in pts if p["result"]
                                for s in p["result"]["segments"]))
     extra = iter(plt.get_cmap("tab10").colors)
@@ -657,15 +689,15 @@ def plot_map(study: MapStudy, path) -> Path:
     fig = plt.figure(figsize=(14, 6), layout="constrained")
     gs = fig.add_gridspec(2, 2, width_ratios=(1.6, 1), height_ratios=(2, 1))
     ax = fig.add_subplot(gs[:, 0])
-    _draw_columns(ax, pts, t_max, colours.get)
+    _draw_columns(ax, pts, t_top, colours.get)
     handles = [Patch(facecolor=colours[n], edgecolor="0.6", label=n) for n in names]
     if any(p["result"] is None for p in pts):
         handles.append(Patch(facecolor="0.85", hatch="//", edgecolor="0.5", label="run failed"))
     handles += _draw_events(ax, pts)
     edges = _column_edges(np.array([p["a0"] for p in pts]))
-    ax.set(xscale="log", yscale="log", xlim=(edges[0], edges[-1]), ylim=(_t_floor(pts), t_max),
+    ax.set(xscale="log", xlim=(edges[0], edges[-1]), ylim=(0.0, 1.02 * t_top),
            xlabel="a0 = a(0)/a_cr", ylabel="t [k t / a_cr^2]",
-           title="contact topology (white: after the run settled)")
+           title="contact topology over time (white: after the run's end)")
     fig.legend(handles=handles, loc="outside lower center", ncol=min(len(handles), 6),
                fontsize=8, title="left panel: topology (colour), events (markers)",
                title_fontsize=8)
@@ -675,7 +707,7 @@ def plot_map(study: MapStudy, path) -> Path:
                 study.settings["tol"])
     ax_r.set_title("steady radius and final computed radius")
     ax_r.tick_params(labelbottom=False)
-    for a, which in ((ax, "xy"), (ax_d, "x")):
+    for a, which in ((ax, "x"), (ax_d, "x")):
         _plain_ticks(a, which)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -702,9 +734,11 @@ def _definitions(study: MapStudy) -> list[str]:
         "centre open. Bracketed between neighbouring map points (assuming every larger a0 "
         "shows the feature; exceptions are listed)."),
         "FE spot-checks: the map points nearest to a0 = " +
-        ", ".join(f"{x:g}" for x in st["fem_targets"]) + f" on mesh level {st['fem_level']}, "
-        "through the BIE's last event plus 1 (at least t = 2). Events are paired in time order "
-        "per kind and agree within one step of the coarser solver.",
+        ", ".join(f"{x:g}" for x in st["fem_targets"]) + " and the first point showing each "
+        f"feature, on mesh level {st['fem_level']}, "
+        "through the BIE's last event plus 1 (at least t = 2). Events of one kind are paired "
+        "by the nearest time and agree within one step of the coarser solver; an event only "
+        "one solver has is a disagreement.",
     ]
 
 

@@ -109,6 +109,30 @@ def test_compare_fem_within_one_step():
     assert [e["t_fem"] for e in bad["events"]] == [None, None]
 
 
+def test_compare_fem_pairs_by_nearest_time_when_one_solver_has_an_extra_event():
+    """As measured at a0 = 21.3 (FE level 1): the FE's central disk vanishes at 8.19 (an
+    event the BIE has not); the outer ring's vanishing must still pair 9.39 with 9.36."""
+    segs = [_seg("disk", True, 1, 0, 6.7), _seg("disk+1 ring", True, 2, 6.7, 7.9),
+            _seg("2 annuli", False, 2, 7.9, 9.4), _seg("annulus", False, 1, 9.4, 14)]
+    bie = _run(segs, [[6.71, "ring-separates", 6.8], [9.39, "interval-vanishes", 6.6]],
+               1 / 60, 20)
+    fem = _run(segs, [[6.68, "ring-separates", 6.8], [8.19, "interval-vanishes", 0.2],
+                      [9.36, "interval-vanishes", 6.6]], 0.04, 12.0)
+    c = rm.compare_fem(bie, fem)
+    got = [(e["kind"], e["t_bie"], e["t_fem"], e["agree"]) for e in c["events"]]
+    assert got == [("ring-separates", 6.71, 6.68, True),
+                   ("interval-vanishes", None, 8.19, False),
+                   ("interval-vanishes", 9.39, 9.36, True)]
+    assert not c["agree"] and c["sequence_agree"]
+
+
+def test_failure_time_read_off_the_solver_message():
+    assert rm._failure_time("SolverError: fast: no admissible contact region at t = 6.35 "
+                            "(tried disk: pressure -1.2e-05 at r = 0)") == 6.35
+    assert rm._failure_time("SolverError: interpenetration (gap -7e-05) at t = 6.15") == 6.15
+    assert rm._failure_time("worker lost: BrokenProcessPool") is None
+
+
 # ------------------------------------------------------------- the study, real BIE
 A0S = [0.3, 0.6, 1.2]
 

@@ -4,12 +4,13 @@ The BIE fast scheme runs at ``--points`` log-spaced a0 in ``[--a0-min, --a0-max]
 contact is a disk again within 1% of the steady radius, or until ``--t-max`` (time
 k t / a_cr^2); the topology over time, the events and the settle time of every a0 go into
 a figure, an event table (CSV, Markdown) and a report page (HTML, Markdown) with the
-thresholds of the centre opening, a separated ring and two annuli, and FE spot-checks at
-a0 near 1, 3 and 10 (mesh level 1; ``--no-fem`` skips them). Runs are stored under
-``DIR/store`` and a rerun resumes (only missing or failed runs are computed).
+thresholds of the centre opening, a separated ring and two annuli, and FE spot-checks
+(mesh level 1; ``--no-fem`` skips them) at the map points nearest to a0 = 1 and 3 and at
+the first point showing each feature. Runs are stored under ``DIR/store`` and a rerun
+resumes (only missing or failed runs are computed).
 
-Exit status: 0 done, 2 bad input, 3 some runs failed (listed in the report; rerun to
-retry them).
+Exit status: 0 done (and every FE spot-check agrees with the BIE), 1 a spot-check
+disagrees, 2 bad input, 3 some runs failed (listed in the report; rerun to retry them).
 """
 from __future__ import annotations
 
@@ -98,4 +99,6 @@ def run(args) -> int:
     failed += [c for c in study.fem if c["result"] is None]
     for p in failed:
         print(f"  failed: a0 = {p['a0']:.4g}: {p['error']}", file=sys.stderr)
-    return 3 if failed else 0
+    if failed:
+        return 3
+    return 0 if all(c["check"]["agree"] for c in study.fem) else 1
