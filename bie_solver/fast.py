@@ -33,7 +33,8 @@ step costs ``O(K sqrt(n))`` multiply-adds for the history plus the trials.  Beyo
 evaluated once per step (and again when an inner edge moves by more than 1% of the
 smallest hole).
 
-*Defaults* (``dt=None``, ``rings=None``): ``dt = 1/60``, ``M = 14``: max relative error of
+*Defaults* (``dt=None``, ``rings=None``): ``dt = 1/60``, ``M = 14`` (``ceil(a0)`` above
+``a0 = 14``, :func:`default_rings`): max relative error of
 ``a(t)`` on ``t in [0, 3]`` for ``a0 = 5`` below ``1e-4`` against the project's converged
 reference (``tests/data/bie_reference_a0_5.json``); measured 7.4e-5 in about 1.2 s.
 
@@ -64,6 +65,17 @@ C_T = fs.C_T
 
 DEFAULT_DT = 1.0 / 60.0
 DEFAULT_M = 14
+
+
+def default_rings(a0: float) -> int:
+    """Basis size for ``rings=None``: 14 up to ``a0 = 14``, then ``ceil(a0)`` (at most 40).
+
+    The disk block spans up to ``a0`` critical radii, and the pressure features scale with
+    ``a_cr``.  Measured at a0 = 20 (dt = 0.05): the centre of the disk-plus-ring contact
+    opens at t = 7.442 with 14 functions and at 7.5196, 7.5201, 7.5205 with 17, 20, 24
+    (the FE puts it at 7.52), while up to a0 = 15 the event times move by < 0.005 from 14
+    to 20 functions."""
+    return DEFAULT_M if a0 <= 14 else min(40, int(math.ceil(a0)))
 DEFAULT_XI_FAR = 320.0
 #: topology changes tried within one step before giving up
 MAX_ATTEMPTS = 8
@@ -354,7 +366,7 @@ def solve_fast(a0, t_end, dt=None, rings=None, pressure_times=(), temperature_ra
     if options:
         raise InputError(f"fast: unknown option(s) {sorted(options)}")
     dt = DEFAULT_DT if dt is None else float(dt)
-    M = DEFAULT_M if rings is None else int(rings)
+    M = default_rings(a0) if rings is None else int(rings)
     if M > 40:
         raise InputError(f"rings must be <= 40 for method='fast', got {M}")
     nsteps = max(1, int(math.ceil(t_end / dt - 1e-9)))

@@ -1,0 +1,83 @@
+"""Stress: the fast scheme follows the contact region through every topology change.
+
+The grid of the contact-region issue: a0 from 0.3 to 50, dt from 0.005 to 0.1 and the
+default, t_end = 15.  Criteria (the same as benchmarks/bie_topology_sweep.py prints):
+no SolverError; p >= 0 (to 1e-6 of the Hertz scale) and gap >= 0 (to twice the
+contact equation's residual between collocation points, the noise level of the gap) at
+every level; load equilibrium to 1e-10; the same event sequence for neighbouring step
+sizes, each event time within two steps.  And a(t) converges at second order in dt
+through the events (a0 = 15 and 20).
+"""
+from __future__ import annotations
+
+import importlib.util
+import os
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import bie_solver
+
+_SPEC = importlib.util.spec_from_file_location(
+    "bie_topology_sweep", Path(__file__).parents[1] / "benchmarks" / "bie_topology_sweep.py")
+sweep = importlib.util.module_from_spec(_SPEC)
+_SPEC.loader.exec_module(sweep)
+
+
+@pytest.fixture(scope="module")
+def grid_results():
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+    return sweep.sweep(sweep.A0S, sweep.DTS, jobs=min(2, os.cpu_count() or 1))
+
+
+@pytest.mark.slow
+def test_no_solver_error_and_admissible_levels(grid_results):
+    failed = [(r["a0"], r["dt"], r["error"]) for r in grid_results if not r["ok"]]
+    assert not failed, failed
+    for r in grid_results:
+        where = (r["a0"], r["dt"])
+        assert r["min_pressure_ok"] and r["min_gap_ok"], where
+        assert r["equilibrium_error"] <= 1e-10, where
+
+
+@pytest.mark.slow
+def test_event_times_agree_between_neighbouring_steps(grid_results):
+    bad = []
+    for a0 in sweep.A0S:
+        runs = [r for r in grid_results if r["a0"] == a0]
+        bad += [p for p in sweep.compare_events(runs) if not p["ok"]]
+    assert not bad, bad
+
+
+def _observed_order(a0: float, t_end: float) -> tuple[float, float]:
+    """Order of a(t) from dt = 0.04, 0.02, 0.01: max relative difference of successive
+    runs on the coarse levels, and the same away from a jump of a (the outer interval
+    vanishing moves a to the next interval's edge; a level next to the jump measures
+    where each run put the event, not the error of a)."""
+    dts = (0.04, 0.02, 0.01)
+    with ProcessPoolExecutor(2) as pool:
+        res = list(pool.map(_run, [a0] * 3, [t_end] * 3, dts))
+    errs, errs_away = [], []
+    for c, f in zip(res[:-1], res[1:]):
+        d = np.abs(c.a - f.a[::2]) / c.a
+        jump = np.zeros(c.t.size, bool)
+        for e in c.stats["events"] + f.stats["events"]:
+            if e[1] == "interval-vanishes":
+                jump |= np.abs(c.t - e[0]) <= 2 * c.stats["dt"] + 1e-12
+        errs.append(d.max())
+        errs_away.append(d[~jump].max())
+    return float(np.log2(errs[0] / errs[1])), float(np.log2(errs_away[0] / errs_away[1]))
+
+
+def _run(a0, t_end, dt):
+    return bie_solver.solve(a0, t_end, dt=dt)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("a0", [15.0, 20.0])
+def test_second_order_in_dt_through_the_events(a0):
+    """Measured: a0 = 20: 2.42 (max), 2.03 away from the outer interval vanishing."""
+    p_max, p_away = _observed_order(a0, 12.0)
+    assert 1.7 <= p_away <= 2.6, (p_max, p_away)
