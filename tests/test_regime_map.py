@@ -137,6 +137,20 @@ def test_failure_time_read_off_the_solver_message():
 A0S = [0.3, 0.6, 1.2]
 
 
+def test_map_run_extends_a_run_that_has_not_settled():
+    """A first t_end far too short (0.25; a0 = 0.57 settles at t = 0.77): the tail fit
+    predicts the settle time and one more attempt settles, at the time a single long run
+    finds."""
+    spec = {"a0": 0.5687, "t_max": 5.0, "tol": 0.01, "strategy": rm.STRATEGY}
+    short = rm.map_run(dict(spec, t_first=0.25))
+    assert [x["settled"] for x in short["attempts"]] == [False, True]
+    assert short["t_end"] < 2.0                       # predicted, not t_max
+    once = rm.map_run(dict(spec, t_first=2.0))
+    assert len(once["attempts"]) == 1
+    assert short["settle_t"] == pytest.approx(once["settle_t"], abs=1e-9)
+    assert abs(short["rel_final"]) <= 0.01
+
+
 def test_map_stores_resumes_and_records_failures(tmp_path, monkeypatch):
     import bie_solver
     ex = make_executor("serial")
