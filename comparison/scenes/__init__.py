@@ -27,6 +27,9 @@ Format (every key optional unless marked; times in ``k t / a_cr^2``, radii in ``
                   region_count (integer in [0, 200000]: levels), edge_abs (a_cr, (0, 10]),
                   event_time_steps (steps, (0, 100])               (see TOLERANCE_KEYS)
 
+Every key's type, unit, default and range is an entry of :data:`SCHEMA`, which the
+validator reads; ``crosscheck scenes --schema`` prints it as the table of docs/scenes.md.
+
 With SI physics the FE model gets exactly those parameters; with ``a0`` alone the runner
 maps it through :func:`comparison.mapping.parameters_for_a0` (steel-like material).
 
@@ -37,6 +40,7 @@ from __future__ import annotations
 
 import math
 import tomllib
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -46,10 +50,13 @@ from comparison.errors import SceneError
 
 __all__ = [
     "BETA_PAPER",
+    "SCHEMA",
+    "SCHEMA_RULES",
     "TOLERANCE_KEYS",
     "TOLERANCE_RANGES",
     "BieSettings",
     "FemSettings",
+    "Key",
     "Outputs",
     "Physics",
     "Scene",
@@ -89,6 +96,164 @@ TOLERANCE_RANGES: dict[str, tuple[str, float, float]] = {
 #: a0 range of scenes and of `crosscheck fem`: the FE model is sized for it (above, the
 #: contact zone needs thousands of contact nodes and the dense reduction runs out of memory)
 A0_RANGE = (0.05, 100.0)
+
+#: SI ranges (open below; nu also open above): wide enough for any real material/loading
+_MATERIAL = {"E": (0.0, 1e13), "nu": (0.0, 0.5), "alpha": (0.0, 1e-2),
+             "conductivity": (0.0, 1e4), "diffusivity": (0.0, 1.0)}
+_LOADING = {"friction": (0.0, 2.0), "speed": (0.0, 1e3), "load": (0.0, 1e9), "radius": (0.0, 1e3)}
+
+
+# ---------------------------------------------------------------------------------- schema
+#: marks a key without a default (it must be given whenever its section is)
+REQUIRED = object()
+
+
+@dataclass(frozen=True)
+class Key:
+    """One key of the scene format, as the validator checks it and docs/scenes.md lists it.
+
+    The validator reads the kind, range, choices and default of every key from
+    :data:`SCHEMA`; ``crosscheck scenes --schema`` prints the same entries as Markdown.
+
+    Attributes
+    ----------
+    section, name : str
+        ``[section].name`` in the file (``section`` may be dotted: ``solvers.bie``).
+    kind : str
+        ``number``, ``integer``, ``boolean``, ``string``, ``numbers`` (array of distinct
+        numbers, stored sorted) or ``table`` (a sub-table, or ``false`` for "absent").
+    unit : str
+        Unit of the value (``-`` when dimensionless or a count).
+    default : object
+        Value used when the key is absent; :data:`REQUIRED` when it must be given.
+    lo, hi : float or str or None
+        Range ends; ``hi = "t_end"`` means the scene's ``[time].t_end``.
+    lo_open, hi_open : bool
+        Whether each end is excluded.
+    choices : tuple of str or callable or None
+        Allowed strings (a callable is evaluated when needed: the BIE scheme registry).
+    need : str
+        ``required``, ``optional``, ``si`` (required with SI physics) or ``a0`` (required
+        unless SI physics is given).
+    default_text : str
+        How the default reads in the documentation when ``repr(default)`` does not say it.
+    doc : str
+        Meaning, one line.
+    """
+
+    section: str
+    name: str
+    kind: str
+    unit: str
+    default: Any
+    lo: float | str | None = None
+    hi: float | str | None = None
+    lo_open: bool = True
+    hi_open: bool = False
+    choices: tuple[str, ...] | Callable[[], tuple[str, ...]] | None = None
+    need: str = "optional"
+    default_text: str = ""
+    doc: str = ""
+
+    @property
+    def label(self) -> str:
+        """``[section].name``, as every error message names the key."""
+        return f"[{self.section}].{self.name}"
+
+    def allowed_choices(self) -> tuple[str, ...] | None:
+        return self.choices() if callable(self.choices) else self.choices
+
+
+def _bie_methods() -> tuple[str, ...]:
+    try:
+        from bie_solver import SCHEMES
+        return tuple(sorted(SCHEMES))
+    except ImportError:  # pragma: no cover - solver package always present in this repo
+        return ("fast", "paper")
+
+
+_T = "k t / a_cr^2"
+_SI_UNITS = {"E": "Pa", "nu": "-", "alpha": "1/K", "conductivity": "W/(m K)",
+             "diffusivity": "m^2/s", "friction": "-", "speed": "m/s", "load": "N", "radius": "m"}
+_SI_DOCS = {"E": "Young's modulus of the elastic body", "nu": "Poisson ratio",
+            "alpha": "linear thermal expansion coefficient",
+            "conductivity": "thermal conductivity lambda",
+            "diffusivity": "thermal diffusivity k = lambda / (rho c)",
+            "friction": "Coulomb friction coefficient f (> 0: without heating a_cr is infinite)",
+            "speed": "sliding speed V", "load": "normal force P",
+            "radius": "radius of curvature R of the body's surface"}
+_TOL_UNITS = {"inner_radius_abs": "a_cr", "approach_abs": "Delta(0)", "region_count": "levels",
+              "edge_abs": "a_cr", "event_time_steps": "time steps"}
+
+
+def _tolerance_key(name: str) -> Key:
+    kind, lo, hi = TOLERANCE_RANGES.get(name, ("number", 0.0, 10.0))
+    return Key("tolerances", name, kind, _TOL_UNITS.get(name, "-"), None, lo, hi,
+               lo_open=kind == "number", default_text="not judged", doc=TOLERANCE_KEYS[name])
+
+
+#: every key of the scene format, in the order of docs/scenes.md
+SCHEMA: tuple[Key, ...] = (
+    Key("scene", "name", "string", "-", None, default_text="the file name without .toml",
+        doc="scene name: output folder and report title; a plain name (no '/', not '.x')"),
+    Key("scene", "description", "string", "-", "", doc="one line shown by `crosscheck scenes`"),
+    Key("physics", "a0", "number", "-", REQUIRED, *A0_RANGE, need="a0",
+        doc="a(0) / a_cr, the Hertz radius over the critical radius (the one physical input)"),
+    *(Key("material", k, "number", _SI_UNITS[k], REQUIRED, lo, hi, hi_open=(k == "nu"),
+          need="si", doc=_SI_DOCS[k]) for k, (lo, hi) in _MATERIAL.items()),
+    *(Key("loading", k, "number", _SI_UNITS[k], REQUIRED, lo, hi, need="si", doc=_SI_DOCS[k])
+      for k, (lo, hi) in _LOADING.items()),
+    Key("time", "t_end", "number", _T, REQUIRED, 0.0, 100.0, need="required",
+        doc="end of the simulated time span (it starts at the Hertz state, t = 0)"),
+    Key("solvers", "bie", "table", "-", None, default_text="not run",
+        doc="run the integral-equation solver with the settings of [solvers.bie]"),
+    Key("solvers", "fem", "table", "-", None, default_text="not run",
+        doc="run the finite-element model with the settings of [solvers.fem]"),
+    Key("solvers", "hertz_shape", "boolean", "-", False,
+        doc="also run the Hertz-shape approximate model (bie_solver.hertz_shape)"),
+    Key("solvers.bie", "method", "string", "-", "fast", choices=_bie_methods,
+        doc="BIE scheme (docs/methods.md)"),
+    Key("solvers.bie", "dt", "number", _T, None, 0.0, "t_end",
+        default_text="the scheme's (docs/methods.md)", doc="BIE time step"),
+    Key("solvers.bie", "rings", "integer", "-", None, 2, 20000,
+        default_text="the scheme's (docs/methods.md)",
+        doc="fast: basis functions per disk (the solver accepts at most 40); paper: rings"),
+    Key("solvers.fem", "level", "integer", "-", 2, 0, 6,
+        doc="mesh level; each level halves every element"),
+    Key("solvers.fem", "dt", "number", _T, None, 0.0, "t_end",
+        default_text="0.02 * 2^(2 - level)", doc="FE time step"),
+    Key("outputs", "radius", "boolean", "-", True, doc="compare a(t) and b(t)"),
+    Key("outputs", "pressure_times", "numbers", _T, (), 0.0, "t_end", lo_open=False,
+        default_text="[] (none)", doc="times of the p(r) snapshots"),
+    Key("outputs", "temperature_radii", "numbers", "a_cr", (), 0.0, 100.0, lo_open=False,
+        default_text="[] (no temperature)", doc="radii where T(r, t) is computed"),
+    Key("outputs", "vtk", "boolean", "-", False, doc="write the FE fields as VTK (needs fem)"),
+    Key("outputs", "vtk_times", "numbers", _T, (), 0.0, "t_end",
+        default_text="[] (t_end only)", doc="times of the VTK snapshots (needs vtk = true)"),
+    Key("outputs", "report", "boolean", "-", True, doc="write report.html, report.md, figures"),
+    *(_tolerance_key(k) for k in TOLERANCE_KEYS),
+)
+
+#: rules that involve more than one key (checked by the validator, listed in docs/scenes.md)
+SCHEMA_RULES: tuple[str, ...] = (
+    ("Give either `[physics].a0` or both `[material]` and `[loading]` (all nine SI keys), "
+     "not both; with SI physics, a0 = a(0)/a_cr is derived from them and must lie in "
+     f"({A0_RANGE[0]:g}, {A0_RANGE[1]:g}]."),
+    "At least one solver: `[solvers].bie`, `[solvers].fem` or `hertz_shape = true`.",
+    ("`[outputs].vtk = true` needs `[solvers].fem` (only the FE model has fields); "
+     "`[outputs].vtk_times` needs `vtk = true`."),
+    "Arrays must not repeat a value; they are stored sorted.",
+    "Unknown sections and keys are errors; every error is one line naming the file and the key.",
+)
+
+#: the sections of the top level, in file order
+SECTIONS: tuple[str, ...] = ("scene", "physics", "material", "loading", "time", "solvers",
+                             "outputs", "tolerances")
+
+
+def _spec(section: str) -> dict[str, Key]:
+    """The keys of one section, by name."""
+    return {k.name: k for k in SCHEMA if k.section == section}
 
 
 # ----------------------------------------------------------------------------- dataclasses
@@ -242,10 +407,31 @@ class _Ctx:
             raise self.fail(key, f"must not repeat values, got {value!r}")
         return tuple(sorted(out))
 
+    def section(self, data, section: str, *, si: bool = False) -> dict:
+        """Table ``[section]`` checked against the keys of :data:`SCHEMA` (and its required ones)."""
+        spec = _spec(section)
+        need = {"required", "a0"} | ({"si"} if si else set())
+        return self.table(data, section, set(spec),
+                          required={k for k, v in spec.items() if v.need in need})
 
-_MATERIAL = {"E": (0.0, 1e13), "nu": (0.0, 0.5), "alpha": (0.0, 1e-2),
-             "conductivity": (0.0, 1e4), "diffusivity": (0.0, 1.0)}
-_LOADING = {"friction": (0.0, 2.0), "speed": (0.0, 1e3), "load": (0.0, 1e9), "radius": (0.0, 1e3)}
+    def check(self, key: Key, tab: dict, t_end: float | None = None):
+        """Value of ``key`` in ``tab`` (its default when absent), checked as :data:`SCHEMA` says."""
+        if key.name not in tab:
+            return key.default
+        value = tab[key.name]
+        hi = t_end if key.hi == "t_end" else key.hi
+        if key.kind == "number":
+            return self.number(key.label, value, key.lo, hi, lo_open=key.lo_open,
+                               hi_open=key.hi_open)
+        if key.kind == "integer":
+            return self.integer(key.label, value, int(key.lo), int(hi))
+        if key.kind == "boolean":
+            return self.boolean(key.label, value)
+        if key.kind == "string":
+            return self.string(key.label, value, key.allowed_choices())
+        if key.kind == "numbers":
+            return self.number_list(key.label, value, key.lo, hi, lo_open=key.lo_open)
+        raise AssertionError(f"no check for kind {key.kind!r}")  # pragma: no cover
 
 
 def a0_from_si(E: float, nu: float, alpha: float, conductivity: float, diffusivity: float,
@@ -263,17 +449,16 @@ def _physics(cx: _Ctx, doc: dict) -> Physics:
     if has_phys and has_si:
         raise cx.fail("[physics]", "give either [physics].a0 or [material] + [loading], not both")
     if has_phys:
-        tab = cx.table(doc["physics"], "physics", {"a0"}, required={"a0"})
-        return Physics(a0=cx.number("[physics].a0", tab["a0"], *A0_RANGE))
+        tab = cx.section(doc["physics"], "physics")
+        return Physics(a0=cx.check(_spec("physics")["a0"], tab))
     if not has_si:
         raise cx.fail("[physics]", "missing: give [physics].a0 or [material] + [loading]")
     vals = {}
-    for sec, spec in (("material", _MATERIAL), ("loading", _LOADING)):
+    for sec in ("material", "loading"):
         if sec not in doc:
             raise cx.fail(f"[{sec}]", "missing (required with SI physics)")
-        tab = cx.table(doc[sec], sec, set(spec), required=set(spec))
-        vals[sec] = {k: cx.number(f"[{sec}].{k}", tab[k], lo, hi, hi_open=(k == "nu"))
-                     for k, (lo, hi) in spec.items()}
+        tab = cx.section(doc[sec], sec, si=True)
+        vals[sec] = {k: cx.check(key, tab) for k, key in _spec(sec).items()}
     a0 = a0_from_si(**vals["material"], **vals["loading"])
     if not (A0_RANGE[0] < a0 <= A0_RANGE[1]):
         raise cx.fail("[material]/[loading]",
@@ -281,58 +466,26 @@ def _physics(cx: _Ctx, doc: dict) -> Physics:
     return Physics(a0=a0, material=vals["material"], loading=vals["loading"])
 
 
-def _bie_methods() -> tuple[str, ...]:
-    try:
-        from bie_solver import SCHEMES
-        return tuple(sorted(SCHEMES))
-    except ImportError:  # pragma: no cover - solver package always present in this repo
-        return ("fast", "paper")
-
-
 def _solvers(cx: _Ctx, doc: dict, t_end: float) -> Solvers:
-    tab = cx.table(doc.get("solvers", {}), "solvers", {"bie", "fem", "hertz_shape"})
-    bie = fem = None
-    if "bie" in tab and tab["bie"] is not False:
-        b = cx.table(tab["bie"], "solvers.bie", {"method", "dt", "rings"})
-        bie = BieSettings(
-            method=cx.string("[solvers.bie].method", b.get("method", "fast"), _bie_methods()),
-            dt=None if "dt" not in b else cx.number("[solvers.bie].dt", b["dt"], 0.0, t_end),
-            rings=None if "rings" not in b else cx.integer("[solvers.bie].rings", b["rings"], 2, 20000))
-    if "fem" in tab and tab["fem"] is not False:
-        f = cx.table(tab["fem"], "solvers.fem", {"level", "dt"})
-        fem = FemSettings(
-            level=cx.integer("[solvers.fem].level", f.get("level", 2), 0, 6),
-            dt=None if "dt" not in f else cx.number("[solvers.fem].dt", f["dt"], 0.0, t_end))
-    hs = cx.boolean("[solvers].hertz_shape", tab.get("hertz_shape", False))
-    if bie is None and fem is None and not hs:
+    tab = cx.section(doc.get("solvers", {}), "solvers")
+    settings = {}
+    for name, cls in (("bie", BieSettings), ("fem", FemSettings)):
+        if name in tab and tab[name] is not False:
+            sub = cx.section(tab[name], f"solvers.{name}")
+            settings[name] = cls(**{k: cx.check(key, sub, t_end)
+                                    for k, key in _spec(f"solvers.{name}").items()})
+    hs = cx.check(_spec("solvers")["hertz_shape"], tab)
+    if not settings and not hs:
         raise cx.fail("[solvers]", "no solver requested (give bie, fem or hertz_shape = true)")
-    return Solvers(bie=bie, fem=fem, hertz_shape=hs)
+    return Solvers(bie=settings.get("bie"), fem=settings.get("fem"), hertz_shape=hs)
 
 
 def _outputs(cx: _Ctx, doc: dict, t_end: float) -> Outputs:
-    tab = cx.table(doc.get("outputs", {}), "outputs",
-                   {"radius", "pressure_times", "temperature_radii", "vtk", "vtk_times", "report"})
-    out = Outputs(
-        radius=cx.boolean("[outputs].radius", tab.get("radius", True)),
-        pressure_times=cx.number_list("[outputs].pressure_times", tab.get("pressure_times", []),
-                                      0.0, t_end, lo_open=False),
-        temperature_radii=cx.number_list("[outputs].temperature_radii",
-                                         tab.get("temperature_radii", []), 0.0, 100.0, lo_open=False),
-        vtk=cx.boolean("[outputs].vtk", tab.get("vtk", False)),
-        vtk_times=cx.number_list("[outputs].vtk_times", tab.get("vtk_times", []),
-                                 0.0, t_end, lo_open=True),
-        report=cx.boolean("[outputs].report", tab.get("report", True)))
+    tab = cx.section(doc.get("outputs", {}), "outputs")
+    out = Outputs(**{k: cx.check(key, tab, t_end) for k, key in _spec("outputs").items()})
     if out.vtk_times and not out.vtk:
         raise cx.fail("[outputs].vtk_times", "given but [outputs].vtk is false")
     return out
-
-
-def _tolerance(cx: _Ctx, key: str, value) -> float | int:
-    """One tolerance, checked against its range (:data:`TOLERANCE_RANGES`)."""
-    kind, lo, hi = TOLERANCE_RANGES.get(key, ("number", 0.0, 10.0))
-    if kind == "integer":
-        return cx.integer(f"[tolerances].{key}", value, int(lo), int(hi))
-    return cx.number(f"[tolerances].{key}", value, lo, hi)
 
 
 def parse_scene(text: str, source: str = "<scene>") -> Scene:
@@ -348,22 +501,22 @@ def parse_scene(text: str, source: str = "<scene>") -> Scene:
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise SceneError(f"{source}: invalid TOML: {exc}") from None
-    cx.table(doc, "top level", {"scene", "physics", "material", "loading", "time", "solvers",
-                                "outputs", "tolerances"})
-    meta = cx.table(doc.get("scene", {}), "scene", {"name", "description"})
+    cx.table(doc, "top level", set(SECTIONS))
+    meta = cx.section(doc.get("scene", {}), "scene")
     name = cx.string("[scene].name", meta.get("name", Path(source).stem))
     if not name or any(c in name for c in "/\\") or name.startswith("."):
         raise cx.fail("[scene].name", f"must be a plain non-empty name (no '/'), got {name!r}")
-    description = cx.string("[scene].description", meta.get("description", ""))
+    description = cx.check(_spec("scene")["description"], meta)
     physics = _physics(cx, doc)
-    time = cx.table(doc.get("time", {}), "time", {"t_end"}, required={"t_end"})
-    t_end = cx.number("[time].t_end", time["t_end"], 0.0, 100.0)
+    time = cx.section(doc.get("time", {}), "time")
+    t_end = cx.check(_spec("time")["t_end"], time)
     solvers = _solvers(cx, doc, t_end)
     outputs = _outputs(cx, doc, t_end)
     if outputs.vtk and solvers.fem is None:
         raise cx.fail("[outputs].vtk", "needs the FE solver ([solvers].fem): only it has fields")
-    tol = cx.table(doc.get("tolerances", {}), "tolerances", set(TOLERANCE_KEYS))
-    tolerances = Tolerances({k: _tolerance(cx, k, v) for k, v in tol.items()})
+    tol = cx.section(doc.get("tolerances", {}), "tolerances")
+    tolerances = Tolerances({k: cx.check(key, tol) for k, key in _spec("tolerances").items()
+                             if k in tol})
     return Scene(name=name, description=description, source=source, physics=physics,
                  t_end=t_end, solvers=solvers, outputs=outputs, tolerances=tolerances, text=text)
 
