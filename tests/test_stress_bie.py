@@ -151,20 +151,11 @@ def test_settles_to_steady_radius_small_a0(a0, t_end, dt):
     assert rel < SETTLE_TOL, f"a0 = {a0}: a({t_end}) = {res.a[-1]:.6g} vs steady {a_inf:.6g}"
 
 
-INNER_EDGE = pytest.mark.xfail(
-    strict=True, raises=SolverError,
-    reason="fast: 'no admissible contact region at t = 7.5' (a0 = 20) / 't = 7.4' (a0 = 50, "
-           "dt = 0.1): neither the disk, the annulus nor the new ring region is accepted once "
-           "the contact has gone through the annulus window (bie_solver/fast.py); the a0 = 50 "
-           "message also leaks 'np.float64(25...' reprs")
-
-
 @pytest.mark.slow
-@pytest.mark.parametrize("a0", [0.3, 1.0, 2.0, 3.0, 5.0, 10.0,
-                                pytest.param(20.0, marks=INNER_EDGE),
-                                pytest.param(50.0, marks=INNER_EDGE)])
+@pytest.mark.parametrize("a0", [0.3, 1.0, 2.0, 3.0, 5.0, 10.0, 20.0, 50.0])
 def test_settles_to_steady_radius_long_run(a0):
-    """a(t) within 0.5 % of the steady radius at t = 50 (for a0 = 5 it needs t ~ 30)."""
+    """a(t) within 0.5 % of the steady radius at t = 50 (for a0 = 5 it needs t ~ 30),
+    through the annulus, ring and two-annuli windows of a0 = 10, 20 and 50."""
     res = bie_solver.solve(a0=a0, t_end=50.0, dt=0.1, temperature_radii=(0.0,))
     check_every_step(res, a0)
     a_inf = bie_solver.steady_radius(a0)
@@ -238,20 +229,17 @@ def test_absurd_step_count_is_input_error():
         bie_solver.solve(a0=5.0, t_end=100.0, dt=1e-7)
 
 
-def test_separating_centre_is_an_error_or_an_annulus():
-    """a0 = 10: the centre separates near t = 3.7 (physics.md).  A disk-only solver must
-    stop with a SolverError naming it, never return negative centre pressure."""
-    try:
-        res = bie_solver.solve(a0=10.0, t_end=4.2, dt=0.1, pressure_times=(4.0,))
-    except SolverError as exc:
-        msg = str(exc)
-        assert "\n" not in msg and ("annulus" in msg or "separat" in msg), msg
-        assert "t = 3." in msg or "t = 4." in msg, msg
-        return
+def test_separating_centre_gives_an_annulus():
+    """a0 = 10: the centre separates near t = 3.7 (docs/verification.md).  The fast scheme
+    follows it as an annulus with p >= 0 everywhere, the hole open at t = 4."""
+    res = bie_solver.solve(a0=10.0, t_end=4.2, dt=0.1, pressure_times=(4.0,))
     check_every_step(res, 10.0)
     r, p = res.pressure[4.0]
     assert np.all(p >= -P_TOL * p.max())
-    assert res.b[np.argmin(abs(res.t - 4.0))] > 0.3, "no inner radius at t = 4"
+    k = int(np.argmin(abs(res.t - 4.0)))
+    assert res.b[k] > 0.3 and len(res.regions[k]) == 1 and res.regions[k][0][0] == res.b[k]
+    assert [e[1] for e in res.stats["events"]] == ["centre-opens"]
+    assert 3.6 <= res.stats["events"][0][0] <= 3.8
 
 
 def test_paper_scheme_radius_leaving_the_grid_is_named():

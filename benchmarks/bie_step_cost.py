@@ -1,0 +1,58 @@
+"""Cost of a fast-scheme step on a K-interval region against a disk step of equal size.
+
+Runs a0 = 20 (disk, disk + ring, two annuli, annulus) at the default step and basis and
+reads the wall time per step of each topology from ``stats["topology_wall_s"]``; then
+runs the same a0 and step on the disk phase alone (t <= 6, before the ring separates)
+with a basis of as many unknowns as each topology has (capped at the disk basis limit of
+40), and prints the ratio.  One process, one run after the other: the ratios come from
+one run of this script.
+
+    python benchmarks/bie_step_cost.py [--a0 20] [--t-end 15]
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+
+import bie_solver
+from bie_solver.fast import default_rings
+
+
+def unknowns(topology: str, M: int) -> int:
+    """Coefficients of a topology's blocks (disk M, every other interval 2M)."""
+    if topology == "disk":
+        return M
+    if topology.startswith("disk+"):
+        k = int(topology.split("+")[1].split()[0])
+        return M + 2 * M * k
+    k = 1 if topology == "annulus" else int(topology.split()[0])
+    return 2 * M * k
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--a0", type=float, default=20.0)
+    ap.add_argument("--t-end", type=float, default=15.0)
+    args = ap.parse_args(argv)
+    M = default_rings(args.a0)
+    res = bie_solver.solve(args.a0, args.t_end)
+    st = res.stats
+    print(f"a0 = {args.a0:g} to t = {args.t_end:g}: {st['steps']} steps, wall "
+          f"{st['wall_s']:.1f} s, basis {M}")
+    print(f"{'topology':>14} {'steps':>6} {'unknowns':>9} {'s/step':>8} {'disk s/step':>12} "
+          f"{'ratio':>6}")
+    disk_cost: dict[int, float] = {}
+    for topo, n in st["topology_steps"].items():
+        per = st["topology_wall_s"][topo] / n
+        N = unknowns(topo, M)
+        Md = min(40, N)
+        if Md not in disk_cost:
+            ref = bie_solver.solve(args.a0, 6.0, rings=Md)
+            disk_cost[Md] = ref.stats["topology_wall_s"]["disk"] / ref.stats["topology_steps"]["disk"]
+        print(f"{topo:>14} {n:6d} {N:9d} {per:8.4f} {disk_cost[Md]:12.4f} "
+              f"{per / disk_cost[Md]:6.2f}   (disk with {Md} functions)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
