@@ -287,16 +287,21 @@ class EventLog:
         self.events: list[tuple[float, str, float]] = []
         self._last: tuple | None = None
 
-    def add(self, t: float, region: Region, active: np.ndarray, mu: np.ndarray) -> None:
-        """Record the level at time ``t`` [s] and the events since the previous level."""
+    def add(self, t: float, region: Region, active: np.ndarray, mu: np.ndarray
+            ) -> list[tuple[float, str, float]]:
+        """Record the level at time ``t`` [s]; returns the events since the previous level
+        (also appended to ``events``)."""
+        step: list[tuple[float, str, float]] = []
         if self._last is not None:
             t0, region0, act0, mu0 = self._last
             step = [(event_time(ch, self.r, t0, t, act0, active, mu0, mu), ch.kind, ch.r)
                     for ch in classify(region0, region)]
             # in time; simultaneous ones by radius, then kind (the classifier's order)
-            self.events += sorted(step, key=lambda e: (e[0], e[2], KINDS.index(e[1])))
+            step.sort(key=lambda e: (e[0], e[2], KINDS.index(e[1])))
+            self.events += step
         self.regions.append(region)
         self._last = (float(t), region, np.array(active, bool), np.array(mu, float))
+        return step
 
 
 def is_region(region) -> bool:
