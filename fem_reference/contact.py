@@ -64,6 +64,17 @@ def _violations(S, lam, gap, act):
     return np.maximum(v, 0.0)
 
 
+def _one_node_change(S, lam, gap, act, new) -> np.ndarray:
+    """The fallback's next active set: ``act`` with only its most violated switching node
+    (of those the full update ``new`` would switch) changed; ``new`` if that empties it."""
+    v = _violations(S, lam, gap, act)
+    v[new == act] = 0.0
+    j = int(np.argmax(v)) if v.max() > 0 else int(np.nonzero(new != act)[0][0])
+    cand = act.copy()
+    cand[j] = not cand[j]
+    return cand if cand.any() else new
+
+
 def active_set(S: np.ndarray, o: np.ndarray, P: float, start: np.ndarray, step: int,
                r: np.ndarray, max_iter: int = 50):
     """Primal-dual active-set solution of the contact problem of one step.
@@ -123,14 +134,7 @@ def active_set(S: np.ndarray, o: np.ndarray, P: float, start: np.ndarray, step: 
         if np.array_equal(new, act):
             return lam, delta, act, gap, it
         if single:
-            v = _violations(S, lam, gap, act)
-            v[new == act] = 0.0
-            j = int(np.argmax(v)) if v.max() > 0 else int(np.nonzero(new != act)[0][0])
-            cand = act.copy()
-            cand[j] = not cand[j]
-            if not cand.any():
-                cand = new
-            new = cand
+            new = _one_node_change(S, lam, gap, act, new)
         for prev in seen:
             if np.array_equal(prev, new):
                 if not single:
