@@ -9,7 +9,7 @@ Method (details in the module docstrings):
   tensor-product mesh of biquadratic quadrilaterals (``mesh``), ``level`` halves every
   element; with frictional heating the contact zone gets two extra radial bisections
   (``model.R_EXTRA``), because the contact radius is resolved by the radial node spacing;
-* heat: BDF2 or backward Euler (``SCHEMES``); the first three output steps are covered by
+* heat: BDF2 or backward Euler (``TIME_SCHEMES``); the first three output steps are covered by
   eight equal sub-steps each (Euler start, then the scheme), because the temperature grows
   like sqrt(t) from the switch-on of the flux (``heat.step_plan``); far boundaries at
   T = 0; frictional power ``f V lambda_j`` at contact node j (``heat``);
@@ -28,9 +28,9 @@ Method (details in the module docstrings):
   companion run at 2 dt.
 """
 from .errors import InputError, SolverError
-from .heat import SCHEMES
+from .heat import TIME_SCHEMES
 from .parameters import BETA, Parameters
 from .result import Result
 from .solver import solve
 
-__all__ = ["BETA", "SCHEMES", "InputError", "Parameters", "Result", "SolverError", "solve"]
+__all__ = ["BETA", "TIME_SCHEMES", "InputError", "Parameters", "Result", "SolverError", "solve"]

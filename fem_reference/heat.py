@@ -1,4 +1,5 @@
-"""Transient heat conduction: assembly, the time-integrator registry and the start plan.
+"""Transient heat conduction: assembly, the time-integrator registry (``TIME_SCHEMES``) and
+the start plan.
 
 ``rho c dT/dt = lambda lap T`` in the body, ``T = 0`` on the far boundaries (many diffusion
 lengths away), insulated on ``z = 0`` except for the nodal heat inputs ``Q_j`` [W] at the
@@ -73,7 +74,7 @@ def _bdf2(n: int, dt: float) -> StepRule:
 
 
 #: time integrators: name -> rule(step index n >= 1 of a constant-step run, step [s])
-SCHEMES: dict[str, Callable[[int, float], StepRule]] = {
+TIME_SCHEMES: dict[str, Callable[[int, float], StepRule]] = {
     "bdf2": _bdf2,
     "backward_euler": _backward_euler,
 }
@@ -85,7 +86,7 @@ def step_plan(scheme: str, n_steps: int, dt: float, start_steps: int = START_STE
 
     ``substeps = 1`` or ``start_steps = 0`` gives the plain scheme at ``dt``.
     """
-    rule_of = SCHEMES[scheme]
+    rule_of = TIME_SCHEMES[scheme]
     m = max(1, int(substeps)) if start_steps > 0 else 1
     k = min(max(0, int(start_steps)), n_steps) if m > 1 else 0
     plan: list[PlannedStep] = []

@@ -14,7 +14,7 @@ import numpy as np
 from numpy.polynomial.legendre import leggauss
 
 from .errors import InputError
-from .heat import SCHEMES, START_STEPS, History, history_vector, step_plan
+from .heat import START_STEPS, TIME_SCHEMES, History, history_vector, step_plan
 from .model import Model, default_geometry
 from .parameters import Parameters
 
@@ -62,7 +62,7 @@ def prescribed_flux(prm: Parameters, flux: float, disk_radius: float, t_end: flo
     times : iterable of float
         Times [s] (on the step grid, else the next step) at which the surface u_z is kept.
     scheme : str
-        Key of :data:`fem_reference.heat.SCHEMES`; the start is sub-stepped as in
+        Key of :data:`fem_reference.heat.TIME_SCHEMES`; the start is sub-stepped as in
         :func:`fem_reference.solve` (:func:`fem_reference.heat.step_plan`).
     start_steps : int
         Sub-stepped output steps at the start (0: the plain scheme at ``dt``).
@@ -75,8 +75,8 @@ def prescribed_flux(prm: Parameters, flux: float, disk_radius: float, t_end: flo
         ``t`` [s], ``temperature`` {r: T [K]}, ``surface`` {t: (r [m], u_z [m])} with u_z
         positive into the body, ``stats``.
     """
-    if scheme not in SCHEMES:
-        raise InputError(f"scheme must be one of {sorted(SCHEMES)}, got {scheme!r}")
+    if scheme not in TIME_SCHEMES:
+        raise InputError(f"scheme must be one of {sorted(TIME_SCHEMES)}, got {scheme!r}")
     if not (math.isfinite(dt) and dt > 0 and math.isfinite(t_end) and t_end > 0):
         raise InputError("t_end and dt must be positive finite times [s]")
     wall0 = time.perf_counter()

@@ -20,7 +20,7 @@ import numpy as np
 
 from . import contact
 from .errors import InputError, SolverError
-from .heat import SCHEMES, History, history_vector, step_plan
+from .heat import TIME_SCHEMES, History, history_vector, step_plan
 from .model import Model, default_geometry
 from .parameters import Parameters
 from .regions import EventLog, margin
@@ -74,8 +74,8 @@ def _validate(prm, t_end, level, dt, scheme):
             raise InputError(f"dt must be a positive number [s], got {dt!r}") from None
         if not (math.isfinite(dt) and dt > 0):
             raise InputError(f"dt must be a positive finite number [s], got {dt!r}")
-    if scheme not in SCHEMES:
-        raise InputError(f"scheme must be one of {sorted(SCHEMES)}, got {scheme!r}")
+    if scheme not in TIME_SCHEMES:
+        raise InputError(f"scheme must be one of {sorted(TIME_SCHEMES)}, got {scheme!r}")
     return t_end, int(level), dt
 
 
@@ -107,7 +107,7 @@ def solve(prm: Parameters, t_end: float, level: int = 2, dt: float | None = None
     temperature_radii : iterable of float
         Surface radii [m] at which T(r, 0, t) is recorded.
     scheme : str
-        Key of :data:`fem_reference.heat.SCHEMES` ("bdf2" or "backward_euler").
+        Key of :data:`fem_reference.heat.TIME_SCHEMES` ("bdf2" or "backward_euler").
     progress : callable (step, n_steps), True (tqdm) or None
         Called after every output step; a callable that accepts the keywords ``t`` [s] and
         ``a`` [m] (or ``**kwargs``) also gets the time and the contact radius.
