@@ -17,20 +17,28 @@ Method (details in the module docstrings):
   far boundaries clamped (``elasticity``);
 * contact: nodal forces as multipliers, primal-dual active set with the approach as
   unknown and the total force as constraint, every step reduced to back-substitutions
-  plus a dense problem on the contact candidates (``solver``, ``contact``); the radius is
+  plus a dense problem on the contact candidates (``stepper``, ``contact``); the radius is
   placed inside the element from the local square-root / three-halves edge solution; a
   cycling active set falls back to one node at a time;
 * contact regions of any shape: one interval per run of active nodes
   (``Result.regions``), and the changes between levels classified and timed inside the
   step (``stats["events"]``, ``regions``);
+* time loop: ``solve`` drives a ``stepper.CoupledStepper`` (``step()`` advances one output
+  level and returns its state, region, events and counters) built on a ``stepper.Setup``
+  (mesh, factorisations, unit responses); ``progress(step, t, a)`` after every step; at
+  most ``MAX_STEPS`` steps;
 * robustness: condition estimates in ``stats["condition_max"]`` with a RuntimeWarning above
-  ``solver.CONDITION_BOUND``; ``solve(..., rtol=)`` checks the time-step error of a(t) by a
-  companion run at 2 dt.
+  ``solver.CONDITION_BOUND``; ``solve(..., rtol=)`` asks for a max relative time-step error
+  of a(t), estimated from companion runs at 2 dt and 4 dt by Richardson at the observed
+  order (``dterror``), as in ``bie_solver``.
 """
 from .errors import InputError, SolverError
 from .heat import TIME_SCHEMES
+from .inputs import MAX_STEPS
 from .parameters import BETA, Parameters
-from .result import Result
+from .result import Result, Stats
 from .solver import solve
+from .stepper import CoupledStepper, Setup, State, StepRecord
 
-__all__ = ["BETA", "TIME_SCHEMES", "InputError", "Parameters", "Result", "SolverError", "solve"]
+__all__ = ["BETA", "MAX_STEPS", "TIME_SCHEMES", "CoupledStepper", "InputError", "Parameters",
+           "Result", "Setup", "SolverError", "State", "Stats", "StepRecord", "solve"]

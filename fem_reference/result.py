@@ -9,6 +9,22 @@ import numpy as np
 from .parameters import Parameters
 
 
+class Stats(dict):
+    """Cost counters and diagnostics of a run: a plain dict whose printed form summarises
+    the long series (``per_step_*``, ``events``) as ``<N values>``, so ``print(res.stats)``
+    stays readable; indexing, ``dict(stats)``, pickling and JSON see every value."""
+
+    #: series longer than this are summarised by their length in the repr
+    SHOWN = 10
+
+    def __repr__(self) -> str:
+        def short(v):
+            if isinstance(v, (list, tuple, np.ndarray)) and len(v) > self.SHOWN:
+                return f"<{len(v)} values>"
+            return repr(v)
+        return "{" + ", ".join(f"{k!r}: {short(v)}" for k, v in self.items()) + "}"
+
+
 @dataclass
 class Result:
     """Time series and cost counters of :func:`fem_reference.solve`.
@@ -32,20 +48,28 @@ class Result:
         Sum of the nodal contact forces at every step [N] (equals the load).
     multiplier_min : ndarray
         Smallest nodal contact force at every step [N] (>= 0).
-    stats : dict
-        ``events``: list of ``(t [s], kind, r [m])`` between consecutive levels, kind one
-        of ``fem_reference.regions.KINDS`` (timed inside the step, see
-        ``fem_reference.regions``); ``wall_s``, ``wall_setup_s``, ``wall_precompute_s``, ``wall_steps_s``,
-        ``wall_fields_s``, ``steps``, ``dofs`` (displacement + temperature),
-        ``displacement_dofs``, ``temperature_dofs``, ``contact_nodes``, ``factorisations``,
-        ``back_substitutions``, ``active_set_iterations``, ``contact_solves`` (output steps
-        plus start sub-steps), ``start_substeps``, ``step_coefficients`` (distinct heat
-        step matrices), ``condition_max`` (max of ``condition_contact_max``, the 2-norm
-        condition of the scaled dense contact system per active set, and
-        ``condition_factorised_max``, the 1-norm estimate of every Jacobi-scaled sparse
-        factorisation), ``condition_bound``, ``level``, ``dt_s``, ``scheme``,
-        ``h_contact_m``, ``r_out_m``, ``z_out_m``, ``r_extra``; with ``rtol``:
-        ``dt_error_estimate``, ``wall_dt_estimate_s``.
+    stats : Stats
+        Counters named as in ``bie_solver`` where they mean the same (units in the name, SI):
+        ``wall_s`` (whole run), ``steps``, ``unknowns`` (displacement + temperature dofs),
+        ``solves`` (sparse back-substitutions: one forward/backward pair with the LU factors
+        per right-hand side, precomputation and field snapshots included, the condition
+        estimates' excluded), ``iterations`` (active-set iterations, the t = 0 Hertz
+        problem and the start sub-steps included), ``per_step_iterations`` (per output
+        step, its sub-steps summed; the Hertz problem's are the rest of ``iterations``),
+        ``condition_max`` (max of ``condition_contact_max``, the 2-norm condition of the
+        scaled dense contact system per active set, and ``condition_factorised_max``, the
+        1-norm estimate of every Jacobi-scaled sparse factorisation), ``events`` (a list
+        of ``(t [s], kind, r [m])`` between consecutive levels, kind one of
+        ``fem_reference.regions.KINDS``, timed inside the step), ``dt_s``; with ``rtol``:
+        ``dt_error_estimate``, ``dt_error_order``, ``wall_s_error_estimate``.
+        FE only: ``wall_setup_s``, ``wall_factorise_s``, ``wall_precompute_s``,
+        ``wall_steps_s``, ``wall_fields_s``, ``displacement_dofs``, ``temperature_dofs``,
+        ``contact_nodes``, ``factorisations``, ``contact_problems`` (t = 0 plus output
+        steps plus start sub-steps), ``start_substeps``, ``step_coefficients`` (distinct
+        heat step matrices), ``condition_bound``, ``level``, ``scheme``, ``h_contact_m``,
+        ``r_out_m``, ``z_out_m``, ``r_extra``.  Former names kept as aliases (same values)
+        while the harness reads them: ``dofs`` = ``unknowns``, ``active_set_iterations`` =
+        ``iterations`` (:data:`fem_reference.solver.STATS_ALIASES`).
     params : Parameters
     fields : dict
         ``{t [s]: {"T", "u_r", "u_z", "sigma_rr", "sigma_zz", "sigma_theta", "sigma_rz",
@@ -74,6 +98,10 @@ class Result:
     mesh_points: Any = None
     mesh_cells: Any = None
     regions: list = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.stats, Stats):
+            self.stats = Stats(self.stats)
 
     def write_vtk(self, folder):
         """Write the requested fields as a ``.pvd`` + ``.vtu`` series into ``folder``."""

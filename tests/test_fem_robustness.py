@@ -3,6 +3,7 @@ active-set fallback, the requested time accuracy, mesh-size guard, isothermal re
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -101,8 +102,15 @@ def test_chattering_that_the_fallback_cannot_fix_is_named():
 # ------------------------------------------------------------------- requested accuracy
 def test_dt_too_large_for_rtol_names_dt():
     prm = prm_for(5.0)
-    with pytest.raises(SolverError, match=r"^dt = .* too large for rtol = 0\.001"):
-        fr.solve(prm, t_end=1.0 * prm.time_scale, level=0, dt=0.5 * prm.time_scale, rtol=1e-3)
+    with pytest.raises(SolverError, match=r"^dt = .* too large for rtol = 0\.001: .* "
+                                          r"observed order 1\.00\); try dt <= "):
+        fr.solve(prm, t_end=1.0 * prm.time_scale, level=0, dt=0.25 * prm.time_scale, rtol=1e-3)
+
+
+def test_rtol_run_too_short_for_the_companions_names_dt():
+    prm = prm_for(5.0)
+    with pytest.raises(SolverError, match=r"^dt = .* gives 3 step\(s\); rtol needs at least 4"):
+        fr.solve(prm, t_end=0.3 * prm.time_scale, level=0, dt=0.1 * prm.time_scale, rtol=0.5)
 
 
 def test_dt_error_estimate_stored_and_falls_with_dt():
@@ -112,11 +120,37 @@ def test_dt_error_estimate_stored_and_falls_with_dt():
     for dt in (0.25, 0.05):
         res = fr.solve(prm, t_end=1.0 * ts, level=0, dt=dt * ts, rtol=0.5)
         est[dt] = res.stats["dt_error_estimate"]
+        assert res.stats["dt_error_order"] == 1.0           # DT_ERROR_ORDER caps it at 1
+        assert res.stats["wall_s_error_estimate"] > 0
     assert 0 < est[0.05] < est[0.25] < 0.5, est
 
 
+def test_dt_error_estimate_is_richardson_on_independent_runs():
+    """The estimate equals SAFETY max|a_dt - a_2dt| / ((2^p - 1) max a) with p = 1,
+    a_2dt from a separate solve() at 2 dt (the companion reuses the main run's setup; its
+    step 2 dt may differ from the separate run's t_end / n by an ulp)."""
+    from fem_reference.dterror import SAFETY
+    prm = prm_for(5.0)
+    ts, dt = prm.time_scale, 0.05 * prm.time_scale
+    res = fr.solve(prm, t_end=1.0 * ts, level=0, dt=dt, rtol=0.5)
+    coarse = fr.solve(prm, t_end=1.0 * ts, level=0, dt=2 * dt)
+    expected = SAFETY * np.max(np.abs(res.a[::2] - coarse.a)) / np.max(res.a)
+    assert res.stats["dt_error_estimate"] == pytest.approx(expected, rel=1e-9)
+
+
+def test_rtol_with_the_default_dt():
+    """rtol needs no explicit dt: level 0 default dt = 0.08 a_cr^2/k, 13 steps to t = 1."""
+    prm = prm_for(5.0)
+    res = fr.solve(prm, t_end=1.0 * prm.time_scale, level=0, rtol=0.5)
+    assert res.stats["steps"] == 13
+    assert 0 < res.stats["dt_error_estimate"] < 0.5
+    dt = re.escape(f"{prm.time_scale / 13:.4g}")
+    with pytest.raises(SolverError, match=rf"^dt = {dt} s is too large for rtol = 1e-05"):
+        fr.solve(prm, t_end=1.0 * prm.time_scale, level=0, rtol=1e-5)
+
+
 @pytest.mark.parametrize("kw, name", [({"rtol": 0.0}, "rtol"), ({"rtol": math.nan}, "rtol"),
-                                      ({"rtol": 1e-3, "dt": None}, "rtol")])
+                                      ({"rtol": 1.0}, "rtol"), ({"rtol": "tight"}, "rtol")])
 def test_bad_rtol_is_an_input_error(kw, name):
     prm = prm_for(5.0)
     args = {"t_end": 1.0 * prm.time_scale, "level": 0, "dt": 0.5 * prm.time_scale, **kw}
@@ -136,14 +170,26 @@ def test_isothermal_default_keeps_radial_resolution():
 
 
 # --------------------------------------------------------------------------- progress
-def test_progress_positional_and_with_time_and_radius():
+def test_progress_is_step_t_a():
+    """One convention with bie_solver: progress(step, t [s], a [m]) after every output step
+    (the start sub-steps are not reported)."""
     prm = prm_for(5.0)
     ts = prm.time_scale
-    plain, full = [], []
+    calls = []
     res = fr.solve(prm, t_end=0.1 * ts, level=0, dt=0.05 * ts,
-                   progress=lambda step, n: plain.append((step, n)))
-    fr.solve(prm, t_end=0.1 * ts, level=0, dt=0.05 * ts,
-             progress=lambda step, n, **kw: full.append((step, n, kw["t"], kw["a"])))
-    assert plain == [(1, 2), (2, 2)]                  # output steps only, no sub-steps
-    np.testing.assert_allclose([x[2] for x in full], res.t[1:], rtol=1e-12)
-    np.testing.assert_allclose([x[3] for x in full], res.a[1:], rtol=1e-12)
+                   progress=lambda *args, **kw: calls.append((args, kw)))
+    assert [args for args, _ in calls] == [(1, res.t[1], res.a[1]), (2, res.t[2], res.a[2])]
+    assert all(kw == {} for _, kw in calls)
+
+
+def test_progress_two_argument_callback_is_not_sniffed():
+    prm = prm_for(5.0)
+    ts = prm.time_scale
+    with pytest.raises(TypeError):
+        fr.solve(prm, t_end=0.1 * ts, level=0, dt=0.05 * ts, progress=lambda step, n: None)
+
+
+def test_progress_that_is_not_callable_is_an_input_error():
+    prm = prm_for(5.0)
+    with pytest.raises(InputError, match="^progress must be a callable, True or None"):
+        fr.solve(prm, t_end=0.1 * prm.time_scale, level=0, progress="yes")

@@ -1,0 +1,334 @@
+"""The coupled time step: heat history, contact solve on the candidates, update.
+
+Every step is reduced to back-substitutions plus a small dense problem on the contact
+candidates (physics.md): with ``X = K^-1 E_z`` (elastic response to unit nodal forces on
+the candidates' u_z), ``C = E_z^T X``, ``R = (Th^T X)^T`` (candidates' u_z per nodal
+temperature) and, per step-matrix coefficient c, ``G_c = (c M + K)^-1 H`` (temperature per
+unit nodal force, ``H`` puts ``f V`` at the candidates' temperature dofs), a step costs one
+heat solve for the history ``T_hist``, one dense product ``R T_hist`` and the active-set
+loop on ``S = C + R G_c``; then ``T^n = T_hist + G_c lambda``.
+
+:class:`Setup` holds what does not depend on the time step (mesh, factorisations, ``C``,
+``R``), so the companion runs of the ``rtol`` estimate share it with the main run.
+:class:`CoupledStepper` marches one plan in the manner of ``scipy.integrate.OdeSolver``:
+built from a setup and a step, ``step()`` advances one output level and returns what it
+found, ``state`` is the solution at the last level.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+from . import contact
+from .errors import SolverError
+from .heat import History, PlannedStep, history_vector, step_plan
+from .linalg import Factorised
+from .model import Model
+from .parameters import Parameters
+from .regions import EventLog, Region, margin
+
+#: columns per block of the multi-right-hand-side precomputation (bounds the memory)
+CHUNK = 64
+
+
+def _blocks(n: int):
+    """Column index blocks of at most :data:`CHUNK` columns covering ``range(n)``."""
+    return (np.arange(j0, min(j0 + CHUNK, n)) for j0 in range(0, n, CHUNK))
+
+
+@dataclass
+class Setup:
+    """The discrete problem of one parameter set and mesh, independent of the time step.
+
+    Attributes
+    ----------
+    prm : Parameters
+    geometry : dict
+        Mesh arguments (``model.default_geometry``).
+    model : Model
+        Mesh, operators and the elasticity factorisation.
+    counters : dict
+        Cost counters shared with the factorisations (``factorisations``,
+        ``back_substitutions``, ``wall_factorise_s``, ``condition_factorised_max``).
+    r, weights : ndarray
+        Radii [m] and unit-pressure weights [m^2] of the contact candidates.
+    nodes : ndarray of int
+        Their scalar (temperature) dofs; u_z is displacement dof ``2 nodes + 1``.
+    shape : ndarray
+        Initial gap ``r^2 / (2 R)`` [m].
+    C : (n, n) ndarray
+        Candidates' u_z per unit nodal force [m/N] (symmetrised).
+    RT : (N_T, n) ndarray or None
+        Candidates' u_z per unit nodal temperature, transposed [m/K]; None without heating.
+    wall_setup_s, wall_precompute_s : float
+        Wall time of the model (assembly, factorisation) and of ``C``, ``RT`` [s].
+    """
+
+    prm: Parameters
+    geometry: dict
+    model: Model
+    counters: dict
+    r: np.ndarray
+    weights: np.ndarray
+    nodes: np.ndarray
+    shape: np.ndarray
+    C: np.ndarray
+    RT: np.ndarray | None
+    wall_setup_s: float
+    wall_precompute_s: float
+
+    @classmethod
+    def build(cls, prm: Parameters, geometry: dict) -> Setup:
+        """Mesh, factorise and compute the unit responses on the candidates."""
+        t0 = time.perf_counter()
+        counters: dict = {"factorisations": 0, "back_substitutions": 0}
+        model = Model(prm, geometry, counters)
+        t1 = time.perf_counter()
+        disc = model.disc
+        heated = prm.heating > 0 and prm.alpha > 0
+        C, RT = _unit_responses(model, disc.surface, heated)
+        return cls(prm, geometry, model, counters, disc.surface_r, disc.weights, disc.surface,
+                   disc.surface_r ** 2 / (2.0 * prm.radius), C, RT, t1 - t0,
+                   time.perf_counter() - t1)
+
+    @property
+    def heated(self) -> bool:
+        """Whether there is frictional heating with thermal expansion."""
+        return self.RT is not None
+
+    @property
+    def uz(self) -> np.ndarray:
+        """Displacement dofs u_z of the candidates."""
+        return 2 * self.nodes + 1
+
+    def heat_response(self, hs: Factorised) -> np.ndarray:
+        """``G_c = (c M + K)^-1 H`` [K/N], ``H`` = f V at the candidates' temperature dofs."""
+        n = self.nodes.size
+        out = np.empty((self.model.disc.n_temperature, n))
+        for cols in _blocks(n):
+            Hc = np.zeros((self.model.disc.n_temperature, cols.size))
+            Hc[self.nodes[cols], np.arange(cols.size)] = self.prm.heating
+            out[:, cols] = hs.solve(Hc)
+        return out
+
+
+def _unit_responses(model: Model, nodes: np.ndarray, heated: bool):
+    """``C`` (n x n) and ``RT = Th^T X`` (N_T x n) in column blocks; the full
+    ``X = K^-1 E_z`` is never stored."""
+    disc = model.disc
+    n = nodes.size
+    uz = 2 * nodes + 1
+    C = np.empty((n, n))
+    RT = np.empty((disc.n_temperature, n)) if heated else None
+    for cols in _blocks(n):
+        B = np.zeros((disc.n_displacement, cols.size))
+        B[uz[cols], np.arange(cols.size)] = 1.0
+        Xc = model.elastic.solve(B)
+        C[:, cols] = Xc[uz]
+        if heated:
+            RT[:, cols] = model.Th.T @ Xc
+    return 0.5 * (C + C.T), RT   # C is symmetric up to round-off
+
+
+class State(NamedTuple):
+    """The coupled solution at one output level.
+
+    Attributes
+    ----------
+    step : int
+        Output step index n (0: the isothermal Hertz state at t = 0).
+    t : float
+        Time ``n dt`` [s].
+    lam : ndarray
+        Nodal contact forces of the candidates [N].
+    delta : float
+        Approach of the flat [m].
+    active : ndarray of bool
+        Active set.
+    gap : ndarray
+        Gaps [m] (0 at active nodes).
+    T : ndarray
+        Temperature dofs [K].
+    region : tuple of (float, float)
+        Contact region (``contact.region``) [m].
+    """
+
+    step: int
+    t: float
+    lam: np.ndarray
+    delta: float
+    active: np.ndarray
+    gap: np.ndarray
+    T: np.ndarray
+    region: Region
+
+    @property
+    def a(self) -> float:
+        """Outer contact radius [m]."""
+        return self.region[-1][1]
+
+    @property
+    def b(self) -> float:
+        """Inner contact radius [m] (0 while the centre is in contact)."""
+        return self.region[0][0]
+
+
+class StepRecord(NamedTuple):
+    """What one :meth:`CoupledStepper.step` found.
+
+    Attributes
+    ----------
+    state : State
+        The new level.
+    events : list of (float, str, float)
+        Region changes since the previous level, ``(t [s], kind, r [m])``, timed inside
+        the step (``regions.EventLog``).
+    iterations : int
+        Active-set iterations of the step (its start sub-steps included).
+    contact_problems : int
+        Contact problems solved (1, or the number of start sub-steps).
+    """
+
+    state: State
+    events: list
+    iterations: int
+    contact_problems: int
+
+
+class CoupledStepper:
+    """March the coupled problem from the Hertz state at t = 0, one output level per step.
+
+    Parameters
+    ----------
+    setup : Setup
+        Mesh, factorisations and unit responses (shared between steppers).
+    scheme : str
+        Key of :data:`fem_reference.heat.TIME_SCHEMES`.
+    n_steps : int
+        Output steps to ``t_end = n_steps dt``.
+    dt : float
+        Output step [s] (the first ``heat.START_STEPS`` are sub-stepped, ``heat.step_plan``).
+    max_iterations : int
+        Bound of the active-set loop per contact problem.
+
+    Attributes
+    ----------
+    state : State
+        Solution at the last level reached (at t = 0 right after construction).
+    status : str
+        ``"running"``, ``"finished"`` (``t_end`` reached) or ``"failed"`` (a step raised).
+    scheme, n_steps, dt, max_iterations
+        As given.
+    plan : list of heat.PlannedStep
+        The planned solves (start sub-steps included).
+    iterations, contact_problems : int
+        Active-set iterations and contact problems so far (the t = 0 problem included).
+    condition_contact_max : float
+        Largest 2-norm condition of the scaled dense contact system met so far.
+
+    Raises
+    ------
+    SolverError
+        From the t = 0 contact problem (construction) or a step (``step``): chattering
+        active set, contact reaching the last candidate, failed solve.
+    """
+
+    def __init__(self, setup: Setup, scheme: str, n_steps: int, dt: float,
+                 max_iterations: int = 50) -> None:
+        self.setup, self.scheme = setup, scheme
+        self.n_steps, self.dt, self.max_iterations = int(n_steps), float(dt), max_iterations
+        start = {} if setup.heated else {"start_steps": 0}
+        self.plan: list[PlannedStep] = step_plan(scheme, self.n_steps, self.dt, **start)
+        self._last_use = {ps.rule.c: i for i, ps in enumerate(self.plan)}
+        self._G: dict[float, np.ndarray] = {}     # G_c and S_c of the coefficients in use
+        self._S: dict[float, np.ndarray] = {}
+        self._next = 0                            # index of the next planned solve
+        self._T = np.zeros(setup.model.disc.n_temperature)
+        self._history = History(self.plan, self._T)
+        self._log = EventLog(setup.r)
+        self._seen: set = set()                   # (c, active set) pairs whose condition is known
+        lam, delta, act, gap, its = contact.active_set(
+            setup.C, setup.shape, setup.prm.load, np.zeros(setup.r.size, bool), 0, setup.r,
+            max_iterations)
+        self._act = act
+        self.iterations, self.contact_problems = its, 1
+        self.condition_contact_max = contact.condition(setup.C, act)
+        self.state, _ = self._level(0, 0.0, lam, delta, act, gap, self._T, setup.C)
+        self.status = "running" if self.plan else "finished"
+
+    def step(self) -> StepRecord:
+        """Advance one output level (through its start sub-steps, if any).
+
+        Returns
+        -------
+        StepRecord
+
+        Raises
+        ------
+        RuntimeError
+            The stepper is not running.
+        SolverError
+            See the class; ``status`` becomes ``"failed"``.
+        """
+        if self.status != "running":
+            raise RuntimeError(f"step() on a stepper that is {self.status}")
+        its = problems = 0
+        try:
+            while True:
+                ps = self.plan[self._next]
+                lam, delta, act, gap, S, n_its = self._solve(self._next, ps)
+                self._next += 1
+                its, problems = its + n_its, problems + 1
+                if ps.output is not None:
+                    break
+            state, events = self._level(ps.step, ps.step * self.dt, lam, delta, act, gap,
+                                        self._T, S)
+        except SolverError:
+            self.status = "failed"
+            raise
+        self.state = state
+        if self._next == len(self.plan):
+            self.status = "finished"
+        return StepRecord(state, events, its, problems)
+
+    def _solve(self, idx: int, ps: PlannedStep):
+        """One planned solve: history, contact problem, temperature update."""
+        su = self.setup
+        c = ps.rule.c if su.heated else 0.0
+        if su.heated:
+            hs = su.model.heat_solver(c)
+            if c not in self._G:
+                self._G[c] = su.heat_response(hs)
+                self._S[c] = su.C + su.RT.T @ self._G[c]
+            T_hist = hs.solve(history_vector(su.model.M, ps.rule, self._history.past(ps)))
+            o = su.shape + su.RT.T @ T_hist
+            S = self._S[c]
+        else:
+            T_hist, o, S = self._T, su.shape, su.C
+        lam, delta, act, gap, its = contact.active_set(S, o, su.prm.load, self._act, ps.step,
+                                                       su.r, self.max_iterations)
+        self.iterations += its
+        self.contact_problems += 1
+        key = (c, act.tobytes())
+        if key not in self._seen:   # the active set changes every few steps only
+            self._seen.add(key)
+            self.condition_contact_max = max(self.condition_contact_max,
+                                             contact.condition(S, act))
+        if su.heated:
+            self._T = T_hist + self._G[c] @ lam
+            self._history.add(idx, ps, self._T)
+            if self._last_use[c] == idx:   # a start coefficient is not needed again
+                del self._G[c], self._S[c]
+                su.model.drop_heat_solver(c)
+        self._act = act
+        return lam, delta, act, gap, S, its
+
+    def _level(self, step, t, lam, delta, act, gap, T, S) -> tuple[State, list]:
+        """The state of an output level, its region, and its events (logged)."""
+        su = self.setup
+        reg = contact.region(su.r, lam, gap, su.weights, act, su.prm.plane_modulus)
+        events = self._log.add(t, reg, act, margin(lam, gap, act, np.diag(S), su.weights))
+        return State(step, t, lam, delta, act, gap, T, reg), events
