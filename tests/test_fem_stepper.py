@@ -1,0 +1,149 @@
+"""The FE time loop as a stepper object: its state after a few steps, its contract against
+``solve``, the stats names shared with bie_solver and the printed form of the stats."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import fem_reference as fr
+from comparison.mapping import parameters_for_a0
+from fem_reference.heat import START_STEPS, START_SUBSTEPS
+from fem_reference.model import default_geometry
+from fem_reference.result import Stats
+from fem_reference.solver import STATS_ALIASES
+
+N_STEPS = 5      # START_STEPS = 3 sub-stepped levels, then two plain ones
+DT = 0.05        # [a_cr^2/k]
+
+
+@pytest.fixture(scope="module")
+def prm():
+    return fr.Parameters(**parameters_for_a0(5.0))
+
+
+@pytest.fixture(scope="module")
+def setup(prm):
+    # the geometry solve() builds for t_end = N_STEPS dt (it depends on t_end)
+    return fr.Setup.build(prm, default_geometry(prm, N_STEPS * (DT * prm.time_scale), 0))
+
+
+def test_stepper_state_after_a_few_steps(prm, setup):
+    dt = DT * prm.time_scale
+    st = fr.CoupledStepper(setup, "bdf2", N_STEPS, dt)
+    s0 = st.state
+    assert (s0.step, s0.t, st.status) == (0, 0.0, "running")
+    assert s0.a / prm.hertz_radius == pytest.approx(1, abs=0.01) and s0.b == 0.0
+    assert np.all(s0.T == 0.0) and st.contact_problems == 1
+    found = [st.step() for _ in range(3)]
+    assert [f.contact_problems for f in found] == [START_SUBSTEPS] * START_STEPS
+    s3 = st.state
+    assert s3 is found[-1].state and (s3.step, st.status) == (3, "running")
+    assert s3.t == 3 * st.dt
+    assert abs(s3.lam.sum() / prm.load - 1) < 1e-10
+    assert np.all(s3.lam[setup.weights > 0] >= 0)
+    assert np.all(s3.gap[~s3.active] >= -1e-12 * prm.hertz_approach)
+    assert s3.a < s0.a and s3.region[-1][1] == s3.a            # shrinks as it heats
+    assert s3.T.max() > 0 and s3.T[setup.nodes[0]] == s3.T.max()   # hottest at the centre
+    plain = st.step()
+    assert plain.contact_problems == 1 and plain.state.step == 4
+    st.step()
+    assert st.status == "finished" and st.state.t == pytest.approx(N_STEPS * dt, rel=1e-15)
+    with pytest.raises(RuntimeError, match="finished"):
+        st.step()
+
+
+def test_stepper_iterations_add_up(prm, setup):
+    st = fr.CoupledStepper(setup, "bdf2", N_STEPS, DT * prm.time_scale)
+    first = st.iterations                       # the t = 0 Hertz problem
+    found = [st.step() for _ in range(N_STEPS)]
+    assert first >= 1 and st.iterations == first + sum(f.iterations for f in found)
+    assert st.contact_problems == 1 + sum(f.contact_problems for f in found)
+    assert st.contact_problems == 1 + len(st.plan)
+
+
+def test_stepper_levels_are_solve_bitwise(prm, setup):
+    """solve() is the loop around the stepper: same a, b, regions, temperature (a run on
+    the same mesh; solve builds its own setup)."""
+    res = fr.solve(prm, N_STEPS * (DT * prm.time_scale), level=0, dt=DT * prm.time_scale,
+                   temperature_radii=[0.0])
+    st = fr.CoupledStepper(setup, "bdf2", N_STEPS, res.stats["dt_s"])
+    found = [st.step() for _ in range(N_STEPS)]
+    states = [fr.CoupledStepper(setup, "bdf2", N_STEPS, res.stats["dt_s"]).state]
+    states += [f.state for f in found]
+    assert [s.t for s in states] == res.t.tolist()
+    assert [s.a for s in states] == res.a.tolist()
+    assert [s.b for s in states] == res.b.tolist()
+    assert [s.region for s in states] == res.regions
+    assert [s.delta for s in states] == res.approach.tolist()
+    centre = [float(s.T[setup.nodes[0]]) for s in states]
+    assert centre == res.temperature[0.0].tolist()
+    assert [f.iterations for f in found] == res.stats["per_step_iterations"]
+    assert [e for f in found for e in f.events] == res.stats["events"]
+
+
+def test_stepper_failure_sets_status(monkeypatch, prm, setup):
+    from fem_reference import contact
+    st = fr.CoupledStepper(setup, "bdf2", N_STEPS, DT * prm.time_scale)
+
+    def chatter(*args, **kw):
+        raise fr.SolverError("active set chatters at step 1")
+
+    monkeypatch.setattr(contact, "active_set", chatter)
+    with pytest.raises(fr.SolverError, match="step 1"):
+        st.step()
+    assert st.status == "failed"
+
+
+# ------------------------------------------------------------------------------ stats
+@pytest.fixture(scope="module")
+def run(prm):
+    ts = prm.time_scale
+    return fr.solve(prm, 0.6 * ts, level=0, dt=0.05 * ts)
+
+
+def test_stats_shared_names_and_aliases(run):
+    st = run.stats
+    for key in ("wall_s", "steps", "unknowns", "solves", "iterations", "condition_max",
+                "events", "dt_s"):
+        assert key in st, key
+    assert st["unknowns"] == st["displacement_dofs"] + st["temperature_dofs"]
+    assert st["steps"] == len(st["per_step_iterations"]) == len(run.t) - 1
+    assert st["iterations"] > sum(st["per_step_iterations"]) > 0    # + the Hertz problem
+    assert st["solves"] >= st["contact_nodes"] * (1 + st["step_coefficients"])
+    for old, new in STATS_ALIASES.items():
+        assert st[old] == st[new], old
+    assert "back_substitutions" not in st and "contact_solves" not in st
+
+
+def test_stats_repr_summarises_long_series(run):
+    st = run.stats
+    assert isinstance(st, Stats) and len(st["per_step_iterations"]) == 12
+    text = repr(st)
+    assert "'per_step_iterations': <12 values>" in text
+    assert "'steps': 12" in text and "'scheme': 'bdf2'" in text
+    assert str(st) == text and len(text) < 2000
+    full = dict(st)
+    assert type(full) is dict and full["per_step_iterations"] == st["per_step_iterations"]
+    doc = json.loads(json.dumps(run.to_json()))
+    assert doc["stats"]["per_step_iterations"] == st["per_step_iterations"]
+    assert doc["stats"]["unknowns"] == st["unknowns"] == doc["stats"]["dofs"]
+
+
+def test_stats_repr_keeps_short_series():
+    st = Stats({"events": [(1.0, "merge", 0.5)], "x": np.arange(11), "y": list(range(10))})
+    assert repr(st) == ("{'events': [(1.0, 'merge', 0.5)], 'x': <11 values>, "
+                        "'y': [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]}")
+    assert len(dict(st)["x"]) == 11
+
+
+def test_time_schemes_registry():
+    assert set(fr.TIME_SCHEMES) == {"bdf2", "backward_euler"}
+    assert not hasattr(fr, "SCHEMES")
+    assert fr.MAX_STEPS == 200_000
+
+
+def test_more_than_max_steps_is_an_input_error_naming_dt(prm):
+    with pytest.raises(fr.InputError, match=r"^dt gives .* more than MAX_STEPS = 200000"):
+        fr.solve(prm, 1.0, level=0, dt=1.0 / (fr.MAX_STEPS + 1))
