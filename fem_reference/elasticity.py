@@ -11,7 +11,6 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 from skfem import asm
-from skfem.helpers import grad
 
 from .forms import elasticity, thermal_load
 from .mesh import Discretisation

@@ -22,7 +22,8 @@ the errors are functions of t/dt only, since sqrt(t) has no time scale).
 """
 from __future__ import annotations
 
-from typing import Callable, NamedTuple, Sequence
+from collections.abc import Callable, Sequence
+from typing import NamedTuple
 
 import numpy as np
 import scipy.sparse as sp

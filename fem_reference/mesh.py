@@ -12,7 +12,15 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from skfem import Basis, ElementQuad2, ElementVector, FacetBasis, LinearForm, MeshQuad, asm
+from skfem import (
+    Basis,
+    ElementQuad2,
+    ElementVector,
+    FacetBasis,
+    LinearForm,
+    MeshQuad,
+    asm,
+)
 
 from .errors import InputError
 

@@ -109,7 +109,7 @@ class Model:
         """Free the factorisation of ``c M + K`` (a start coefficient used no more)."""
         self._heat.pop(float(c), None)
 
-    def surface_probe(self, radii) -> "np.ndarray":
+    def surface_probe(self, radii) -> np.ndarray:
         """Sparse matrix giving T(r, z=0) at the radii [m] from the temperature dofs."""
         pts = np.vstack([np.asarray(radii, float), np.zeros(len(radii))])
         return self.disc.tbasis.probes(pts)

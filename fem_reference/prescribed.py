@@ -6,9 +6,10 @@ integrators as :func:`fem_reference.solve`, without the contact problem.
 """
 from __future__ import annotations
 
+import itertools
 import math
 import time
-from typing import Iterable
+from collections.abc import Iterable
 
 import numpy as np
 from numpy.polynomial.legendre import leggauss
@@ -38,8 +39,8 @@ def disk_load(nodes: np.ndarray, radius: float) -> np.ndarray:
     """Consistent nodal load ``int_0^radius phi_j 2 pi r dr`` of a unit flux [m^2]."""
     breaks = np.unique(np.concatenate([nodes[0::2][nodes[0::2] < radius], [radius]]))
     xg, wg = leggauss(6)
-    x = np.concatenate([0.5 * (b - a) * xg + 0.5 * (a + b) for a, b in zip(breaks[:-1], breaks[1:])])
-    w = np.concatenate([0.5 * (b - a) * wg for a, b in zip(breaks[:-1], breaks[1:])])
+    x = np.concatenate([0.5 * (b - a) * xg + 0.5 * (a + b) for a, b in itertools.pairwise(breaks)])
+    w = np.concatenate([0.5 * (b - a) * wg for a, b in itertools.pairwise(breaks)])
     return _quadratic_shapes(nodes, x) @ (w * 2.0 * np.pi * x)
 
 

@@ -24,7 +24,7 @@ def test_a0_5_radius_decreases_and_stays_positive(run5):
     assert np.all(a > 0)
     assert np.all(res.b == 0.0)
     # sampled every 0.1 k t/a_cr^2 the radius falls strictly (steps may wiggle by far less)
-    every = int(round(0.1 * prm.time_scale / res.stats["dt_s"]))
+    every = round(0.1 * prm.time_scale / res.stats["dt_s"])
     assert np.all(np.diff(a[::every]) < 0), np.diff(a[::every])
     assert a[-1] < 0.6 * a[0]
 
@@ -52,8 +52,8 @@ def test_a0_5_centre_temperature_rises(run5):
 
 def test_similarity_two_materials_same_a0():
     """Quite different SI inputs (nu too, which only the scales absorb) with a0 = 3."""
-    other = dict(E=70e9, nu=0.22, alpha=23e-6, conductivity=150.0, diffusivity=6.0e-5,
-                 friction=0.5)
+    other = {"E": 70e9, "nu": 0.22, "alpha": 23e-6, "conductivity": 150.0,
+             "diffusivity": 6.0e-5, "friction": 0.5}
     out = []
     for material, speed, radius in ((STEEL, 0.1, 1.0), (other, 2.0, 0.2)):
         kw = parameters_for_a0(3.0, material=material, speed=speed, radius=radius)

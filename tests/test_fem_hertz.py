@@ -9,8 +9,8 @@ from fem_reference import contact
 from fem_reference.model import Model, default_geometry
 
 # steel-like body, R = 1 m, P = 2e5 N: Hertz radius about 8.7 mm
-BASE = dict(E=210e9, nu=0.3, alpha=12e-6, conductivity=50.0, diffusivity=1.4e-5,
-            friction=0.0, speed=0.1, load=2.0e5, radius=1.0)
+BASE = {"E": 210e9, "nu": 0.3, "alpha": 12e-6, "conductivity": 50.0, "diffusivity": 1.4e-5,
+        "friction": 0.0, "speed": 0.1, "load": 2.0e5, "radius": 1.0}
 
 
 def hertz_pressure(prm: fr.Parameters, r: np.ndarray) -> np.ndarray:
@@ -55,7 +55,7 @@ def _radius_errors(level: int, loads: np.ndarray) -> np.ndarray:
     for P in loads:
         prm = fr.Parameters(**{**BASE, "load": P})
         o = d.surface_r ** 2 / (2 * prm.radius)
-        lam, delta, act, gap, _ = contact.active_set(C, o, P, np.zeros(n, bool), 0, d.surface_r)
+        lam, _, act, gap, _ = contact.active_set(C, o, P, np.zeros(n, bool), 0, d.surface_r)
         a, _ = contact.edges(d.surface_r, lam, gap, d.weights, act, prm.plane_modulus)
         out.append(a / prm.hertz_radius - 1)
     return np.asarray(out)

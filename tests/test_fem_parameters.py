@@ -8,8 +8,8 @@ import pytest
 import fem_reference as fr
 from comparison.mapping import STEEL, parameters_for_a0, scales
 
-GOOD = dict(E=210e9, nu=0.3, alpha=12e-6, conductivity=50.0, diffusivity=1.4e-5,
-            friction=0.3, speed=0.1, load=2.0e5, radius=1.0)
+GOOD = {"E": 210e9, "nu": 0.3, "alpha": 12e-6, "conductivity": 50.0, "diffusivity": 1.4e-5,
+        "friction": 0.3, "speed": 0.1, "load": 2.0e5, "radius": 1.0}
 
 
 @pytest.mark.parametrize("field, value", [

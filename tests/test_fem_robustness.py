@@ -48,7 +48,7 @@ def short_run():
 
 
 def test_condition_reported(short_run):
-    prm, res = short_run
+    _, res = short_run
     st = res.stats
     assert math.isfinite(st["condition_max"]) and st["condition_max"] >= 1
     assert st["condition_max"] == max(st["condition_contact_max"],
@@ -87,8 +87,8 @@ O_BAD = np.array([-0.02, -1.249, -0.314])
 
 
 def test_fallback_solves_the_cycling_spd_problem():
-    lam, delta, act, gap, its = contact.active_set(S_CHAT, O_CHAT, 1.0, np.zeros(3, bool), 7,
-                                                   np.arange(3.0))
+    lam, _, _, gap, _ = contact.active_set(S_CHAT, O_CHAT, 1.0, np.zeros(3, bool), 7,
+                                           np.arange(3.0))
     np.testing.assert_allclose(lam, [0.82855562, 0.0, 0.17144438], atol=1e-7)
     assert np.all(lam >= 0) and np.all(gap >= -1e-12) and np.all(lam * gap == 0)
     assert lam.sum() == pytest.approx(1.0, rel=1e-14)

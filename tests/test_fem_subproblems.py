@@ -8,8 +8,8 @@ from scipy import integrate, interpolate, special
 import fem_reference as fr
 from fem_reference.prescribed import prescribed_flux
 
-MAT = dict(E=210e9, nu=0.3, alpha=12e-6, conductivity=50.0, diffusivity=1.4e-5,
-           friction=0.3, speed=0.1, load=2.0e5, radius=1.0)
+MAT = {"E": 210e9, "nu": 0.3, "alpha": 12e-6, "conductivity": 50.0, "diffusivity": 1.4e-5,
+       "friction": 0.3, "speed": 0.1, "load": 2.0e5, "radius": 1.0}
 FLUX = 1.0e6  # W/m^2
 
 
@@ -117,8 +117,7 @@ def test_centre_temperature_converges_in_time():
 
 
 def test_surface_distortion_matches_kummer_integral(flux_run):
-    prm, a, t_end, res = flux_run
-    r_far = 3.0 * a
+    prm, a, _, res = flux_run
     for t, (r, uz) in res["surface"].items():
         err = _bulge_error(r, uz, t, a, prm)
         assert err < 0.02, f"t = {t:.4g} s: max error {err:.3%} of the peak bulge"
