@@ -284,3 +284,61 @@ def test_rules_between_keys():
         _parse({**base, "outputs": {"vtk_times": [1.0]}})
     sc = _parse({**base, "outputs": {"pressure_times": [2.0, 0.5]}})
     assert sc.outputs.pressure_times == (0.5, 2.0)
+
+
+# ------------------------------------------------------------------ links into docs/
+ROOT = PAGE.parent.parent
+DOCS = PAGE.parent
+
+
+def _slug(heading: str) -> str:
+    """The anchor a Markdown renderer (GitHub) gives a heading."""
+    text = re.sub(r"[^\w\- ]", "", heading.strip().lower())
+    return text.replace(" ", "-")
+
+
+def _headings(page: Path) -> list[str]:
+    lines = page.read_text(encoding="utf-8").splitlines()
+    inside = False
+    out = []
+    for line in lines:
+        if line.startswith("```"):
+            inside = not inside
+        elif not inside and line.startswith("#"):
+            out.append(line.lstrip("#").strip())
+    return out
+
+
+def test_links_between_pages_resolve():
+    bad = []
+    for page in sorted(DOCS.glob("*.md")):
+        # links to pages and headings (a math term like ``E[p](r)`` is not a link)
+        text = page.read_text(encoding="utf-8")
+        for target in re.findall(r"\]\(((?:[\w-]+\.md)?(?:#[\w-]+)?)\)", text):
+            if not target:
+                continue
+            name, _, anchor = target.partition("#")
+            dest = DOCS / name if name else page
+            if not dest.is_file():
+                bad.append(f"{page.name}: {target} (no such page)")
+            elif anchor and anchor not in {_slug(h) for h in _headings(dest)}:
+                bad.append(f"{page.name}: {target} (no such heading)")
+    assert not bad, "\n".join(bad)
+
+
+def test_references_from_code_and_readme_resolve():
+    """Every ``docs/<page>.md`` named in code, tests, scenes or the README exists, and a
+    section quoted after it (``docs/methods.md, "The fast scheme"``) is a heading there."""
+    files = [ROOT / "README.md", ROOT / "CONTRIBUTING.md"]
+    for pkg in ("bie_solver", "fem_reference", "comparison", "tests", "benchmarks"):
+        files += sorted((ROOT / pkg).rglob("*.py")) + sorted((ROOT / pkg).rglob("*.toml"))
+    bad = []
+    for f in files:
+        text = f.read_text(encoding="utf-8")
+        for name, section in re.findall(r'docs/([\w-]+\.md)(?:, "([^"]+)")?', text):
+            page = DOCS / name
+            if not page.is_file():
+                bad.append(f"{f.relative_to(ROOT)}: docs/{name} does not exist")
+            elif section and not any(h.startswith(section) for h in _headings(page)):
+                bad.append(f"{f.relative_to(ROOT)}: docs/{name} has no section {section!r}")
+    assert not bad, "\n".join(bad)
