@@ -1,6 +1,6 @@
 """Integral-equation solver for axisymmetric contact with transient frictional heating.
 
-Everything here is dimensionless (physics.md): lengths in ``a_cr``, time ``k t / a_cr^2``,
+Everything here is dimensionless (docs/formulation.md): lengths in ``a_cr``, time ``k t / a_cr^2``,
 pressure ``P / a_cr^2``, temperature ``T0``, approach ``Delta(0)``.
 
 ``METHODS`` maps a method name to the import path (``"module:function"``) of its solver;
