@@ -1,7 +1,7 @@
 """Physical (SI) parameters of the model and the scales derived from them.
 
 The scales are computed here from the SI inputs, independently of the integral-equation
-solver (physics.md, "Scales"): Hertz radius, Hertz approach, critical radius ``a_cr``,
+solver (docs/formulation.md, "Scales"): Hertz radius, Hertz approach, critical radius ``a_cr``,
 temperature scale ``T0``, dimensionless load ``a0 = a(0)/a_cr`` and the time scale
 ``a_cr^2 / k``.
 """
@@ -12,7 +12,7 @@ from dataclasses import dataclass, fields
 
 from .errors import InputError
 
-#: the paper's rounded eigenvalue used in the definition of a_cr (physics.md)
+#: the paper's rounded eigenvalue used in the definition of a_cr (docs/formulation.md)
 BETA = 1.566
 
 # field -> (lower bound, lower bound inclusive, upper bound, upper inclusive, unit)
@@ -104,7 +104,7 @@ class Parameters:
         """E* = E / (1 - nu^2) = 2 mu / (1 - nu) [Pa] (rigid indenter)."""
         return self.E / (1.0 - self.nu ** 2)
 
-    # --- derived scales (physics.md) ---------------------------------------------------
+    # --- derived scales (docs/formulation.md) ------------------------------------------
     @property
     def hertz_radius(self) -> float:
         """a(0) = [3 P R (1 - nu) / (8 mu)]^(1/3) [m]."""
