@@ -1,7 +1,7 @@
 """The coupled time step: heat history, contact solve on the candidates, update.
 
 Every step is reduced to back-substitutions plus a small dense problem on the contact
-candidates (physics.md): with ``X = K^-1 E_z`` (elastic response to unit nodal forces on
+candidates (docs/methods.md): with ``X = K^-1 E_z`` (elastic response to unit nodal forces on
 the candidates' u_z), ``C = E_z^T X``, ``R = (Th^T X)^T`` (candidates' u_z per nodal
 temperature) and, per step-matrix coefficient c, ``G_c = (c M + K)^-1 H`` (temperature per
 unit nodal force, ``H`` puts ``f V`` at the candidates' temperature dofs), a step costs one
