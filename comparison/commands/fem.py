@@ -50,7 +50,7 @@ def _series(x):
 
 
 def to_json(res, prm_kwargs: dict, a0: float) -> dict:
-    """JSON document: dimensionless series (architecture.md) plus the physical ones."""
+    """JSON document: dimensionless series (docs/index.md, "Results") plus the physical ones."""
     from comparison.mapping import fem_to_dimensionless
     d = fem_to_dimensionless(res, prm_kwargs)
     stats = {k: (v.item() if hasattr(v, "item") else v) for k, v in res.stats.items()}
