@@ -72,7 +72,7 @@ class Result:
                             for a, b in zip(self.a, self.b)]
 
     def to_json(self) -> dict:
-        """Serialisable dict following the ``--json`` contract of architecture.md."""
+        """Serialisable dict following the ``--json`` contract (docs/index.md, "Results")."""
         out = {
             "solver": f"bie:{self.method}",
             "a0": float(self.a0),
