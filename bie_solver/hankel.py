@@ -1,6 +1,6 @@
 """Hankel-space pieces of the fast scheme: the xi quadrature and the time weights.
 
-With ``f^(xi) = int_0^inf f(r) J0(xi r) r dr`` (physics.md, "Identities"):
+With ``f^(xi) = int_0^inf f(r) J0(xi r) r dr`` (docs/formulation.md, "Identities the solvers use"):
 
 * thermal displacement ``u_T(r, t) = 8 pi c_T int_0^inf J0(xi r) xi I(xi, t) dxi`` with
   ``I(xi, t) = int_0^t p^(xi, tau) erfc(xi sqrt(t - tau)) dtau``;
