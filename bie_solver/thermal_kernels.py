@@ -1,7 +1,7 @@
 """Thermal influence coefficients of a uniformly heated ring over a time interval.
 
 With ``u = t - tau`` the time since heating, the two coefficient families are the
-defining integrals (physics.md; ``rho = |r - s|``)
+defining integrals (docs/formulation.md; ``rho = |r - s|``)
 
     c(r; a_in, a_out; u1, u2) = ∫_{u1}^{u2} ∫∫_{a_in<|s|<a_out} Phi(rho^2 / (4 u)) dA du / u
     d(r; a_in, a_out; u1, u2) = ∫_{u1}^{u2} ∫∫_{a_in<|s|<a_out} exp(-rho^2 / (4 u)) dA du / u^(3/2)
