@@ -1,4 +1,4 @@
-"""History sums of the thermal terms in Hankel space (physics.md, "Identities").
+"""History sums of the thermal terms in Hankel space (docs/formulation.md, "Identities the solvers use").
 
 A ring ``[a1, a2]`` of unit pressure has ``xi p^(xi) = a2 J1(xi a2) - a1 J1(xi a1)``.  Heated
 during ``u in [u1, u2]`` (time since heating) it contributes at the field radius ``r``
