@@ -1,7 +1,7 @@
 """Closed-form Boussinesq influence coefficients of uniformly loaded rings.
 
 A unit pressure on the annulus ``a_in < |s| < a_out`` of the surface of an elastic
-half-space gives the dimensionless surface displacement (physics.md, erratum 1)
+half-space gives the dimensionless surface displacement (docs/errata.md, erratum 1)
 
     u(r) = (1 / (2 pi)) ∫∫_{a_in<|s|<a_out} dA / rho = (1 / pi) [F0(r, a_out) - F0(r, a_in)]
 
@@ -23,7 +23,7 @@ __all__ = ["disk_potential", "ring_displacement"]
 
 
 def disk_potential(r, a) -> np.ndarray:
-    """``F0(r, a) = ∫∫_{|s|<a} dA / rho``: surface potential of a uniform unit disk load.
+    """``F0(r, a) = ∫_0^a L(r, s) ds = (1/2) ∫∫_{|s|<a} dA / rho``: surface potential of a uniform unit disk load.
 
     Parameters
     ----------
@@ -66,7 +66,7 @@ def ring_displacement(r, a_in, a_out) -> np.ndarray:
     Returns
     -------
     ndarray
-        Displacement per unit pressure in the dimensionless scaling of physics.md
+        Displacement per unit pressure in the dimensionless scaling of docs/formulation.md
         (lengths ``a_cr``; the first term of the contact equation is ``sum_i p_i u_i``).
     """
     return (disk_potential(r, a_out) - disk_potential(r, a_in)) / np.pi
