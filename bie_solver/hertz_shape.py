@@ -6,7 +6,7 @@ The pressure keeps the Hertzian shape of the current radius ``a = a(t)``,
 
     p(r, t) = 3 / (2 pi a^2) sqrt(1 - r^2 / a^2),        (load 1 in units P)
 
-and the contact equation of physics.md (dimensionless)
+and the contact equation of docs/formulation.md (dimensionless)
 
     (1/(2 pi)) E[p](r) - c_T Theta(r, t) = (3 / (8 a0)) [Delta0 - r^2 / (2 a0^2)],
     Theta(r, t) = ∫_0^t ∫∫ p(s, tau) Phi(rho^2 / (4 (t - tau))) dA dtau / (t - tau),
@@ -18,7 +18,7 @@ Derivation
 *Elastic term.*  For the Hertzian pressure ``(1/(2 pi)) E[p] = (3 / (16 a)) (2 - r^2/a^2)``
 for ``r <= a``: value ``3 / (8 a)``, ``r^2``-coefficient ``-3 / (16 a^3)``.
 
-*Thermal term.*  In Hankel form (physics.md)
+*Thermal term.*  In Hankel form (docs/formulation.md)
 ``Theta = 8 pi ∫_0^inf J0(xi r) xi ∫_0^t p^(xi, tau) erfc(xi sqrt(t - tau)) dtau dxi`` with,
 for the Hertzian pressure, ``p^(xi) = (3 / (2 pi)) S(xi a)``,
 ``S(k) = (sin k - k cos k) / k^3``.  With ``J0(xi r) = 1 - xi^2 r^2 / 4 + ...`` and the
@@ -38,7 +38,7 @@ parts, ``∫ j1(k) erfc(lam k) dk = 1 - lam sqrt(pi) erf(1/(2 lam))``).
     1 / a(t)^3 = 1 / a0^3 + (8 / beta) ∫_0^t a(tau)^-4 w(a(tau)^2 / (4 (t - tau))) dtau,
 
 using ``c_T = 1 / (4 beta)``.  Checks: for ``t -> 0`` (``w -> 1``)
-``-3 a0^-4 da/dt = 8 / (beta a0^4)``, i.e. ``da/dt(0) = -8 / (3 beta)`` (= -1.703; physics.md
+``-3 a0^-4 da/dt = 8 / (beta a0^4)``, i.e. ``da/dt(0) = -8 / (3 beta)`` (= -1.703; docs/errata.md,
 erratum 5).  For constant ``a`` the history integral tends to
 ``a^-4 (a^2/4) ∫_0^inf w(mu) mu^-2 dmu = a^-2 / 4``, so the steady radius solves
 ``1/a^3 - 2 / (beta a^2) = 1 / a0^3`` (:func:`steady_radius_hertz_shape`), which tends to
@@ -49,7 +49,7 @@ erratum 5).  For constant ``a`` the history integral tends to
     Delta0(t) = a0 / a(t) - (2 a0 / (3 beta)) Theta(0, t),
 
 equal to 1 at ``t = 0`` and decreasing like ``ln t`` at late times (the half-space has no
-steady approach, physics.md).
+steady approach, docs/formulation.md).
 
 *Centre temperature.*  From the Hankel form of the surface temperature, a history interval
 ``[tau1, tau2]`` with radius ``A`` contributes ``(4 / (pi A)) [chi(lam1) - chi(lam2)]``,
