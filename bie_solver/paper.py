@@ -1,4 +1,4 @@
-"""The paper's integral-equation scheme (``method="paper"``), with the errata of physics.md.
+"""The paper's integral-equation scheme (``method="paper"``), with the errata of docs/errata.md.
 
 At every time level ``t_l`` the contact circle ``a(t_l)`` is split into ``n`` rings of width
 ``h = a(t_l) / n`` (plus a few candidate rings outside, so that interpenetration can be
@@ -22,8 +22,8 @@ a(t_l)"); ``a(t_l)`` is the outer edge of the outermost active ring (the paper's
 quantisation to whole rings), ``b(t_l)`` the inner edge of the innermost active ring.
 
 Defaults: ``rings = 40``, ``dt = 0.01`` (the step is adjusted down so that whole steps end
-at ``t_end``).  The scheme is first order in time; a0 = 5 with 300 steps has about 1.5%
-error in a(t = 2) (physics.md).
+at ``t_end``).  The scheme is first order in time; a0 = 5 with 300 steps to t = 2 has
+0.39% error in a(t = 2) against tests/data/bie_reference_a0_5.json (docs/methods.md).
 """
 from __future__ import annotations
 
@@ -45,7 +45,7 @@ from .thermal_kernels import disp_ring_matrix, temp_ring_matrix
 
 __all__ = ["solve_paper", "BETA", "C_T", "DEFAULT_DT", "DEFAULT_RINGS"]
 
-BETA = 1.566                 #: the paper's rounded eigenvalue (physics.md: a_cr uses it)
+BETA = 1.566                 #: the paper's rounded eigenvalue (docs/formulation.md: a_cr uses it)
 C_T = 1.0 / (4.0 * BETA)     #: thermal coefficient of the contact equation (erratum 4)
 DEFAULT_DT = 0.01
 DEFAULT_RINGS = 40
