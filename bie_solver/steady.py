@@ -1,6 +1,6 @@
 """Steady state of the thermoelastic contact: critical eigenvalue and steady contact radius.
 
-Formulation (physics.md, "Steady state" and "Anchors")
+Formulation (docs/formulation.md, "The steady state")
 ------------------------------------------------------
 For ``t -> inf`` the thermal term of the dimensionless contact equation tends to
 ``+2 c_T Lg[p]`` plus a uniform part that is absorbed in the approach, with
@@ -64,7 +64,7 @@ __all__ = ["BETA_ROUNDED", "DEFAULT_N", "EigenPair", "critical_eigenpair",
            "critical_eigenvalue", "eigenvalue_collocation", "steady_radius",
            "steady_pressure", "boussinesq_psi", "log_potential_psi"]
 
-#: The paper's rounded eigenvalue used by the scales (physics.md).
+#: The paper's rounded eigenvalue used by the scales (docs/formulation.md, "Scales").
 BETA_ROUNDED = 1.566
 #: Default number of basis functions beyond psi_0 (eigenvalue converged to ~1e-8 relative).
 DEFAULT_N = 64
@@ -170,7 +170,7 @@ def critical_eigenpair(n: int | None = None) -> EigenPair:
 
 
 def critical_eigenvalue(n: int | None = None) -> float:
-    """Computed ``beta = pi / Lambda_1`` (about 1.566005; physics.md quotes 1.56599).
+    """Computed ``beta = pi / Lambda_1`` (about 1.566005; the paper's 1.566 is right to 4 digits).
 
     Parameters
     ----------
