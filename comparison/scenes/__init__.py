@@ -68,7 +68,7 @@ __all__ = [
     "shipped_scenes",
 ]
 
-#: the paper's rounded eigenvalue; a_cr is defined with it (physics.md, "Scales")
+#: the paper's rounded eigenvalue; a_cr is defined with it (docs/formulation.md, "Scales")
 BETA_PAPER = 1.566
 
 #: tolerance key -> (metric it bounds, description); all are optional
@@ -436,7 +436,7 @@ class _Ctx:
 
 def a0_from_si(E: float, nu: float, alpha: float, conductivity: float, diffusivity: float,
                friction: float, speed: float, load: float, radius: float) -> float:
-    """Dimensionless Hertz radius ``a(0)/a_cr`` from SI parameters (physics.md, "Scales")."""
+    """Dimensionless Hertz radius ``a(0)/a_cr`` from SI parameters (docs/formulation.md, "Scales")."""
     mu = E / (2.0 * (1.0 + nu))
     a_h = (3.0 * load * radius * (1.0 - nu) / (8.0 * mu)) ** (1.0 / 3.0)
     a_cr = math.pi * conductivity * (1.0 - nu) / (BETA_PAPER * alpha * mu * friction * speed * (1.0 + nu))
