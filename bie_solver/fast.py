@@ -77,6 +77,12 @@ def default_rings(a0: float) -> int:
     to 20 functions."""
     return DEFAULT_M if a0 <= 14 else min(40, int(math.ceil(a0)))
 DEFAULT_XI_FAR = 320.0
+#: default end of the far grid times the outer radius, ``xi_far = min(320, FAR_XI_A / a)``.
+#: Measured truncation error of a(t) against xi_far = 640-1280 (t <= 2): a0 = 20: 3e-8 at
+#: 320, 3e-7 at 160, 1.2e-6 at 80 (xi_far a >= 720), 3.2e-6 with no far grid; a0 = 5: 5.8e-7
+#: at 320, 2.2e-6 at 160; a0 = 2: 1.1e-6 at 320, 1.4e-5 at 160.  600 keeps the truncation
+#: near 1e-6, 50 times below the default dt error, and a0 = 50 needs no far grid at all.
+FAR_XI_A = 600.0
 #: topology changes tried within one step before giving up
 MAX_ATTEMPTS = 8
 
@@ -119,12 +125,12 @@ class FastStepper:
 
     def __init__(self, a0: float, t_end: float, dt: float, M: int, radii: tuple,
                  thermal: bool, xi_near: float, xi_far: float, xi_panel: float,
-                 far_panel: float, tol: float):
+                 far_panel: float, tol: float, far_xa: float | None = None):
         self.a0, self.dt, self.M, self.thermal, self.tol = a0, dt, M, thermal, tol
         self.nsteps = max(1, int(round(t_end / dt)))
         self.a_max = 1.5 * a0
         self.hist = fs.History(a0, dt, self.nsteps, xi_near, max(xi_far, xi_near), xi_panel,
-                               bool(radii), far_panel)
+                               bool(radii), far_panel, far_xa)
         self.disk, self.annulus = DiskBlock(M), AnnulusBlock(2 * M)
         self._systems: dict = {}
         Phi = a0 * a0 * fd.transform(M, a0 * self.hist.xi)
@@ -359,7 +365,7 @@ def solve_fast(a0, t_end, dt=None, rings=None, pressure_times=(), temperature_ra
     """Fast scheme; see the module docstring.
 
     Extra options: ``xi_near`` (end of the history grid, default ``max(20, 6.5/sqrt(dt))``),
-    ``xi_far`` (end of the current-interval grid, default 320), ``xi_panel`` (panel width
+    ``xi_far`` (end of the current-interval grid, default ``min(320, 600 / a)``), ``xi_panel`` (panel width
     of the 10-point Gauss rule on the near grid, default ``12 / (a0 + r_max)``, about two
     periods of the fastest oscillation ``cos(xi (a0 + r_max))`` per panel), ``far_panel``
     (far-grid panel times ``a``, default 5), ``tol`` (relative edge tolerance)."""
@@ -377,5 +383,5 @@ def solve_fast(a0, t_end, dt=None, rings=None, pressure_times=(), temperature_ra
     xnear = xi_near if xi_near is not None else max(20.0, 6.5 / math.sqrt(dt))
     xfar = xi_far if xi_far is not None else DEFAULT_XI_FAR
     stepper = FastStepper(a0, nsteps * dt, dt, M, radii, thermal, xnear, xfar, panel,
-                          far_panel, tol)
+                          far_panel, tol, None if xi_far is not None else FAR_XI_A)
     return stepping.run(stepper, "fast", a0, nsteps, dt, pressure_times, radii, progress)

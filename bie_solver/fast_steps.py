@@ -29,7 +29,7 @@ class History:
     """
 
     def __init__(self, a0, dt, nsteps, xi_near, xi_far, panel, want_temperature,
-                 far_panel=5.0):
+                 far_panel=5.0, far_xa=None):
         self.far_panel = far_panel
         self.xi, self.wq = hk.xi_grid(xi_near, panel)
         self.panel = panel
@@ -37,6 +37,7 @@ class History:
         self.cut = hk.cutoffs(self.C)
         self.wxa = self.wq * self.xi * self.C[0] * THERM   # current-interval factor
         self.dt, self.xi_near, self.xi_far = dt, xi_near, xi_far
+        self.far_xa = far_xa
         self.want_T = want_temperature
         if want_temperature:
             self.Ce, self.Be = hk.lag_weights(self.xi, dt, nsteps, "erf")
@@ -47,10 +48,15 @@ class History:
     def set_far(self, a, prev=None, xi_far=None):
         """Far grid for the current outer radius: only the current interval lives there
         (its right hat ``A0 ~ 1/(2 xi^2)`` on the new level, its left hat on ``prev``, the
-        level before; older intervals are below 1e-18), so the panel follows ``a``
+        level before; older intervals are below 1e-18), so the panel follows ``a``; with
+        ``far_xa`` the grid also ends at ``far_xa / a`` (and is empty below ``xi_near``)
         (oscillation ``cos(xi (r + s))``, ``r + s <= 2.5 a``: a panel of ``5/a`` holds two
         periods, well inside what 10 Gauss points integrate)."""
         xi_far = self.xi_far if xi_far is None else min(xi_far, self.xi_far)
+        if self.far_xa is not None:
+            # the far part's truncation error is a function of xi_far * a (the basis
+            # transforms are functions of a xi): a large region needs a shorter grid
+            xi_far = min(xi_far, self.far_xa / a)
         if xi_far > self.xi_near:
             self.xf, self.wf = hk.xi_grid(xi_far, self.far_panel / a, start=self.xi_near)
         else:
