@@ -164,7 +164,7 @@ def notes(res: dict[str, Any]) -> list[str]:
     a0 = res["parameters"]["a0"]
     return [
         ("Time is k t / a_cr^2 everywhere. The paper's linear law a(t) = a0 - 0.425 t holds in "
-         f"the unit 4 k t / a_cr^2 (physics.md, erratum 5); in ours it is a0 - 1.7 t "
+         f"the unit 4 k t / a_cr^2 (docs/errata.md, erratum 5); in ours it is a0 - 1.7 t "
          f"(= {a0:g} - 1.7 t here)."),
         ("Common time grid: the time levels both solvers share (when there are enough), so "
          "nothing is interpolated; otherwise the coarser solver's levels with the other solver "
