@@ -1,6 +1,6 @@
 """Report figures (matplotlib, Agg), drawn from a ``results.json`` dict only.
 
-Every axis states its unit; time is ``k t / a_cr^2`` throughout (physics.md, erratum 5:
+Every axis states its unit; time is ``k t / a_cr^2`` throughout (docs/errata.md, erratum 5:
 the paper's law ``a0 - 0.425 t`` holds in ``4 k t / a_cr^2``, so it is drawn as
 ``a0 - 1.7 t`` here).
 """
