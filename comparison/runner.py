@@ -38,7 +38,7 @@ from comparison.scenes import Scene
 FORMAT = "crosscheck-results/1"
 UNITS = {"time": "k t / a_cr^2", "length": "a_cr", "pressure": "P / a_cr^2",
          "temperature": "T0", "approach": "Delta(0)"}
-#: the paper's quoted numbers (seed-paper.md, section 3; erratum 5 for the time unit)
+#: the paper's quoted numbers (its section 3; docs/errata.md, erratum 5 for the time unit)
 PAPER = {"linear_slope_paper_unit": -0.425, "linear_slope": -0.425 * 4.0,
          "limit_radius": 1.0, "hertz_shape_limit": 0.783, "active_set_iterations": 5}
 _STALE = ("results.json", "report.html", "report.md", "figures/radius.png",
