@@ -20,7 +20,7 @@ import math
 from collections.abc import Mapping
 from typing import Any
 
-#: beta of physics.md (the paper's rounded eigenvalue, defines a_cr)
+#: beta of docs/formulation.md, "Scales" (the paper's rounded eigenvalue, defines a_cr)
 BETA = 1.566
 
 #: steel-like material, SI units: Young's modulus [Pa], Poisson ratio [-], expansion [1/K],
@@ -128,7 +128,7 @@ def scales(prm: Any) -> dict[str, float]:
 
 
 def fem_to_dimensionless(res: Any, prm: Any) -> dict:
-    """Dimensionless series of a ``fem_reference`` result (physics.md scales).
+    """Dimensionless series of a ``fem_reference`` result (the scales of docs/formulation.md).
 
     Parameters
     ----------
