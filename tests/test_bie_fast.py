@@ -101,7 +101,7 @@ def test_isothermal_limit_is_hertz():
 
 def _hertz_temperature(a0, r, t):
     """T(r, t) under the fixed Hertz pressure by adaptive quadrature of the defining
-    integral (physics.md), ``u = t - tau = v^2`` removing the square-root singularity."""
+    integral (docs/formulation.md), ``u = t - tau = v^2`` removing the square-root singularity."""
     p0 = 3 / (2 * math.pi * a0 ** 2)
 
     def inner(u):
@@ -161,13 +161,13 @@ def test_equilibrium_and_complementarity_every_step(run5):
 def test_radius_shrinks_monotonically_towards_steady(run5):
     a = run5.a
     assert np.all(np.diff(a) < 0)
-    assert 1.0 < a[-1] < 1.25          # settles near a_inf(5) = 0.9927 later (physics.md)
+    assert 1.0 < a[-1] < 1.25          # settles near a_inf(5) = 0.9927 later (docs/verification.md)
     T = run5.temperature[0.0]
     assert T[0] == 0 and np.all(np.diff(T) > 0) and T[-1] < 1.0
 
 
 def test_a0_5_peak_off_axis_near_t1_centre_in_contact(run5):
-    """physics.md: a0 = 5, t ~ 1: peak near 0.6 a, p(0) about 12% below it, b = 0."""
+    """docs/verification.md: a0 = 5, t ~ 1: peak near 0.6 a, p(0) about 12% below it, b = 0."""
     r, p = run5.pressure[1.0]
     a1 = run5.a[10]
     i = int(np.argmax(p))
@@ -255,7 +255,7 @@ def test_annulus_basis_elastic_matches_quadrature():
 
 
 def test_a0_10_centre_separates_into_an_annulus():
-    """physics.md: a0 = 10, the centre separates from ~3.7 to ~4.5, b up to ~0.64 near 4."""
+    """docs/verification.md: a0 = 10, the centre separates from ~3.7 to ~4.5, b up to ~0.64 near 4."""
     res = bie_solver.solve(a0=10.0, t_end=5.0, method="fast", dt=0.1, rings=10,
                            pressure_times=(4.0,))
     on = res.b > 0

@@ -130,7 +130,7 @@ def test_phi_is_kummer_and_has_the_antiderivative():
     for X in (0.5, 4.0, 40.0):
         q = integrate.quad(lambda s: special.hyp1f1(1.5, 2.0, -s), 0, X, epsrel=1e-13)[0]
         assert q == pytest.approx(2 * (1 - special.i0e(X / 2)), rel=1e-11)
-    # ∫_0^inf Phi = 2 (physics.md)
+    # ∫_0^inf Phi = 2 (docs/formulation.md)
     assert 2 * (1 - special.i0e(1e12)) == pytest.approx(2.0, rel=1e-5)
 
 
@@ -258,7 +258,7 @@ def test_history_on_moving_grids_equals_sum_of_own_grid_coefficients():
 
 
 def test_uniform_disk_centre_temperature_is_carslaw_jaeger():
-    """physics.md anchor: T(0,t) = (16/3) p sqrt(t) [1/sqrt(pi) - ierfc(a / (2 sqrt(t)))]
+    """Carslaw & Jaeger (docs/verification.md): T(0,t) = (16/3) p sqrt(t) [1/sqrt(pi) - ierfc(a / (2 sqrt(t)))]
     for a uniform flux p on a disk of radius a (T in T0, lengths a_cr, t in a_cr^2/k)."""
     ierfc = lambda x: np.exp(-x * x) / np.sqrt(np.pi) - x * special.erfc(x)
     for a, t in ((1.0, 0.01), (1.0, 1.0), (0.3, 5.0), (4.0, 2.0)):

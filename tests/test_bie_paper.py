@@ -1,5 +1,5 @@
 """The paper's scheme (method="paper"): Hertz limit, discrete constraints, early-time law,
-off-axis pressure peak (a0 = 5) and the annular contact of a0 = 10 (physics.md)."""
+off-axis pressure peak (a0 = 5) and the annular contact of a0 = 10 (docs/verification.md)."""
 from __future__ import annotations
 
 import numpy as np
@@ -117,7 +117,7 @@ def test_a0_10_annulus_default_resolution():
     _annulus_checks(res)
     T = res.temperature[0.0]
     stall = (res.t > 3.1) & (res.t < 3.8)
-    assert 0.045 < T[stall].min() and T[stall].max() < 0.056   # physics.md: stalls near 0.051
+    assert 0.045 < T[stall].min() and T[stall].max() < 0.056   # docs/verification.md: stalls near 0.051
 
 
 def test_chattering_raises_solver_error_naming_step_and_rings():

@@ -68,7 +68,7 @@ def test_critical_eigenvalue_converges_to_five_digits():
     assert f"{beta:.5g}" == "1.566"               # 1.5660 to 5 significant digits
     assert abs(beta - 1.5660) < 5e-5
     assert abs(bie_solver.critical_eigenvalue() - beta) < 1e-7
-    assert abs(pc - 1.908) < 1e-3                 # physics.md anchor (Hertz: 1.5)
+    assert abs(pc - 1.908) < 1e-3                 # docs/verification.md, "Anchors" (Hertz: 1.5)
 
 
 def test_collocation_gives_the_same_eigenvalue():

@@ -1,4 +1,4 @@
-"""Isothermal Hertz contact (friction 0) against the closed form (physics.md anchors)."""
+"""Isothermal Hertz contact (friction 0) against the closed form (docs/verification.md, "Anchors")."""
 from __future__ import annotations
 
 import numpy as np

@@ -1,4 +1,4 @@
-"""Heat-only and thermoelastic-distortion sub-problems against closed forms (physics.md)."""
+"""Heat-only and thermoelastic-distortion sub-problems against closed forms (docs/verification.md)."""
 from __future__ import annotations
 
 import numpy as np
@@ -56,7 +56,7 @@ def kummer_bulge(r, t, q, a, prm):
     """Outward surface displacement of the half-space under the flux (Kummer kernel).
 
     u_out(r, t) = (delta / (4 pi)) int_0^t int_disk q Phi(rho^2 / (4 k (t - tau))) dA dtau/(t - tau)
-    (physics.md, converted to SI): the time integral gives E_phi, the radial one (polar
+    (docs/formulation.md, converted to SI): the time integral gives E_phi, the radial one (polar
     coordinates centred at r) gives 2 k t F(rho_max^2 / (4 k t)), the angle is done by quad.
     """
     k, delta = prm.diffusivity, prm.distortivity

@@ -44,7 +44,7 @@ materials = st.fixed_dictionaries({
 
 
 def si_for(a0: float, nu: float = 0.3, **m) -> fr.Parameters:
-    """SI parameters with dimensionless load ``a0`` (load from physics.md's scales)."""
+    """SI parameters with dimensionless load ``a0`` (load from the scales of docs/formulation.md)."""
     mu = m["E"] / (2 * (1 + nu))
     acr = math.pi * m["conductivity"] * (1 - nu) / (
         BETA * m["alpha"] * mu * m["friction"] * m["speed"] * (1 + nu))

@@ -117,7 +117,7 @@ def test_si_physics_gives_a0_and_parameters():
     assert s2.physics.a0 == pytest.approx(2 * s1.physics.a0, rel=1e-12)
     assert set(s1.physics.si) == {"E", "nu", "alpha", "conductivity", "diffusivity",
                                   "friction", "speed", "load", "radius"}
-    # independent evaluation of the scales of physics.md
+    # independent evaluation of the scales of docs/formulation.md
     mu = 2.1e11 / 2.6
     a_h = (3 * 1000 * 0.1 * 0.7 / (8 * mu)) ** (1 / 3)
     a_cr = math.pi * 45 * 0.7 / (1.566 * 1.2e-5 * mu * 0.3 * 1.0 * 1.3)

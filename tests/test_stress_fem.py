@@ -14,7 +14,7 @@ Stated tolerances, every step:
   is round-off), checked on every active-set solution through a spy;
 * ``a``, ``b``, ``approach``, ``T`` finite; ``0 <= b < a``; ``T >= 0``.
 
-Settling (physics.md): ``a(t)`` approaches ``steady_radius(a0)`` within the FE's accuracy,
+Settling (docs/verification.md): ``a(t)`` approaches ``steady_radius(a0)`` within the FE's accuracy,
 stated here as ``FE_SETTLE[level]`` (no accuracy is documented in fem_reference; the
 values are the measured errors at t = 50 with a margin, and the slow test checks that they
 fall with the level).
