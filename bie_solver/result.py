@@ -51,7 +51,10 @@ class Result:
         the disk or annulus they describe.
     stats : dict
         Cost counters: ``wall_s``, ``steps``, ``rings``, ``unknowns``, ``solves``,
-        ``radius_iterations`` (total and max per step), plus scheme-specific entries.
+        ``iterations`` and ``iterations_max`` (nonlinear contact iterations: the solves of
+        the edge search or of the active set, total and max per step; the same names as
+        in fem_reference, ``radius_iterations`` is their former name), plus
+        scheme-specific entries.
     """
 
     method: str
@@ -67,6 +70,11 @@ class Result:
 
     def __post_init__(self):
         self.stats = Stats(self.stats)
+        # the names both solvers share (fem_reference has the same); the former names stay
+        for common, former in (("iterations", "radius_iterations"),
+                               ("iterations_max", "radius_iterations_max")):
+            if former in self.stats and common not in self.stats:
+                self.stats[common] = self.stats[former]
         if self.regions is None:
             self.regions = [((0.0, float(a)),) if b <= 0 else ((float(b), float(a)),)
                             for a, b in zip(self.a, self.b)]

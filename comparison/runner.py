@@ -301,15 +301,15 @@ def claims(scene: Scene, series: dict[str, Series], be: Backends) -> list[dict[s
             "still shrinking unless t_end is long")
     if "bie" in series:
         st = series["bie"].stats
-        it = st.get("radius_iterations")
-        mx = st.get("radius_iterations_max", st.get("max_radius_iterations"))
+        it = st.get("iterations", st.get("radius_iterations"))
+        mx = st.get("iterations_max", st.get("radius_iterations_max"))
         steps = st.get("steps")
         mean = (it / steps) if isinstance(it, (int, float)) and steps else None
         row("active-set iterations per step (max)", PAPER["active_set_iterations"], mx, "bie",
             "paper: five suffice for < 1% in a" + ("" if mean is None else f"; mean {mean:.2f}"))
     if "fem" in series:
         st = series["fem"].stats
-        its, steps = st.get("active_set_iterations"), st.get("steps")
+        its, steps = st.get("iterations", st.get("active_set_iterations")), st.get("steps")
         row("active-set iterations per step (FE, mean)", PAPER["active_set_iterations"],
             its / steps if isinstance(its, (int, float)) and steps else None, "fem",
             f"{its} iterations in {steps} steps")

@@ -128,8 +128,8 @@ def region_rows(g: dict[str, Any]) -> list[list[str]]:
     return rows
 
 
-COST_KEYS = ("wall_s", "steps", "unknowns", "rings", "dofs", "solves", "factorisations",
-             "radius_iterations", "active_set_iterations")
+#: cost counters shown in the report, in the names both solvers share
+COST_KEYS = ("wall_s", "steps", "unknowns", "rings", "solves", "factorisations", "iterations")
 
 
 _COST_WORDS = ("wall", "dof", "node", "level", "dt", "iter", "factor", "back_sub", "xi_nodes")
