@@ -51,8 +51,12 @@ def _summary(res, args) -> str:
         lines.append(f"  {t[i]:7.3f}  {a[i]:9.5f}  {b[i]:8.5f}  {tv}")
     if np.any(b > 0):
         on = t[b > 0]
-        lines.append(f"  annular contact (b > 0) for t in [{on[0]:.3g}, {on[-1]:.3g}], "
+        lines.append(f"  centre open (b > 0) for t in [{on[0]:.3g}, {on[-1]:.3g}], "
                      f"max b = {b.max():.4g}")
+    for te, kind, r in st.get("events", []):
+        i = int(np.argmin(np.abs(t - te)))
+        region = " U ".join(f"[{lo:.4g}, {hi:.4g}]" for lo, hi in res.regions[min(i + 1, t.size - 1)])
+        lines.append(f"  event t = {te:.4f}: {kind} at r = {r:.4g} -> {region}")
     lines.append(f"  run time {st.get('wall_s', float('nan')):.2f} s, steps {st.get('steps')}, "
                  f"rings {st.get('rings')}")
     if args.json_file:
