@@ -18,7 +18,7 @@ import math
 import os
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 
 import bie_solver
 from bie_solver.fast import DEFAULT_DT
@@ -70,14 +70,28 @@ def compare_events(runs: list[dict]) -> list[dict]:
     return out
 
 
-def sweep(a0s, dts, jobs: int) -> list[dict]:
+def sweep(a0s, dts, jobs: int, log: str | None = None) -> list[dict]:
+    """Every (a0, dt) run; with ``log``, each result is appended to that JSON-lines file
+    as it completes (a long sweep leaves its finished part behind)."""
     cases = [(a0, dt) for a0 in a0s for dt in dts]
     # the slowest (large a0, small dt) first, so the pool's tail is short
     cases.sort(key=lambda c: -c[0] / (c[1] or DEFAULT_DT))
+    out = []
+
+    def keep(r):
+        out.append(r)
+        if log:
+            with open(log, "a") as fh:
+                fh.write(json.dumps(r) + "\n")
+
     if jobs <= 1:
-        return [run_one(*c) for c in cases]
+        for c in cases:
+            keep(run_one(*c))
+        return out
     with ProcessPoolExecutor(jobs) as pool:
-        return list(pool.map(run_one, *zip(*cases)))
+        for fut in as_completed([pool.submit(run_one, *c) for c in cases]):
+            keep(fut.result())
+    return out
 
 
 def print_table(results: list[dict], pairs: list[dict]) -> None:
@@ -110,11 +124,12 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="a0 in {2, 10, 15, 20}, 3 steps")
     ap.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1))
     ap.add_argument("--json", help="write the raw results here")
+    ap.add_argument("--log", help="append each finished run to this JSON-lines file")
     args = ap.parse_args(argv)
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     a0s, dts = (QUICK_A0S, QUICK_DTS) if args.quick else (A0S, DTS)
     t0 = time.perf_counter()
-    results = sweep(a0s, dts, args.jobs)
+    results = sweep(a0s, dts, args.jobs, args.log)
     pairs = [p for a0 in a0s for p in compare_events([r for r in results if r["a0"] == a0])]
     print_table(results, pairs)
     print(f"wall time of the sweep: {time.perf_counter() - t0:.0f} s with {args.jobs} jobs")
