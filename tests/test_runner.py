@@ -346,7 +346,8 @@ def test_real_bie_only_skips_fem_and_temperature(tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["quick", "bie-only", "a0-2", "paper-a0-5", "a0-10"])
+@pytest.mark.parametrize("name", ["quick", "bie-only", "a0-2", "paper-a0-5", "a0-10",
+                                  "a0-15", "a0-20"])
 def test_shipped_scene_runs_end_to_end(name, tmp_path):
     """Every shipped scene runs with the real solvers to a complete results.json.
 
@@ -364,6 +365,9 @@ def test_shipped_scene_runs_end_to_end(name, tmp_path):
         ir = res["metrics"]["inner_radius"]
         assert ir["b_max_ref"] > 0.5 and ir["b_max_test"] > 0.5
         assert ir["timing_ok"], ir["event_pairs"]
+    if name in ("a0-15", "a0-20"):          # the region scenes: every tolerance met
+        assert out.exit_code == 0, res["verdict"]
+        assert res["metrics"]["regions"]["count_mismatch"] == 0
 
 
 def test_fem_scales_must_reproduce_the_scene_a0(tmp_path):
