@@ -11,10 +11,9 @@ import numpy as np
 from scipy import special as sp
 
 from . import hankel as hk
+from .constants import BETA, C_T  # noqa: F401  (BETA: fast.py reads fs.BETA)
 from .errors import SolverError
 
-BETA = 1.566
-C_T = 1.0 / (4.0 * BETA)
 THERM = 8.0 * math.pi * C_T
 
 
