@@ -57,6 +57,8 @@ from typing import Any
 
 import numpy as np
 
+from comparison.io import jsonable
+
 B_EPS = 1e-9     # b above this [a_cr] counts as an open annulus
 T_TINY = 0.05    # T counts as tiny below this fraction of the reference's peak
 N_R = 401        # points of the common radial grid
@@ -171,20 +173,7 @@ class Series:
                 "regions": [[list(iv) for iv in reg] for reg in self.regions],
                 "events": [list(e) for e in self.events],
                 "provenance": dict(self.provenance),
-                "stats": _plain(self.stats)}
-
-
-def _plain(obj):
-    """numpy scalars/arrays -> Python, recursively (for JSON)."""
-    if isinstance(obj, dict):
-        return {str(k): _plain(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_plain(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    if isinstance(obj, np.generic):
-        return obj.item()
-    return obj
+                "stats": jsonable(self.stats)}
 
 
 # ------------------------------------------------------------------------------ regions

@@ -17,12 +17,10 @@ What the scene does not need is not computed, and each omission is recorded in
 """
 from __future__ import annotations
 
-import json
 import math
 import os
 import platform
 import sys
-import tempfile
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -32,7 +30,8 @@ from typing import Any
 
 import numpy as np
 
-from comparison.metrics import Series, _plain, compare, linear_slope
+from comparison.io import jsonable, write_json
+from comparison.metrics import Series, compare, linear_slope
 from comparison.scenes import Scene
 
 FORMAT = "crosscheck-results/1"
@@ -146,22 +145,6 @@ def _snap_keys(d: dict, wanted, scale: float = 1.0) -> dict:
         tol = 1e-9 * max(1.0, abs(kk)) + 1e-12 * scale
         out[best if best is not None and abs(best - kk) <= tol else kk] = v
     return out
-
-
-def write_json_atomic(path: Path, data: dict) -> None:
-    """Write JSON to ``path`` via a temp file in the same folder and ``os.replace``."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            json.dump(data, fh, indent=1, allow_nan=True)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
 
 # ------------------------------------------------------------------------------ the run
@@ -369,7 +352,7 @@ def run_scene(scene: Scene, out_dir: str | os.PathLike, *, quiet: bool = False,
         "plan": {k: list(v) if isinstance(v, tuple) else v for k, v in p.items()},
         "calls": calls, "skipped": skipped,
         "series": {k: s.to_json() for k, s in series.items()},
-        "stats": {k: _plain(s.stats) for k, s in series.items()},
+        "stats": {k: jsonable(s.stats) for k, s in series.items()},
         "metrics": metrics, "tolerances": dict(scene.tolerances.values), "verdict": verdict,
         "claims": claims(scene, series, be) if scene.outputs.report else [],
         "versions": versions(),
@@ -382,6 +365,6 @@ def run_scene(scene: Scene, out_dir: str | os.PathLike, *, quiet: bool = False,
     results["files"] = sorted({str(Path(f).relative_to(out_dir)) for f in files})
     results["timing"] = {**results.get("timing", {}),
                          "total_wall_s": time.perf_counter() - t_start}
-    write_json_atomic(out_dir / "results.json", _plain(results))
+    write_json(out_dir / "results.json", results)
     code = 1 if verdict["overall"] == "fail" else 0
     return RunOutcome(scene, out_dir, results, code, files)

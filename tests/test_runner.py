@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from comparison import mapping
-from comparison.runner import Backends, run_scene, write_json_atomic
+from comparison.runner import Backends, run_scene
 from comparison.scenes import parse_scene
 
 SCENE = """
@@ -250,15 +250,6 @@ def test_failed_run_leaves_no_results_json(tmp_path):
         run_scene(scene(), tmp_path, quiet=True, backends=FakeSolvers(fail_fem=True).backends())
     assert not (tmp_path / "results.json").exists()      # the stale one is gone too
     assert not list(tmp_path.glob(".results.json.*"))
-
-
-def test_atomic_write_keeps_old_file_on_failure(tmp_path):
-    p = tmp_path / "x.json"
-    write_json_atomic(p, {"a": 1})
-    with pytest.raises(TypeError):
-        write_json_atomic(p, {"a": object()})
-    assert json.loads(p.read_text()) == {"a": 1}
-    assert [f.name for f in tmp_path.iterdir()] == ["x.json"]
 
 
 def test_cli_exit_codes_and_output_folder(tmp_path, monkeypatch):
