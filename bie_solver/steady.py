@@ -58,14 +58,25 @@ from scipy import linalg
 from scipy.optimize import brentq
 from scipy.special import eval_legendre, roots_legendre
 
+from .constants import BETA
 from .errors import InputError, SolverError
 
-__all__ = ["BETA_ROUNDED", "DEFAULT_N", "EigenPair", "critical_eigenpair",
-           "critical_eigenvalue", "eigenvalue_collocation", "steady_radius",
-           "steady_pressure", "boussinesq_psi", "log_potential_psi"]
+__all__ = [
+    "BETA_ROUNDED",
+    "DEFAULT_N",
+    "EigenPair",
+    "boussinesq_psi",
+    "critical_eigenpair",
+    "critical_eigenvalue",
+    "eigenvalue_collocation",
+    "log_potential_psi",
+    "steady_pressure",
+    "steady_radius",
+]
 
-#: The paper's rounded eigenvalue used by the scales (docs/formulation.md, "Scales").
-BETA_ROUNDED = 1.566
+#: The paper's rounded eigenvalue used by the scales (docs/formulation.md, "Scales"); the
+#: one definition is :data:`bie_solver.constants.BETA`, this name is kept for callers.
+BETA_ROUNDED = BETA
 #: Default number of basis functions beyond psi_0 (eigenvalue converged to ~1e-8 relative).
 DEFAULT_N = 64
 
