@@ -20,6 +20,10 @@ import math
 from collections.abc import Mapping
 from typing import Any
 
+import numpy as np
+
+from comparison.errors import SceneError
+
 #: beta of docs/formulation.md, "Scales" (the paper's rounded eigenvalue, defines a_cr)
 BETA = 1.566
 
@@ -55,6 +59,11 @@ def critical_radius(E: float, nu: float, alpha: float, conductivity: float,
     return math.pi * conductivity * (1.0 - nu) / (BETA * alpha * mu * friction * speed * (1.0 + nu))
 
 
+def hertz_radius(E: float, nu: float, load: float, radius: float) -> float:
+    """a(0) = [3 P R (1 - nu) / (8 mu)]^(1/3) [m]: the isothermal Hertz contact radius."""
+    return (3.0 * load * radius * (1.0 - nu) / (8.0 * _shear(E, nu))) ** (1.0 / 3.0)
+
+
 def parameters_for_a0(a0: float, material: Mapping[str, float] = STEEL,
                       speed: float | None = None, radius: float = DEFAULT_RADIUS) -> dict:
     """SI keyword arguments of ``fem_reference.Parameters`` giving the dimensionless load a0.
@@ -80,8 +89,6 @@ def parameters_for_a0(a0: float, material: Mapping[str, float] = STEEL,
     dict
         E, nu, alpha, conductivity, diffusivity, friction, speed [m/s], load [N], radius [m].
     """
-    from comparison.errors import SceneError
-
     try:
         a0f = float(a0)
     except (TypeError, ValueError):
@@ -113,8 +120,7 @@ def scales(prm: Any) -> dict[str, float]:
     get = (lambda k: float(prm[k])) if isinstance(prm, Mapping) else \
         (lambda k: float(getattr(prm, k)))
     v = {k: get(k) for k in _ALL_KEYS}
-    mu = _shear(v["E"], v["nu"])
-    a_h = (3.0 * v["load"] * v["radius"] * (1.0 - v["nu"]) / (8.0 * mu)) ** (1.0 / 3.0)
+    a_h = hertz_radius(v["E"], v["nu"], v["load"], v["radius"])
     acr = critical_radius(v["E"], v["nu"], v["alpha"], v["conductivity"], v["friction"], v["speed"])
     return {
         "a_hertz": a_h,
@@ -149,8 +155,6 @@ def fem_to_dimensionless(res: Any, prm: Any) -> dict:
         (``(k t/a_cr^2, kind, r/a_cr)``). A result without them has no such keys, so that
         the harness's documented fallback (regions from a and b) applies and says so.
     """
-    import numpy as np
-
     s = scales(prm)
     acr = s["a_cr"]
     out = {

@@ -193,3 +193,26 @@ def test_any_value_is_accepted_or_a_scene_error(key, value):
         return
     assert math.isfinite(sc.physics.a0) and math.isfinite(sc.t_end)
     assert all(math.isfinite(x) for x in sc.outputs.pressure_times + sc.outputs.temperature_radii)
+
+
+def test_tolerance_keys_are_the_checks_the_verdict_judges():
+    """One registry: the scene format accepts exactly the tolerances of metrics.CHECKS."""
+    from comparison.metrics import CHECKS
+    from comparison.scenes import SCHEMA, TOLERANCE_KEYS
+    assert list(TOLERANCE_KEYS) == list(CHECKS)
+    assert [k.name for k in SCHEMA if k.section == "tolerances"] == list(CHECKS)
+    assert all(TOLERANCE_KEYS[k] for k in CHECKS)            # each one documented
+
+
+def test_beta_and_the_scale_formulas_have_one_definition_in_comparison():
+    """a_cr is defined with the paper's beta = 1.566 in comparison.mapping only; the scene
+    validator's a0 and the mapping's scales are the same formulas."""
+    from pathlib import Path
+
+    from comparison import mapping
+    root = Path(mapping.__file__).parent
+    holders = sorted(str(p.relative_to(root)) for p in root.rglob("*.py")
+                     if "1.566" in p.read_text(encoding="utf-8"))
+    assert holders == ["mapping.py"], holders
+    si = mapping.parameters_for_a0(7.0, speed=0.3, radius=0.2)
+    assert a0_from_si(**si) == mapping.scales(si)["a0"]

@@ -46,10 +46,12 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from bie_solver import METHODS as BIE_METHODS
+from comparison import mapping
 from comparison.errors import SceneError
+from comparison.metrics import CHECKS
 
 __all__ = [
-    "BETA_PAPER",
     "SCHEMA",
     "SCHEMA_RULES",
     "TOLERANCE_KEYS",
@@ -68,11 +70,8 @@ __all__ = [
     "shipped_scenes",
 ]
 
-#: the paper's rounded eigenvalue; a_cr is defined with it (docs/formulation.md, "Scales")
-BETA_PAPER = 1.566
-
-#: tolerance key -> (metric it bounds, description); all are optional
-TOLERANCE_KEYS: dict[str, str] = {
+#: what each tolerance bounds (the scene format's documentation of the key)
+_TOLERANCE_DOCS: dict[str, str] = {
     "radius_rel": "max relative difference of a(t) on the common time grid",
     "radius_rms_rel": "RMS relative difference of a(t) on the common time grid",
     "inner_radius_abs": "max absolute difference of b(t) [a_cr]",
@@ -84,6 +83,10 @@ TOLERANCE_KEYS: dict[str, str] = {
     "edge_abs": "max absolute difference of any contact-region edge [a_cr]",
     "event_time_steps": "max time difference of matched region events [time steps]",
 }
+#: tolerance key -> description. The keys are those of :data:`comparison.metrics.CHECKS`
+#: (the metric each one bounds), in its order: a scene accepts exactly the tolerances the
+#: verdict can judge, and a check added there without a description here fails at import
+TOLERANCE_KEYS: dict[str, str] = {key: _TOLERANCE_DOCS[key] for key in CHECKS}
 
 #: allowed range per tolerance key: (kind, lo, hi), lower bound open for "number"; the
 #: others are numbers in (0, 10]. region_count counts levels (at most the BIE's 200 000
@@ -164,14 +167,6 @@ class Key:
         return self.choices() if callable(self.choices) else self.choices
 
 
-def _bie_methods() -> tuple[str, ...]:
-    try:
-        from bie_solver import SCHEMES
-        return tuple(sorted(SCHEMES))
-    except ImportError:  # pragma: no cover - solver package always present in this repo
-        return ("fast", "paper")
-
-
 _T = "k t / a_cr^2"
 _SI_UNITS = {"E": "Pa", "nu": "-", "alpha": "1/K", "conductivity": "W/(m K)",
              "diffusivity": "m^2/s", "friction": "-", "speed": "m/s", "load": "N", "radius": "m"}
@@ -211,7 +206,7 @@ SCHEMA: tuple[Key, ...] = (
         doc="run the finite-element model with the settings of [solvers.fem]"),
     Key("solvers", "hertz_shape", "boolean", "-", False,
         doc="also run the Hertz-shape approximate model (bie_solver.hertz_shape)"),
-    Key("solvers.bie", "method", "string", "-", "fast", choices=_bie_methods,
+    Key("solvers.bie", "method", "string", "-", "fast", choices=tuple(sorted(BIE_METHODS)),
         doc="BIE scheme (docs/methods.md)"),
     Key("solvers.bie", "dt", "number", _T, None, 0.0, "t_end",
         default_text="the scheme's (docs/methods.md)", doc="BIE time step"),
@@ -436,11 +431,11 @@ class _Ctx:
 
 def a0_from_si(E: float, nu: float, alpha: float, conductivity: float, diffusivity: float,
                friction: float, speed: float, load: float, radius: float) -> float:
-    """Dimensionless Hertz radius ``a(0)/a_cr`` from SI parameters (docs/formulation.md, "Scales")."""
-    mu = E / (2.0 * (1.0 + nu))
-    a_h = (3.0 * load * radius * (1.0 - nu) / (8.0 * mu)) ** (1.0 / 3.0)
-    a_cr = math.pi * conductivity * (1.0 - nu) / (BETA_PAPER * alpha * mu * friction * speed * (1.0 + nu))
-    return a_h / a_cr
+    """Dimensionless Hertz radius ``a(0)/a_cr`` from SI parameters (docs/formulation.md,
+    "Scales"; the formulas of :mod:`comparison.mapping`). ``diffusivity`` [m^2/s] does not
+    enter (it sets the time scale only) and is accepted so a ``[material]`` table fits."""
+    return (mapping.hertz_radius(E, nu, load, radius)
+            / mapping.critical_radius(E, nu, alpha, conductivity, friction, speed))
 
 
 def _physics(cx: _Ctx, doc: dict) -> Physics:
