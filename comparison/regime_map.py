@@ -17,9 +17,9 @@ the decay ``|a - a_s| ~ C t^-q`` fitted on its tail predicts the settle time
 (:func:`predict_settle`) and the run is redone to 1.2 times that (at least 1.5 times the
 last ``t_end``, capped at ``t_max``); a third attempt, if needed, runs to ``t_max``.
 Measured: a0 = 0.3 settles at t = 0.13 but a run to t = 40 costs 35 s (the history sum grows
-like sqrt(steps)), and a0 = 50 to t = 40 about 6 min, most of it in the ring phase
-(t = 5 to 15), so running every a0 to ``t_max`` wastes time and a second attempt is costly:
-the first guess is generous.
+like sqrt(steps)), and a0 = 50 to t = 40 costs 6-12 min, most of it in the ring phase
+(t = 10 to 22), so running every a0 to ``t_max`` wastes time and a second attempt is
+costly: the first guess is generous, and the runs start largest a0 first.
 
 Every run (an ``a0`` with its ``t_max``, ``tol`` and :data:`STRATEGY`, keyed with the solver
 code version) goes through :func:`comparison.sweep.run_sweep` on any executor, so an
@@ -61,7 +61,7 @@ __all__ = [
 #: defaults of the study (dimensionless: a_cr, k t / a_cr^2)
 A0_MIN, A0_MAX, POINTS, T_MAX, TOL = 0.3, 50.0, 25, 40.0, 0.01
 #: part of the run keys: bump it when the settle strategy of :func:`map_run` changes
-STRATEGY = "extend-v2"
+STRATEGY = "extend-v3"
 #: FE spot-checks: target a0 (the nearest map points are used; the first point showing
 #: each threshold's feature is added), mesh level (level 1: 2-40 s per check, measured)
 FE_TARGETS, FE_LEVEL = (1.0, 3.0), 1
@@ -131,10 +131,14 @@ def settle_time(t, regions, a, a_steady: float, tol: float = TOL) -> float | Non
     return float(t[0] if bad.size == 0 else t[bad[-1] + 1])
 
 
-#: 1% settle times (a0, t) measured with the fast scheme's defaults (probe runs to t = 15
-#: or 40): only the first guess of ``t_end``; every run is checked and extended if needed
-SETTLE_GUESS = ((0.3, 0.13), (0.5, 0.53), (1.0, 3.15), (1.5, 6.9), (2.0, 10.0), (3.0, 13.3),
-                (5.0, 16.0), (10.0, 17.0), (50.0, 27.5))
+#: 1% settle times (a0, t) of the fast scheme's defaults, measured by the default map
+#: (basis ceil(a0) above a0 = 14; a0 = 40 had not settled by t = 40): only the first guess
+#: of ``t_end``, every run is checked and extended if needed. From a0 = 26 on the annulus
+#: lives to t ~ 30 and the guess exceeds t_max = 40: those runs go to t_max at once (a
+#: second attempt would repeat the ring phase, 250-650 s on shared cores)
+SETTLE_GUESS = ((0.3, 0.13), (0.46, 0.43), (0.70, 1.35), (1.08, 3.72), (1.65, 7.93),
+                (2.04, 10.2), (3.13, 13.5), (4.79, 15.0), (7.34, 15.9), (11.2, 17.8),
+                (13.9, 20.2), (17.2, 21.6), (21.3, 24.9), (26.4, 38.3), (50.0, 36.2))
 
 
 def first_t_end(a0: float, t_max: float, tol: float = TOL) -> float:
@@ -485,8 +489,12 @@ def run_map(a0s: Sequence[float], store, executor=None, *, t_max: float = T_MAX,
     settings = {"a0": [float(x) for x in a0s], "t_max": t_max, "tol": tol, "fem": fem,
                 "fem_targets": list(fem_targets), "fem_level": fem_level, "refine": refine,
                 "strategy": STRATEGY, "code": code}
-    rep, pts = _sweep(map_run, [_spec(x, t_max, tol) for x in a0s], store / "bie", executor,
+    # largest a0 first: the costly runs start at once and the cheap ones fill the workers
+    # afterwards instead of two long runs ending the map on their own
+    order = sorted(a0s, reverse=True)
+    rep, pts = _sweep(map_run, [_spec(x, t_max, tol) for x in order], store / "bie", executor,
                       code, progress, "map_run")
+    pts.sort(key=lambda p: p["a0"])
     _add_steady(pts)
     study = MapStudy(settings, pts, thresholds(pts), summary=rep.summary())
     if refine:
