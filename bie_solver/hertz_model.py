@@ -1,5 +1,8 @@
 r"""Hertz-shape approximate model (Barber 1976; Yevtushenko & Chapovska 1998).
 
+The module is named apart from its solver :func:`hertz_shape` (exported by the package
+as ``bie_solver.hertz_shape``), so importing it never rebinds that package attribute.
+
 Model
 -----
 The pressure keeps the Hertzian shape of the current radius ``a = a(t)``,
@@ -84,23 +87,29 @@ history interval); other radii are rejected with :class:`InputError`.
 from __future__ import annotations
 
 import math
-import sys
 import time
-import types
 from functools import lru_cache
 
 import numpy as np
 from scipy.optimize import brentq
 from scipy.special import dawsn, erf, exp1, roots_legendre
 
+from .constants import BETA
 from .errors import InputError, SolverError
 from .result import Result
 
-__all__ = ["hertz_shape", "steady_radius_hertz_shape", "initial_slope", "DEFAULT_DT",
-           "theta_center", "temperature_center", "theta_center_constant",
-           "temperature_center_constant", "chi_center"]
+__all__ = [
+    "DEFAULT_DT",
+    "chi_center",
+    "hertz_shape",
+    "initial_slope",
+    "steady_radius_hertz_shape",
+    "temperature_center",
+    "temperature_center_constant",
+    "theta_center",
+    "theta_center_constant",
+]
 
-BETA_ROUNDED = 1.566
 #: Default step (units a_cr^2 / k): max relative error of a(t) 4.6e-5 for a0 = 5, t <= 3
 #: (1.9e-4 at dt = 0.01), measured against Richardson over dt = 0.005, 0.0025.
 DEFAULT_DT = 0.005
@@ -108,12 +117,12 @@ DEFAULT_DT = 0.005
 MAX_DEFAULT_STEPS = 4000
 
 
-def initial_slope(beta: float = BETA_ROUNDED) -> float:
+def initial_slope(beta: float = BETA) -> float:
     """``da/dt`` at ``t = 0`` in the time unit ``k t / a_cr^2``: ``-8 / (3 beta)``."""
     return -8.0 / (3.0 * beta)
 
 
-def steady_radius_hertz_shape(a0: float, beta: float = BETA_ROUNDED) -> float:
+def steady_radius_hertz_shape(a0: float, beta: float = BETA) -> float:
     """Steady radius of the model: root of ``1/a^3 - 2/(beta a^2) = 1/a0^3`` (units a_cr)."""
     a0 = _check_pos("a0", a0, allow_inf=True)
     c = 2.0 / beta
@@ -289,12 +298,101 @@ def temperature_center(t: np.ndarray, a: np.ndarray) -> np.ndarray:
 
 
 def _time_grid(t_end: float, dt: float) -> np.ndarray:
-    n = max(1, int(math.ceil(t_end / dt - 1e-9)))
+    n = max(1, math.ceil(t_end / dt - 1e-9))
     return np.linspace(0.0, t_end, n + 1)
 
 
+def _checked_inputs(a0, t_end, dt, temperature_radii, pressure_times):
+    """``(a0, t_end, dt, radii, ptimes)`` validated; ``dt = None`` becomes the default."""
+    a0 = _check_pos("a0", a0)
+    t_end = _check_pos("t_end", t_end)
+    if dt is None:
+        dt = min(max(DEFAULT_DT, t_end / MAX_DEFAULT_STEPS), t_end / 20.0)
+    dt = _check_pos("dt", dt)
+    radii = tuple(float(r) for r in temperature_radii)
+    for r in radii:
+        if r != 0.0:
+            raise InputError(f"temperature_radii: the Hertz-shape model gives T at r = 0 only, "
+                             f"got {r!r}")
+    ptimes = tuple(float(x) for x in pressure_times)
+    for x in ptimes:
+        if not (0.0 <= x <= t_end):
+            raise InputError(f"pressure_times must lie in [0, t_end={t_end}], got {x!r}")
+    return a0, t_end, dt, radii, ptimes
+
+
+def _new_radius(x: float, a_k: float, h: float, rhs: float, coef: float,
+                tn: float) -> tuple[float, int]:
+    """Safeguarded Newton for ``a_{k+1}`` from the start ``x``: the root of
+    ``x^-3 - rhs - coef A^-4 Omega(A, h)``, ``A = (a_k + x) / 2``; returns ``(x, iterations)``."""
+    for it in range(1, 60):
+        am_ = 0.5 * (a_k + x)
+        om = float(_omega(np.array(am_), np.array(h)))
+        res = x ** -3 - rhs - coef * am_ ** -4 * om
+        dres = -3.0 * x ** -4 - coef * 0.5 * (-4.0 * am_ ** -5 * om
+                                                + am_ ** -4 * _domega_da(am_, h))
+        step = res / dres
+        x_new = x - step
+        if not (0.0 < x_new < 2.0 * a_k):
+            # a Newton step out of (0, 2 a_k) would leave the physical branch: bisect
+            # towards the violated bound instead
+            x_new = 0.5 * (x + (0.5 * a_k if x_new <= 0 else 2.0 * a_k))
+        converged = abs(x_new - x) <= 1e-14 * x
+        x = x_new
+        if converged:
+            break
+    else:
+        raise SolverError(f"hertz_shape: radius iteration did not converge at t={tn:.6g}")
+    if not math.isfinite(x):
+        raise SolverError(f"hertz_shape: non-finite radius at t={tn:.6g}")
+    return x, it
+
+
+def _radius_history(t: np.ndarray, a0: float, beta: float, progress) -> tuple:
+    """``a(t_k)`` [a_cr] by product integration of the curvature equation (module
+    docstring); returns ``(a, newton_total, newton_max)``."""
+    n = len(t) - 1
+    a = np.empty(n + 1)
+    a[0] = a0
+    mid = np.empty(n)      # frozen radius of each interval
+    coef = 8.0 / beta
+    inv_a0 = a0 ** -3
+    newton_total, newton_max = 0, 0
+    for k in range(n):
+        tn = t[k + 1]
+        h = tn - t[k]
+        if k:
+            am = mid[:k]
+            hist = float(np.sum(am ** -4 * (_omega(am, tn - t[:k]) - _omega(am, tn - t[1:k + 1]))))
+        else:
+            hist = 0.0
+        # start: linear extrapolation (the initial slope on the first step), kept in
+        # [a_k / 2, a_k] because the radius only shrinks under the thermal bulge
+        x = a[k] + (a[k] - a[k - 1]) if k else a[k] + h * initial_slope(beta) * 0.5
+        x = min(max(x, 0.5 * a[k]), a[k])
+        x, it = _new_radius(x, a[k], h, inv_a0 + coef * hist, coef, tn)
+        newton_total += it
+        newton_max = max(newton_max, it)
+        a[k + 1] = x
+        mid[k] = 0.5 * (a[k] + x)
+        if progress is not None:
+            progress(k + 1, tn, x)
+    return a, newton_total, newton_max
+
+
+def _hertz_profiles(t: np.ndarray, a: np.ndarray, ptimes) -> dict:
+    """``{tp: (r, p)}``: the Hertzian profile [P/a_cr^2] of the nearest step, 101 radii."""
+    pressure = {}
+    for tp in ptimes:
+        j = int(np.argmin(np.abs(t - tp)))
+        r = np.linspace(0.0, a[j], 101)
+        pressure[tp] = (r, 3.0 / (2.0 * math.pi * a[j] ** 2)
+                        * np.sqrt(np.clip(1.0 - (r / a[j]) ** 2, 0.0, None)))
+    return pressure
+
+
 def hertz_shape(a0: float, t_end: float, dt: float | None = None, temperature_radii=(),
-                pressure_times=(), beta: float = BETA_ROUNDED, progress=None) -> Result:
+                pressure_times=(), beta: float = BETA, progress=None) -> Result:
     """Solve the Hertz-shape model for ``a(t)``, ``Delta0(t)`` and ``T(0, t)``.
 
     Parameters
@@ -313,7 +411,8 @@ def hertz_shape(a0: float, t_end: float, dt: float | None = None, temperature_ra
         Times in ``[0, t_end]``: the Hertzian profile ``(r, p)`` (``p`` in ``P / a_cr^2``)
         at the nearest step is stored.
     beta : float
-        Eigenvalue in ``c_T = 1 / (4 beta)``; default the scales' rounded 1.566.
+        Eigenvalue in ``c_T = 1 / (4 beta)``; default the scales' rounded
+        :data:`bie_solver.constants.BETA` = 1.566.
     progress : callable or None
         Called as ``progress(step, t, a)`` after each step.
 
@@ -326,76 +425,14 @@ def hertz_shape(a0: float, t_end: float, dt: float | None = None, temperature_ra
         ``radius_iterations`` and ``radius_iterations_max`` (Newton iterations).
     """
     wall0 = time.perf_counter()
-    a0 = _check_pos("a0", a0)
-    t_end = _check_pos("t_end", t_end)
-    if dt is None:
-        dt = min(max(DEFAULT_DT, t_end / MAX_DEFAULT_STEPS), t_end / 20.0)
-    dt = _check_pos("dt", dt)
-    radii = tuple(float(r) for r in temperature_radii)
-    for r in radii:
-        if r != 0.0:
-            raise InputError(f"temperature_radii: the Hertz-shape model gives T at r = 0 only, "
-                             f"got {r!r}")
-    ptimes = tuple(float(x) for x in pressure_times)
-    for x in ptimes:
-        if not (0.0 <= x <= t_end):
-            raise InputError(f"pressure_times must lie in [0, t_end={t_end}], got {x!r}")
-
+    a0, t_end, dt, radii, ptimes = _checked_inputs(a0, t_end, dt, temperature_radii,
+                                                   pressure_times)
     t = _time_grid(t_end, dt)
     n = len(t) - 1
-    a = np.empty(n + 1)
-    a[0] = a0
-    mid = np.empty(n)      # frozen radius of each interval
-    coef = 8.0 / beta
-    inv_a0 = a0 ** -3
-    newton_total, newton_max = 0, 0
-    for k in range(n):
-        tn = t[k + 1]
-        h = tn - t[k]
-        if k:
-            am = mid[:k]
-            hist = float(np.sum(am ** -4 * (_omega(am, tn - t[:k]) - _omega(am, tn - t[1:k + 1]))))
-        else:
-            hist = 0.0
-        rhs = inv_a0 + coef * hist
-        # unknown x = a_{k+1}; residual x^-3 - rhs - coef A^-4 Omega(A, h), A = (a_k + x)/2
-        x = a[k] + (a[k] - a[k - 1]) if k else a[k] + h * initial_slope(beta) * 0.5
-        x = min(max(x, 0.5 * a[k]), a[k])
-        for it in range(1, 60):
-            am_ = 0.5 * (a[k] + x)
-            om = float(_omega(np.array(am_), np.array(h)))
-            res = x ** -3 - rhs - coef * am_ ** -4 * om
-            dres = -3.0 * x ** -4 - coef * 0.5 * (-4.0 * am_ ** -5 * om
-                                                    + am_ ** -4 * _domega_da(am_, h))
-            step = res / dres
-            x_new = x - step
-            if not (0.0 < x_new < 2.0 * a[k]):
-                x_new = 0.5 * (x + (0.5 * a[k] if x_new <= 0 else 2.0 * a[k]))
-            converged = abs(x_new - x) <= 1e-14 * x
-            x = x_new
-            if converged:
-                break
-        else:
-            raise SolverError(f"hertz_shape: radius iteration did not converge at t={tn:.6g}")
-        if not math.isfinite(x):
-            raise SolverError(f"hertz_shape: non-finite radius at t={tn:.6g}")
-        newton_total += it
-        newton_max = max(newton_max, it)
-        a[k + 1] = x
-        mid[k] = 0.5 * (a[k] + x)
-        if progress is not None:
-            progress(k + 1, tn, x)
-
+    a, newton_total, newton_max = _radius_history(t, a0, beta, progress)
     delta0 = a0 / a - (2.0 * a0 / (3.0 * beta)) * theta_center(t, a)
     temperature = {0.0: temperature_center(t, a)} if radii else {}
-
-    pressure = {}
-    for tp in ptimes:
-        j = int(np.argmin(np.abs(t - tp)))
-        r = np.linspace(0.0, a[j], 101)
-        pressure[tp] = (r, 3.0 / (2.0 * math.pi * a[j] ** 2)
-                        * np.sqrt(np.clip(1.0 - (r / a[j]) ** 2, 0.0, None)))
-
+    pressure = _hertz_profiles(t, a, ptimes)
     if not (np.all(np.isfinite(a)) and np.all(np.isfinite(delta0))):
         raise SolverError("hertz_shape: non-finite values in the solution")
     stats = {"wall_s": time.perf_counter() - wall0, "steps": n, "rings": 0, "unknowns": 1,
@@ -403,19 +440,3 @@ def hertz_shape(a0: float, t_end: float, dt: float | None = None, temperature_ra
              "radius_iterations_max": newton_max, "dt": float(t[1] - t[0]), "beta": beta}
     return Result(method="hertz_shape", a0=a0, t=t, a=a, b=np.zeros(n + 1), delta0=delta0,
                   temperature=temperature, pressure=pressure, stats=stats)
-
-
-class _CallableModule(types.ModuleType):
-    """Module type that forwards calls to :func:`hertz_shape`.
-
-    ``bie_solver/__init__.py`` exports a function named like this module; the first import
-    of the module rebinds the package attribute ``bie_solver.hertz_shape`` to the module, which
-    would break ``bie_solver.hertz_shape(a0, t_end)`` from then on.  Making the module
-    callable keeps the public spelling working whichever object the attribute holds.
-    """
-
-    def __call__(self, *args, **kwargs) -> Result:
-        return hertz_shape(*args, **kwargs)
-
-
-sys.modules[__name__].__class__ = _CallableModule

@@ -1,6 +1,8 @@
-"""Hertz-shape approximate model (bie_solver.hertz_shape)."""
+"""Hertz-shape approximate model (bie_solver.hertz_model; the package exports its solver
+as ``bie_solver.hertz_shape``)."""
 import importlib
 import math
+import sys
 
 import numpy as np
 import pytest
@@ -8,10 +10,10 @@ from scipy import integrate
 from scipy.optimize import brentq
 
 import bie_solver
+from bie_solver import hertz_model as hs
 from bie_solver.errors import InputError
 
-hs = importlib.import_module("bie_solver.hertz_shape")  # the package attribute is the function
-BETA = 1.566
+BETA = 1.566      # the paper's rounded eigenvalue, written out: the tests do not read the code's
 
 
 def test_initial_slope_is_minus_8_over_3beta():
@@ -129,7 +131,8 @@ def test_closed_forms_against_quadrature():
     # K = 100 pi (sin K = 0) leaves a tail O(K^-3)
     S = lambda k: (math.sin(k) - k * math.cos(k)) / k ** 3 if k > 1e-3 else 1 / 3 - k * k / 30
     for lam in (0.1, 0.3, 1.0, 3.0):
-        num = integrate.quad(lambda k: S(k) * math.erf(lam * k), 0, 100 * math.pi, limit=4000)[0]
+        num = integrate.quad(lambda k, lam=lam: S(k) * math.erf(lam * k), 0, 100 * math.pi,
+                             limit=4000)[0]
         assert float(hs.chi_center(lam)[0]) == pytest.approx(num, abs=1e-7)
     assert float(hs.chi_center(np.inf)[0]) == pytest.approx(math.pi / 4, rel=1e-15)
     # two branches of chi meet smoothly at lam = 1
@@ -201,21 +204,28 @@ def test_result_contract():
 
 
 @pytest.mark.parametrize("kw, field", [
-    (dict(a0=0.0, t_end=1.0), "a0"), (dict(a0=-1.0, t_end=1.0), "a0"),
-    (dict(a0=float("nan"), t_end=1.0), "a0"), (dict(a0=5.0, t_end=0.0), "t_end"),
-    (dict(a0=5.0, t_end=1.0, dt=-0.1), "dt"), (dict(a0=5.0, t_end=1.0, dt="x"), "dt"),
-    (dict(a0=5.0, t_end=1.0, pressure_times=(2.0,)), "pressure_times"),
-    (dict(a0=5.0, t_end=1.0, temperature_radii=(0.5,)), "temperature_radii"),
+    ({"a0": 0.0, "t_end": 1.0}, "a0"), ({"a0": -1.0, "t_end": 1.0}, "a0"),
+    ({"a0": float("nan"), "t_end": 1.0}, "a0"), ({"a0": 5.0, "t_end": 0.0}, "t_end"),
+    ({"a0": 5.0, "t_end": 1.0, "dt": -0.1}, "dt"), ({"a0": 5.0, "t_end": 1.0, "dt": "x"}, "dt"),
+    ({"a0": 5.0, "t_end": 1.0, "pressure_times": (2.0,)}, "pressure_times"),
+    ({"a0": 5.0, "t_end": 1.0, "temperature_radii": (0.5,)}, "temperature_radii"),
 ])
 def test_invalid_input_names_the_field(kw, field):
     with pytest.raises(InputError, match=field):
         bie_solver.hertz_shape(**kw)
 
 
-def test_public_name_stays_callable_after_module_import():
-    importlib.import_module("bie_solver.hertz_shape")
-    res = bie_solver.hertz_shape(2.0, 0.1)
-    assert res.method == "hertz_shape"
+def test_public_name_stays_callable_after_a_fresh_import_of_the_former_module(monkeypatch):
+    """The first import of ``bie_solver.hertz_shape`` (the former module name, still
+    imported by callers) binds the module to the package attribute that holds the solver;
+    the attribute must still solve, with the numbers of ``hertz_model.hertz_shape``."""
+    monkeypatch.delitem(sys.modules, "bie_solver.hertz_shape")   # as if never imported
+    monkeypatch.setattr(bie_solver, "hertz_shape", hs.hertz_shape)   # restored afterwards
+    former = importlib.import_module("bie_solver.hertz_shape")
+    assert bie_solver.hertz_shape is former          # the import system rebound the name
+    res = bie_solver.hertz_shape(2.0, 0.1, dt=0.01)
+    np.testing.assert_array_equal(res.a, hs.hertz_shape(2.0, 0.1, dt=0.01).a)
+    assert former.steady_radius_hertz_shape(5.0) == hs.steady_radius_hertz_shape(5.0)
 
 
 def test_small_a0_temperature_is_step_independent():
