@@ -3,7 +3,8 @@
 Runs ``bie_solver.solve(a0, t_end=15, dt=dt)`` over the grid of the contact-region issue
 (a0 from 0.3 to 50, dt from 0.005 to 0.1 and the default) in a process pool and prints,
 per run: status, wall time, the topologies visited, the events, min pressure and gap
-against their tolerances and the load error.  It then checks that the event sequence is
+against their tolerances (levels accepted at the resolution limit of a fresh separation,
+``stats["unresolved_levels"]``, are held to that limit and counted) and the load error.  It then checks that the event sequence is
 the same for neighbouring step sizes and that each event time agrees within two steps
 (the larger of the two).  It measures and prints; ``tests/test_stress_bie_topology.py``
 asserts the same criteria.
@@ -40,7 +41,11 @@ def run_one(a0: float, dt: float | None, t_end: float = T_END) -> dict:
                 "wall_s": time.perf_counter() - t0}
     st = res.stats
     p_scale = [3.0 / (2 * math.pi * a ** 2) for a in res.a]
-    p_ok = all(p >= -1e-6 * s for p, s in zip(st["per_step_min_pressure"], p_scale))
+    # levels accepted at the resolution limit of a fresh separation (bie_solver.fast
+    # UNRESOLVED) are held to that limit instead, and counted
+    unresolved = {int(round(t / st["dt"])) for t, _ in st["unresolved_levels"]}
+    p_ok = all(p >= -(1e-3 if n in unresolved else 1e-6) * s
+               for n, (p, s) in enumerate(zip(st["per_step_min_pressure"], p_scale)))
     g_ok = all(g >= -2 * max(r, 1e-12) for g, r in zip(st["per_step_min_gap"],
                                                        st["per_step_residual"]))
     return {"a0": a0, "dt": st["dt"], "dt_asked": dt, "ok": True,
@@ -48,6 +53,7 @@ def run_one(a0: float, dt: float | None, t_end: float = T_END) -> dict:
             "events": [list(e) for e in st["events"]],
             "topologies": st["topology_steps"],
             "min_pressure_ok": p_ok, "min_gap_ok": g_ok,
+            "unresolved_levels": len(unresolved),
             "min_pressure": st["min_pressure"], "min_gap": st["min_gap"],
             "equilibrium_error": st["equilibrium_error"],
             "unknowns_max": st["unknowns_max"], "a_end": float(res.a[-1])}
@@ -103,6 +109,8 @@ def print_table(results: list[dict], pairs: list[dict]) -> None:
             print(f"{r['a0']:>5} {dt!s:>8} {'ERROR':>6} {r['wall_s']:7.1f}  {r['error']}")
             continue
         ev = ", ".join(f"{e[0]:.3f} {e[1]}" for e in r["events"]) or "-"
+        if r.get("unresolved_levels"):
+            ev += f"  [{r['unresolved_levels']} level(s) at the resolution limit]"
         print(f"{r['a0']:>5} {r['dt']:8.5f} {'ok':>6} {r['wall_s']:7.1f} "
               f"{'yes' if r['min_pressure_ok'] else 'NO':>5} "
               f"{'yes' if r['min_gap_ok'] else 'NO':>6} {r['equilibrium_error']:9.1e}  {ev}")

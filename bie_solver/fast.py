@@ -85,6 +85,15 @@ DEFAULT_XI_FAR = 320.0
 FAR_XI_A = 600.0
 #: topology changes tried within one step before giving up
 MAX_ATTEMPTS = 8
+#: Resolution limit of a separation.  Just after a ring separates next to a disk edge the
+#: gap is narrower than the disk basis resolves near its edge (about ``a / (2 M^2)``): the
+#: disk then pulls by a hair (measured: -1.5e-4 of the pressure scale, a0 = 30, dt =
+#: 0.005) and the disk-plus-ring solution pulls by a hair next to the gap, each
+#: topology sending the step to the other.  Such a step accepts the candidate that
+#: violates least, if by at most this fraction of the scale (pressure 3/(2 pi a^2), gap
+#: 3/(8 a0)), and records it in ``stats["unresolved_levels"]``; the gap then widens like
+#: sqrt(t - t_e) and the following steps resolve it.
+UNRESOLVED = 1e-3
 
 
 def _extrapolate(vals, order):
@@ -149,6 +158,7 @@ class FastStepper:
         self.per_step["min_pressure"].append(self.check.min_pressure)
         self.per_step["min_gap"].append(self.check.min_gap)
         self.per_step["residual"].append(self.check.max_residual)
+        self.unresolved: list = []           # (t, relative violation) of UNRESOLVED steps
         self.topology_steps: dict[str, int] = {}
         self.topology_wall: dict[str, float] = {}      # wall time of the steps [s]
         self._t_step = 0.0
@@ -240,10 +250,14 @@ class FastStepper:
             trial, name, r = ev.remove_feature(trial, kind, i, j)
             found.append((t_prev + frac * self.dt, name, r))
         seen: dict = {}
+        best = None                 # least violating solved candidate (see UNRESOLVED)
         for attempt in range(MAX_ATTEMPTS):
             key = trial.key()
             seen[key] = seen.get(key, 0) + 1
             if seen[key] > 2:
+                if best is not None and best[0] <= UNRESOLVED:
+                    self._accept_unresolved(n, best, found, solves0, attempt)
+                    return
                 raise SolverError(
                     f"fast: the contact region cycles at t = {t_n:.4g} ({'; '.join(tried)}): "
                     f"each topology violates the contact conditions of the other, which means "
@@ -268,13 +282,26 @@ class FastStepper:
                 self._accept(n, lev, chk, carry, sysm, trial, found, solves0, attempt + 1)
                 return
             tried.append(f"{topology(lev.region)}: {v.what} {v.value:.3g} at r = {v.r:.4g}")
+            rel = -v.value / (p_tol if v.what == "pressure" else g_tol) * 1e-6
+            if best is None or rel < best[0]:
+                best = (rel, lev, chk, carry, sysm, trial)
             t_e = self._locate_open(v, t_prev, t_n)
             base = ev.Trial(lev.central, lev.edges.copy(), trial.tracks)
             opener = ev.open_separation if v.what == "pressure" else ev.open_contact
             trial, name, r = opener(base, v, t_e)
             found.append((t_e, name, r))
+        if best is not None and best[0] <= UNRESOLVED:
+            self._accept_unresolved(n, best, found, solves0, MAX_ATTEMPTS)
+            return
         raise SolverError(f"fast: no admissible contact region at t = {t_n:.4g} "
                           f"(tried {'; '.join(tried)})")
+
+    def _accept_unresolved(self, n, best, found, solves0, attempts) -> None:
+        """Accept the least violating candidate of a cycling step (see UNRESOLVED)."""
+        rel, lev, chk, carry, sysm, trial = best
+        self.hist.store(n, lev)
+        self.unresolved.append((n * self.dt, float(rel)))
+        self._accept(n, lev, chk, carry, sysm, trial, found, solves0, attempts)
 
     def _accept(self, n, lev, chk, carry, sysm, trial, found, solves0, attempts) -> None:
         if not (np.all(np.isfinite(lev.coef)) and np.isfinite(lev.d0)):
@@ -324,6 +351,7 @@ class FastStepper:
                                      if "annul" in k)),
             "ring_steps": int(sum(v for k, v in self.topology_steps.items() if "ring" in k)),
             "topology_attempts_max": int(max(ps["attempts"], default=1)),
+            "unresolved_levels": [list(u) for u in self.unresolved],
             "condition_max": self.cond_max,
             "far_updates": sum(s.far_updates for s in self._systems.values()),
             "xi_nodes": int(self.hist.xi.size),

@@ -87,11 +87,15 @@ def ring_kernel(r, s):
 
 
 class Map:
-    """``s(x)`` on ``[b, a]``, its derivative and inverse (see the module docstring)."""
+    """``s(x)`` on ``[b, a]``, its derivative and inverse (see the module docstring).
 
-    def __init__(self, a: float, b: float):
+    ``ell`` is the length scale at the inner edge (default ``b``, the distance to the
+    axis): next to a narrow hole between two intervals it is the hole's width, on which
+    the pressure near the edge varies."""
+
+    def __init__(self, a: float, b: float, ell: float | None = None):
         self.a, self.b = a, b
-        self.lam = min(4.0, math.log1p((a - b) / (4.0 * b)))
+        self.lam = min(4.0, math.log1p((a - b) / (4.0 * (b if ell is None else min(b, ell)))))
         self.em1 = math.expm1(self.lam)
 
     def s(self, x):
@@ -110,9 +114,9 @@ class Map:
         return float(self.ds(1.0))
 
 
-def elastic_inside(Q: int, a: float, b: float, r: np.ndarray) -> np.ndarray:
+def elastic_inside(Q: int, a: float, b: float, r: np.ndarray, ell=None) -> np.ndarray:
     """Boussinesq displacement at ``b < r < a`` of the node-value basis, shape (len(r), Q)."""
-    mp = Map(a, b)
+    mp = Map(a, b, ell)
     x = cheb_nodes(Q)
     s = mp.s(x)
     r = np.asarray(r, dtype=float)
@@ -129,15 +133,16 @@ def elastic_inside(Q: int, a: float, b: float, r: np.ndarray) -> np.ndarray:
     return (W * A + (np.pi / Q) * (A * lnD + Rr)) / np.pi
 
 
-def elastic_outside(Q: int, a: float, b: float, r: np.ndarray, Qf: int = 600) -> np.ndarray:
+def elastic_outside(Q: int, a: float, b: float, r: np.ndarray, Qf: int = 600,
+                    ell=None) -> np.ndarray:
     """Boussinesq displacement at ``r`` outside ``[b, a]`` (dense Gauss-Chebyshev)."""
     xf = cheb_nodes(Qf)
-    sf = Map(a, b).s(xf)
+    sf = Map(a, b, ell).s(xf)
     Lk = ring_kernel(np.asarray(r, float)[:, None], sf[None, :])
     return (1 / Qf) * Lk @ interp_matrix(Q, xf)
 
 
-def transform(Q: int, a: float, b: float, xi: np.ndarray, Qf: int) -> np.ndarray:
+def transform(Q: int, a: float, b: float, xi: np.ndarray, Qf: int, ell=None) -> np.ndarray:
     """Hankel transforms of the node-value basis at ``xi``, shape (len(xi), Q).
 
     ``Qf`` is the quadrature size for the largest ``xi``; smaller ``xi`` need fewer points
@@ -149,11 +154,11 @@ def transform(Q: int, a: float, b: float, xi: np.ndarray, Qf: int) -> np.ndarray
     out = np.empty((xi.size, Q))
     if xi.size == 0:
         return out
-    mp = Map(a, b)
+    mp = Map(a, b, ell)
     order = np.argsort(xi, kind="stable")
     xs = xi[order]
     for idx in np.array_split(np.arange(xs.size), min(N_BANDS, xs.size)):
-        q = min(Qf, _round_up(q_points(float(xs[idx[-1]]), a, b, Q)))
+        q = min(Qf, _round_up(q_points(float(xs[idx[-1]]), a, b, Q, ell)))
         xf, Im = _quadrature(Q, q)
         sf = mp.s(xf)
         out[order[idx]] = (sp.j0(np.outer(xs[idx], sf)) * (sf * np.pi / q)[None, :]) @ Im
@@ -178,24 +183,24 @@ def _quadrature(Q: int, Qf: int) -> tuple[np.ndarray, np.ndarray]:
     return xf, Im
 
 
-def load_row(Q: int, a: float, b: float) -> np.ndarray:
+def load_row(Q: int, a: float, b: float, ell=None) -> np.ndarray:
     """``2 pi int p s ds`` of the node-value basis (Gauss-Chebyshev)."""
-    s = Map(a, b).s(cheb_nodes(Q))
+    s = Map(a, b, ell).s(cheb_nodes(Q))
     return 2 * np.pi * (np.pi / Q) * s
 
 
-def pressure(G: np.ndarray, a: float, b: float, r: np.ndarray) -> np.ndarray:
+def pressure(G: np.ndarray, a: float, b: float, r: np.ndarray, ell=None) -> np.ndarray:
     """``p(r)``; zero outside ``(b, a)``."""
     r = np.asarray(r, dtype=float)
     out = np.zeros_like(r)
-    mp = Map(a, b)
+    mp = Map(a, b, ell)
     inside = (r > b) & (r < a)
     y = mp.inv(r[inside])
     out[inside] = interp_matrix(G.size, y) @ G / (np.sqrt(1 - y * y) * mp.ds(y))
     return out
 
 
-def q_points(xi_max: float, a: float, b: float, Q: int) -> int:
+def q_points(xi_max: float, a: float, b: float, Q: int, ell=None) -> int:
     """Dense quadrature size resolving ``J0(xi s(x))`` over the annulus.
 
     In ``x = cos(theta)`` the integrand is a trigonometric series of bandwidth about
@@ -204,4 +209,4 @@ def q_points(xi_max: float, a: float, b: float, Q: int) -> int:
     (2e-15 relative against 6000 points for b/a from 0.005 to 0.9) and ``0.4 xi max|s'|``
     is not (4e-9); the rule below keeps a factor 1.3 above that.
     """
-    return int(max(2 * Q, 0.6 * xi_max * Map(a, b).max_ds() + Q // 2 + 24))
+    return int(max(2 * Q, 0.6 * xi_max * Map(a, b, ell).max_ds() + Q // 2 + 24))

@@ -98,39 +98,47 @@ class AnnulusBlock:
         self.xc = fa.colloc_nodes(Q)
         self.ep, self.em = fa.edge_rows(Q)
 
+    @staticmethod
+    def _abl(e):
+        """``(a, b, ell)`` from the edges ``(b, a)`` or ``(b, a, ell)``."""
+        return e[1], e[0], (e[2] if len(e) > 2 else None)
+
     def points(self, e) -> np.ndarray:
-        return fa.Map(e[1], e[0]).s(self.xc)
+        return fa.Map(*self._abl(e)).s(self.xc)
 
     def elastic_self(self, e) -> np.ndarray:
-        return fa.elastic_inside(self.size, e[1], e[0], self.points(e))
+        a, b, ell = self._abl(e)
+        return fa.elastic_inside(self.size, a, b, self.points(e), ell)
 
     def elastic_at(self, e, r) -> np.ndarray:
-        return fa.elastic_outside(self.size, e[1], e[0], np.asarray(r, float))
+        a, b, ell = self._abl(e)
+        return fa.elastic_outside(self.size, a, b, np.asarray(r, float), ell=ell)
 
     def transform(self, e, xi) -> np.ndarray:
         xi = np.asarray(xi, float)
         xm = float(np.max(xi)) if xi.size else 0.0
-        b, a = e
-        return fa.transform(self.size, a, b, xi, fa.q_points(xm, a, b, self.size))
+        a, b, ell = self._abl(e)
+        return fa.transform(self.size, a, b, xi, fa.q_points(xm, a, b, self.size, ell), ell)
 
     def load_row(self, e) -> np.ndarray:
-        return fa.load_row(self.size, e[1], e[0])
+        return fa.load_row(self.size, *self._abl(e))
 
     def edge_values(self, G) -> list[float]:
         """Edge coefficients at ``b`` (inner) and ``a`` (outer)."""
         return [float(self.em @ G), float(self.ep @ G)]
 
     def pressure(self, e, G, r) -> np.ndarray:
-        return fa.pressure(G, e[1], e[0], r)
+        a, b, ell = self._abl(e)
+        return fa.pressure(G, a, b, r, ell)
 
     def samples(self, e, G) -> tuple[np.ndarray, np.ndarray]:
-        mp = fa.Map(e[1], e[0])
+        mp = fa.Map(*self._abl(e))
         y = np.cos(np.linspace(0, np.pi, 203)[1:-1])
         p = fa.interp_matrix(self.size, y) @ G / (np.sqrt(1 - y ** 2) * mp.ds(y))
         return mp.s(y)[::-1], p[::-1]
 
     def load(self, e, G) -> float:
-        mp = fa.Map(e[1], e[0])
+        mp = fa.Map(*self._abl(e))
         Qf = 4 * self.size
         xf = fa.cheb_nodes(Qf)
         Gf = fa.interp_matrix(self.size, xf) @ G
@@ -138,7 +146,8 @@ class AnnulusBlock:
 
     def midpoints(self, e) -> np.ndarray:
         i = np.arange(self.size + 1)
-        return fa.Map(e[1], e[0]).s(np.cos((i + 0.5) * np.pi / (self.size + 1)))
+        return fa.Map(*self._abl(e)).s(np.cos((i + 0.5) * np.pi / (self.size + 1)))
 
     def elastic_inside_at(self, e, r) -> np.ndarray:
-        return fa.elastic_inside(self.size, e[1], e[0], np.asarray(r, float))
+        a, b, ell = self._abl(e)
+        return fa.elastic_inside(self.size, a, b, np.asarray(r, float), ell)

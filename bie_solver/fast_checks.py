@@ -48,8 +48,7 @@ def elastic_displacement(lev: RegionLevel, r: np.ndarray) -> np.ndarray:
     """Boussinesq displacement of the level's pressure at radii ``r``."""
     out = np.zeros(r.size)
     for bk, e, c in zip(lev.blocks, lev.block_edges(), lev.coefs):
-        lo = 0.0 if bk.kind == "disk" else e[0]
-        hi = e[-1]
+        lo, hi = (0.0, e[0]) if bk.kind == "disk" else (e[0], e[1])
         inside = (r >= lo) & (r <= hi)
         if inside.any():
             out[inside] += bk.elastic_inside_at(e, r[inside]) @ c

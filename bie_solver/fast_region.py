@@ -42,6 +42,19 @@ def edge_slices(central: bool, n_intervals: int) -> list[slice]:
     return out
 
 
+def block_edges(central: bool, x: np.ndarray, slices: list[slice]) -> list[tuple]:
+    """Each block's edges: ``(a,)`` for the disk, ``(b, a)`` for an annulus around a
+    central hole and ``(b, a, w)`` for one whose inner edge borders a hole of width
+    ``w`` between two intervals (its basis is graded on that width)."""
+    out = []
+    for sl in slices:
+        e = tuple(float(v) for v in x[sl])
+        if len(e) == 2 and sl.start > 0:
+            e = e + (e[0] - float(x[sl.start - 1]),)
+        out.append(e)
+    return out
+
+
 def n_intervals(central: bool, n_edges: int) -> int:
     return (n_edges + 1) // 2 if central else n_edges // 2
 
@@ -114,8 +127,7 @@ class RegionLevel:
         return "disk" if self.central and len(self.blocks) == 1 else "region"
 
     def block_edges(self):
-        sl = edge_slices(self.central, len(self.blocks))
-        return [tuple(self.edges[s]) for s in sl]
+        return block_edges(self.central, self.edges, edge_slices(self.central, len(self.blocks)))
 
     def transform_matrix(self, xi) -> np.ndarray:
         """Transforms of every block's basis at ``xi`` (columns in coefficient order)."""
@@ -150,7 +162,7 @@ class RegionSystem:
         self.last_matrix = None
 
     def _edges(self, x):
-        return [tuple(x[s]) for s in self.slices]
+        return block_edges(self.central, np.asarray(x, float), self.slices)
 
     def points(self, x) -> np.ndarray:
         return np.concatenate([bk.points(e) for bk, e in zip(self.blocks, self._edges(x))])

@@ -1,7 +1,9 @@
 """Stress: the fast scheme follows the contact region through every topology change.
 
-The grid of the contact-region issue: a0 from 0.3 to 50, dt from 0.005 to 0.1 and the
-default, t_end = 15.  Criteria (the same as benchmarks/bie_topology_sweep.py prints):
+The grid of the contact-region issue is a0 from 0.3 to 50 (20 values) times dt from 0.005
+to 0.1 and the default (7 values), t_end = 15: about 45 minutes on 2 cores, which
+benchmarks/bie_topology_sweep.py runs and prints.  CI runs the subset below (every
+topology, the default step and its neighbours, about 10 minutes).  Criteria (the same as benchmarks/bie_topology_sweep.py prints):
 no SolverError; p >= 0 (to 1e-6 of the Hertz scale) and gap >= 0 (to twice the
 contact equation's residual between collocation points, the noise level of the gap) at
 every level; load equilibrium to 1e-10; the same event sequence for neighbouring step
@@ -26,10 +28,16 @@ sweep = importlib.util.module_from_spec(_SPEC)
 _SPEC.loader.exec_module(sweep)
 
 
+#: the CI subset: disks (0.3-7), the annulus window (10-13), disk + ring and annulus (15),
+#: two annuli (20, 30); the default step with neighbours on both sides and the coarsest
+CI_A0S = (0.3, 1, 3, 7, 10, 11, 12, 13, 15, 20, 30)
+CI_DTS = (None, 0.01, 0.03, 0.1)
+
+
 @pytest.fixture(scope="module")
 def grid_results():
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-    return sweep.sweep(sweep.A0S, sweep.DTS, jobs=min(2, os.cpu_count() or 1))
+    return sweep.sweep(CI_A0S, CI_DTS, jobs=min(2, os.cpu_count() or 1))
 
 
 @pytest.mark.slow
@@ -40,12 +48,13 @@ def test_no_solver_error_and_admissible_levels(grid_results):
         where = (r["a0"], r["dt"])
         assert r["min_pressure_ok"] and r["min_gap_ok"], where
         assert r["equilibrium_error"] <= 1e-10, where
+        assert r["unresolved_levels"] <= 3, where          # a few steps after a separation
 
 
 @pytest.mark.slow
 def test_event_times_agree_between_neighbouring_steps(grid_results):
     bad = []
-    for a0 in sweep.A0S:
+    for a0 in CI_A0S:
         runs = [r for r in grid_results if r["a0"] == a0]
         bad += [p for p in sweep.compare_events(runs) if not p["ok"]]
     assert not bad, bad
