@@ -39,6 +39,9 @@ from pathlib import Path
 
 import numpy as np
 
+from comparison.adapters import run_fem
+from comparison.io import jsonable
+
 __all__ = [
     "EVENT_KINDS",
     "FEATURES",
@@ -242,24 +245,18 @@ def _events_from_segments(segs: list[dict]) -> list[list]:
 def fem_run(spec: dict) -> dict:
     """The sweep task of one FE spot-check: ``a0`` on mesh ``level`` to ``t_end``.
 
-    SI inputs from :func:`comparison.mapping.parameters_for_a0`; the result is converted
-    back by :func:`comparison.mapping.fem_to_dimensionless`. When the FE result carries no
-    ``regions``/``events`` yet, they are built from ``a``, ``b`` (disk or annulus) and
-    ``regions_source`` says so.
+    Through :func:`comparison.adapters.run_fem` (the SI inputs of
+    :func:`comparison.mapping.parameters_for_a0`, the series back in k t/a_cr^2 and a_cr).
+    When the FE result carries no ``regions``/``events`` yet, they are built from ``a``,
+    ``b`` (disk or annulus) and ``regions_source`` says so.
 
     Returns
     -------
     dict
         ``t``, ``a``, ``b``, ``segments``, ``events``, ``regions_source``, ``dt``
-        [k t/a_cr^2], ``level``, ``dofs``, ``wall_s`` [s].
+        [k t/a_cr^2], ``level``, ``unknowns``, ``wall_s`` [s].
     """
-    import fem_reference
-    from comparison import mapping
-    kw = mapping.parameters_for_a0(spec["a0"])
-    ts = mapping.scales(kw)["time_scale"]
-    res = fem_reference.solve(fem_reference.Parameters(**kw), t_end=spec["t_end"] * ts,
-                              level=spec["level"])
-    d = mapping.fem_to_dimensionless(res, kw)
+    d = run_fem(spec["t_end"], a0=spec["a0"], level=spec["level"]).data
     source = "fem regions" if "regions" in d else "a/b fallback (FE result has no regions)"
     regions = d.get("regions") or _regions_from_ab(d["a"], d["b"])
     segs = segments(d["t"], regions)
@@ -269,8 +266,8 @@ def fem_run(spec: dict) -> dict:
     return {"t": d["t"].tolist(), "a": d["a"].tolist(), "b": d["b"].tolist(),
             "segments": segs, "events": events, "regions_source": source,
             "dt": float(d["t"][1] - d["t"][0]) if len(d["t"]) > 1 else 0.0,
-            "level": spec["level"], "dofs": res.stats.get("dofs"),
-            "wall_s": float(res.stats.get("wall_s", math.nan))}
+            "level": spec["level"], "unknowns": d["stats"].get("unknowns"),
+            "wall_s": float(d["stats"].get("wall_s", math.nan))}
 
 
 # ------------------------------------------------------------------------ comparisons
@@ -838,16 +835,15 @@ def render_html(blocks: list[tuple], folder) -> str:
 
 
 def _json_doc(study: MapStudy) -> dict:
-    from comparison.sweep import _jsonable
-
     def strip(r):   # the series stay in the store; the JSON is the summary
         return None if r is None else {k: v for k, v in r.items() if k not in ("t", "a", "b")}
-    return _jsonable({"units": {"time": "k t / a_cr^2", "length": "a_cr"},
+    return jsonable({"units": {"time": "k t / a_cr^2", "length": "a_cr"},
                       "settings": study.settings, "summary": study.summary,
                       "wall_s": study.wall_s, "thresholds": study.thresholds,
                       "points": [dict(p, result=strip(p["result"])) for p in study.points],
                       "refined": [dict(p, result=strip(p["result"])) for p in study.refined],
-                      "fem": [dict(c, result=strip(c["result"])) for c in study.fem]})
+                      "fem": [dict(c, result=strip(c["result"])) for c in study.fem]},
+                    nonfinite="text")
 
 
 def write_map(study: MapStudy, out) -> dict:

@@ -1,9 +1,9 @@
 """Run a scene: both solvers (only what the outputs need), metrics, report, results.json.
 
-Data flow: scene -> solver calls (the FE one in SI units through :mod:`comparison.mapping`)
--> dimensionless :class:`~comparison.metrics.Series` -> metrics + verdict -> report ->
-``results.json``. ``results.json`` is written last and atomically (temp file +
-``os.replace``), after any stale ``results.json`` / ``report.*`` of an earlier run in the
+Data flow: scene -> solver calls (the FE one through :func:`comparison.adapters.run_fem`,
+which converts to SI and back) -> dimensionless :class:`~comparison.metrics.Series` ->
+metrics + verdict -> report -> ``results.json``. ``results.json`` is written last and
+atomically (:func:`comparison.io.write_json`), after any stale ``results.json`` / ``report.*`` of an earlier run in the
 same folder was removed: a run that fails mid-way leaves no results file at all.
 
 What the scene does not need is not computed, and each omission is recorded in
@@ -20,6 +20,7 @@ from __future__ import annotations
 import math
 import os
 import platform
+import shutil
 import sys
 import time
 from collections.abc import Callable
@@ -29,10 +30,18 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from tqdm import tqdm
 
+import bie_solver
+import fem_reference
+from bie_solver.hertz_model import hertz_shape as hertz_shape_model
+from bie_solver.hertz_model import steady_radius_hertz_shape
+from comparison.adapters import run_fem
 from comparison.io import jsonable, write_json
 from comparison.metrics import Series, compare, linear_slope
+from comparison.report import write_report
 from comparison.scenes import Scene
+from fem_reference.render import render_views
 
 FORMAT = "crosscheck-results/1"
 UNITS = {"time": "k t / a_cr^2", "length": "a_cr", "pressure": "P / a_cr^2",
@@ -62,27 +71,11 @@ class Backends:
 
     @classmethod
     def real(cls) -> Backends:
-        import importlib
-
-        import bie_solver
-        # importing the submodule bie_solver.hertz_shape rebinds the package attribute of
-        # the same name to the module, so take the function from the module itself
-        hs_mod = importlib.import_module("bie_solver.hertz_shape")
-        b = cls(bie=bie_solver.solve, hertz_shape=hs_mod.hertz_shape,
-                steady_radius=bie_solver.steady_radius,
-                hertz_shape_steady=getattr(hs_mod, "steady_radius_hertz_shape", None))
-        try:
-            import fem_reference
-            b.fem_parameters = fem_reference.Parameters
-            b.fem_solve = getattr(fem_reference, "solve", None)
-        except ImportError:  # pragma: no cover
-            pass
-        try:
-            from fem_reference.render import render_views
-            b.render = render_views
-        except ImportError:
-            b.render = None
-        return b
+        return cls(bie=bie_solver.solve, hertz_shape=hertz_shape_model,
+                   steady_radius=bie_solver.steady_radius,
+                   hertz_shape_steady=steady_radius_hertz_shape,
+                   fem_parameters=fem_reference.Parameters, fem_solve=fem_reference.solve,
+                   render=render_views)
 
 
 @dataclass
@@ -97,30 +90,38 @@ class RunOutcome:
 
 
 # ------------------------------------------------------------------------------- helpers
-def _progress(label: str, total: float, quiet: bool, t_scale: float = 1.0, a_scale: float = 1.0):
-    """tqdm bar over simulated time; returns (callback, close).
+def terminal_width(stream) -> int:
+    """Columns of the terminal behind ``stream``; when it reports none (0, as a pty
+    without a size does, or an error), ``COLUMNS`` or 80 (:func:`shutil.get_terminal_size`).
 
-    The callback accepts ``(step, t, a)`` (bie_solver; t and a divided by ``t_scale`` and
-    ``a_scale``) and ``(step, n_steps, t=, a=)`` (fem_reference, SI ``t`` and ``a``; without
-    them t is ``total * step / n_steps``).
+    tqdm reads the size itself and takes a reported 0 as -1 columns: it then prints an
+    empty line instead of the bar.
     """
-    if quiet or not sys.stderr.isatty():
+    try:
+        cols = os.get_terminal_size(stream.fileno()).columns
+    except (AttributeError, ValueError, OSError):
+        cols = 0
+    return cols if cols > 0 else shutil.get_terminal_size((80, 24)).columns
+
+
+def progress_bar(label: str, total: float, quiet: bool):
+    """tqdm bar over simulated time on a terminal's stderr; returns ``(callback, close)``.
+
+    The callback takes ``(step, t, a)``, t in k t/a_cr^2 and a in a_cr (both solvers
+    report so: the FE through :func:`comparison.adapters.run_fem`). Off (``None``) when
+    ``quiet`` or when stderr is not a terminal (a log file gets no bar).
+    """
+    stream = sys.stderr
+    if quiet or not stream.isatty():
         return None, lambda: None
-    from tqdm import tqdm
     bar = tqdm(total=round(total, 6), desc=f"{label:>11}", unit="t", leave=True,
+               file=stream, ncols=terminal_width(stream), dynamic_ncols=False,
                bar_format="{desc}: {percentage:3.0f}%|{bar}| t={n:.3f}/{total:.3f} "
                           "[{elapsed}<{remaining}{postfix}]")
 
-    def cb(step, *args, t=None, a=None):
-        if len(args) == 1:                       # (step, n_steps[, t=, a=]) from fem_reference
-            n = max(int(args[0]), 1)
-            bar.n = round(total * step / n if t is None else float(t) / t_scale, 6)
-            extra = "" if a is None else f" a={float(a) / a_scale:.4f}"
-            bar.set_postfix_str(f"step={int(step)}/{n}{extra}", refresh=False)
-        else:                                    # (step, t, a, ...)
-            bar.n = round(float(args[0]) / t_scale, 6)
-            bar.set_postfix_str(f"step={int(step)} a={float(args[1]) / a_scale:.4f}",
-                                refresh=False)
+    def cb(step: int, t: float, a: float) -> None:
+        bar.n = round(float(t), 6)
+        bar.set_postfix_str(f"step={int(step)} a={float(a):.4f}", refresh=False)
         bar.refresh()
     return cb, bar.close
 
@@ -185,7 +186,7 @@ def _run_bie(scene, be, p, quiet, calls):
           "rings": st.rings, "pressure_times": p["pressure_times"],
           "temperature_radii": p["temperature_radii"]}
     calls["bie"] = dict(kw)
-    cb, close = _progress(f"bie:{st.method}", scene.t_end, quiet)
+    cb, close = progress_bar(f"bie:{st.method}", scene.t_end, quiet)
     try:
         res = be.bie(progress=cb, **kw)
     finally:
@@ -197,54 +198,48 @@ def _run_bie(scene, be, p, quiet, calls):
 
 
 def _run_fem(scene, be, p, quiet, calls, out_dir, skipped):
-    from comparison import mapping
     st = scene.solvers.fem
-    si = scene.physics.si or mapping.parameters_for_a0(scene.physics.a0)
-    prm = be.fem_parameters(**si)
-    sc = mapping.scales(si)
-    ts, acr = sc["time_scale"], sc["a_cr"]
-    kw = {"t_end": scene.t_end * ts, "level": st.level,
-          "dt": None if st.dt is None else st.dt * ts,
-          "pressure_times": [t * ts for t in p["pressure_times"]],
-          "temperature_radii": [r * acr for r in p["temperature_radii"]],
-          "fields_at": [t * ts for t in p["fields_at"]]}
-    calls["fem"] = dict(kw, parameters=si)
-    cb, close = _progress(f"fem:L{st.level}", scene.t_end, quiet, t_scale=ts, a_scale=acr)
+    cb, close = progress_bar(f"fem:L{st.level}", scene.t_end, quiet)
     try:
-        res = be.fem_solve(prm, progress=cb, **kw)
+        run = run_fem(scene.t_end, a0=None if scene.physics.si else scene.physics.a0,
+                      si=scene.physics.si, level=st.level, dt=st.dt,
+                      pressure_times=p["pressure_times"],
+                      temperature_radii=p["temperature_radii"], fields_at=p["fields_at"],
+                      progress=cb, solve=be.fem_solve, parameters=be.fem_parameters)
     finally:
         close()
-    d = mapping.fem_to_dimensionless(res, prm)
-    d["stats"] = dict(getattr(res, "stats", None) or {})
-    if "events" in d:   # the series is dimensionless throughout; SI events would mislead
-        d["stats"]["events"] = d["events"]
-    s = Series.from_result("fem", d)
+    calls["fem"] = dict(run.call, parameters=run.si)
+    s = Series.from_result("fem", run.data)
     s.temperature = _snap_keys(s.temperature, p["temperature_radii"])
     s.pressure = _snap_keys(s.pressure, p["pressure_times"])
-    params = {"si": si, "scales": sc,
-              "fem_scales": {k: float(getattr(prm, k)) for k in
-                             ("hertz_radius", "hertz_approach", "a_cr", "T0", "a0", "time_scale")
-                             if hasattr(prm, k)}}
+    params = {"si": run.si, "scales": run.scales, "fem_scales": run.fem_scales}
     files = []
     if p["fields_at"]:
-        vtk_dir = out_dir / "vtk"
-        res.write_vtk(vtk_dir)
-        files.append(vtk_dir)
-        if be.render is None or not p["figures"]:
-            skipped.append({"what": "renderings", "why": "fem_reference.render unavailable"
-                            if be.render is None else "[outputs].report = false"})
-        else:
-            try:
-                # near the contact: a few contact radii or diffusion lengths, whichever is larger
-                t_last = max(p["fields_at"])
-                a_last = float(np.interp(t_last, s.t, s.a))
-                window = 3.0 * max(a_last, math.sqrt(t_last)) * acr
-                pngs = be.render(res, t_last * ts, out_dir / "figures", window=window)
-                files.extend(Path(x) for x in pngs)
-            except Exception as exc:  # noqa: BLE001 - a missing picture is reported, not fatal
-                skipped.append({"what": "renderings",
-                                "why": f"rendering failed: {type(exc).__name__}: {exc}"})
+        files = _fem_fields(run, s, p, out_dir, be, skipped)
     return s, params, files
+
+
+def _fem_fields(run, s, p, out_dir, be, skipped) -> list[Path]:
+    """The FE fields as VTK and, with a report, the renderings near the contact."""
+    vtk_dir = out_dir / "vtk"
+    run.result.write_vtk(vtk_dir)
+    files = [vtk_dir]
+    if be.render is None or not p["figures"]:
+        skipped.append({"what": "renderings", "why": "no renderer (Backends.render is None)"
+                        if be.render is None else "[outputs].report = false"})
+        return files
+    try:
+        # near the contact: a few contact radii or diffusion lengths, whichever is larger
+        t_last = max(p["fields_at"])
+        a_last = float(np.interp(t_last, s.t, s.a))
+        window = 3.0 * max(a_last, math.sqrt(t_last)) * run.scales["a_cr"]
+        pngs = be.render(run.result, t_last * run.scales["time_scale"], out_dir / "figures",
+                         window=window)
+        files.extend(Path(x) for x in pngs)
+    except Exception as exc:  # noqa: BLE001 - a missing picture is reported, not fatal
+        skipped.append({"what": "renderings",
+                        "why": f"rendering failed: {type(exc).__name__}: {exc}"})
+    return files
 
 
 def claims(scene: Scene, series: dict[str, Series], be: Backends) -> list[dict[str, Any]]:
@@ -358,7 +353,6 @@ def run_scene(scene: Scene, out_dir: str | os.PathLike, *, quiet: bool = False,
         "versions": versions(),
     }
     if scene.outputs.report:
-        from comparison.report import write_report
         results["timing"] = {"solvers_wall_s": time.perf_counter() - t_start}
         files += write_report(results, out_dir, extra_images=[f for f in files
                                                               if str(f).endswith(".png")])

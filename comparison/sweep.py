@@ -10,9 +10,9 @@ Each run is keyed by a SHA-256 of the canonical JSON of ``{task, params, code}``
   so editing a solver invalidates its stored runs while editing a report does not.
 
 The result of a run is written by the *calling* process as ``<store>/runs/<key>.json``
-through a temporary file in the same folder and :func:`os.replace` (atomic on POSIX and
-Windows): a sweep killed at any moment leaves only complete records (plus at most a stray
-``.tmp-*`` file that is ignored and cleaned up). Rerunning the sweep loads what is done,
+by :func:`comparison.io.write_json` (a temporary file in the same folder and
+:func:`os.replace`, atomic on POSIX and Windows): a sweep killed at any moment leaves only
+complete records (plus at most a stray temporary file that is ignored and cleaned up). Rerunning the sweep loads what is done,
 runs only what is missing or failed, and loses nothing. Because results travel back to the
 caller, remote Dask workers need no shared file system.
 """
@@ -25,14 +25,24 @@ import importlib.util
 import json
 import math
 import os
-import tempfile
 import time
-from dataclasses import dataclass, field
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Iterable, Sequence
+from typing import Any
 
-__all__ = ["canonical", "run_key", "code_version", "Store", "SweepReport", "run_sweep",
-           "SOLVER_PACKAGES"]
+from comparison.executor import SerialExecutor
+from comparison.io import clean_temporaries, jsonable, write_json
+
+__all__ = [
+    "SOLVER_PACKAGES",
+    "Store",
+    "SweepReport",
+    "canonical",
+    "code_version",
+    "run_key",
+    "run_sweep",
+]
 
 #: packages whose sources define the "code version" of a solver run
 SOLVER_PACKAGES: tuple[str, ...] = ("bie_solver", "fem_reference")
@@ -56,7 +66,6 @@ def _canon(obj: Any) -> Any:
         seq = obj.tolist() if hasattr(obj, "tolist") else obj
         return [_canon(v) for v in seq]
     if hasattr(obj, "__dataclass_fields__"):
-        from dataclasses import asdict
         return _canon(asdict(obj))
     if isinstance(obj, os.PathLike):
         return os.fspath(obj)
@@ -104,17 +113,9 @@ def code_version(packages: Sequence[str] = SOLVER_PACKAGES,
     return f"{version}+{h.hexdigest()[:12]}"
 
 
-def _jsonable(obj: Any) -> Any:
-    """Turn numpy arrays/scalars and tuples into JSON values (results, not keys)."""
-    if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if hasattr(obj, "tolist"):
-        return _jsonable(obj.tolist())
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return repr(obj)               # "nan", "inf": JSON has no literal for them
-    return obj
+def _record(record: dict, key: str) -> dict:
+    """A stored record: strict JSON (NaN and infinities as "nan", "inf" text)."""
+    return jsonable(dict(record, key=key), nonfinite="text")
 
 
 class Store:
@@ -136,7 +137,9 @@ class Store:
 
     def _clean_temporaries(self) -> None:
         # a killed writer can leave a temporary file; it never counts as a record
+        # (".tmp-*.json": the name the stores of earlier versions gave them)
         for d in (self.runs, self.failed):
+            clean_temporaries(d)
             for tmp in d.glob(".tmp-*"):
                 try:
                     tmp.unlink()
@@ -162,26 +165,9 @@ class Store:
     def keys(self) -> list[str]:
         return sorted(p.stem for p in self.runs.glob("*.json"))
 
-    @staticmethod
-    def _atomic_write(path: Path, record: dict) -> None:
-        fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=".json", dir=path.parent)
-        try:
-            with os.fdopen(fd, "w", encoding="utf-8") as fh:
-                json.dump(record, fh, allow_nan=False)
-                fh.flush()
-                os.fsync(fh.fileno())
-            os.replace(tmp, path)
-        except BaseException:
-            try:
-                os.unlink(tmp)
-            except OSError:
-                pass
-            raise
-
     def save(self, key: str, record: dict) -> None:
         """Store a finished run atomically and forget an earlier failure of it."""
-        record = _jsonable(dict(record, key=key))
-        self._atomic_write(self.path(key), record)
+        write_json(self.path(key), _record(record, key), indent=None, nonfinite="text")
         try:
             (self.failed / f"{key}.json").unlink()
         except FileNotFoundError:
@@ -201,7 +187,8 @@ class Store:
         return sorted(newest, key=lambda c: newest[c], reverse=True)
 
     def save_failure(self, key: str, record: dict) -> None:
-        self._atomic_write(self.failed / f"{key}.json", _jsonable(dict(record, key=key)))
+        write_json(self.failed / f"{key}.json", _record(record, key), indent=None,
+                   nonfinite="text")
 
     def failures(self) -> list[dict]:
         out = []
@@ -283,8 +270,6 @@ def run_sweep(fn: Callable[[Any], Any], params: Iterable[Any], store: Store | os
     -------
     SweepReport
     """
-    from comparison.executor import SerialExecutor
-
     store = store if isinstance(store, Store) else Store(store)
     params = list(params)
     code = code_version() if code is None else code

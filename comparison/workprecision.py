@@ -15,21 +15,34 @@ Measured side by side in one process, serially (no other task shares the cores):
 BIE paper and BIE fast on ladders of (dt, rings), FE on levels with dt refined with h.
 Ratios: fast vs paper at equal error (log-log interpolation on each lower envelope);
 FE at 1% vs BIE fast at 1%. Scaling: wall time of BIE against steps (rings fixed) and
-rings (dt fixed), FE against dofs, fitted log-log exponents.
+rings (dt fixed), FE against unknowns, fitted log-log exponents.
 """
 from __future__ import annotations
 
+import csv
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Sequence
 
 import numpy as np
 
+from comparison.convergence import case_code_version, run_case
 from comparison.gci import loglog_slope
+from comparison.io import write_json
+from comparison.sweep import run_sweep
 
-__all__ = ["WPPlan", "reference", "max_rel_error", "envelope", "time_at_error",
-           "ratio_at_equal_error", "run_workprecision", "PLANS", "write_bench"]
+__all__ = [
+    "PLANS",
+    "WPPlan",
+    "envelope",
+    "max_rel_error",
+    "ratio_at_equal_error",
+    "reference",
+    "run_workprecision",
+    "time_at_error",
+    "write_bench",
+]
 
 
 @dataclass
@@ -191,8 +204,6 @@ def _fem_spec(plan: WPPlan, level: int, dt: float) -> dict:
 def run_workprecision(plan: WPPlan, store, executor=None, *, code: str | None = None,
                       progress=None, with_fem: bool = True) -> dict:
     """Run one case (serially by default: timings must not share the cores)."""
-    from comparison.convergence import run_case
-    from comparison.sweep import run_sweep
 
     groups: dict[str, list[dict]] = {}
     dt0, r0 = plan.ref
@@ -211,7 +222,6 @@ def run_workprecision(plan: WPPlan, store, executor=None, *, code: str | None = 
         dt, rings = plan.rings_scan
         groups["rings_scan"] = [_bie_spec(plan, "fast", dt, nr) for nr in rings]
     flat = [(g, s) for g, specs in groups.items() for s in specs]
-    from comparison.convergence import case_code_version
     rep = run_sweep(run_case, [s for _, s in flat], store, executor,
                     code=case_code_version() if code is None else code,
                     task="workprecision:run_case", progress=progress)
@@ -241,8 +251,8 @@ def run_workprecision(plan: WPPlan, store, executor=None, *, code: str | None = 
             st = r["stats"]
             rows.append({"a0": plan.a0, "solver": "fem" if g == "fem" else f"bie-{g}",
                          "dt": s["dt"], "rings": s.get("rings"), "level": s.get("level"),
-                         "steps": st.get("steps"), "unknowns": st.get("unknowns", st.get("dofs")),
-                         "dofs": st.get("dofs"), "wall_s": float(st.get("wall_s", math.nan)),
+                         "steps": st.get("steps"), "unknowns": st.get("unknowns"),
+                         "wall_s": float(st.get("wall_s", math.nan)),
                          "error": max_rel_error(r, ref)})
     out["rows"] = rows
     curve = {k: ([r["wall_s"] for r in rows if r["solver"] == k],
@@ -272,13 +282,13 @@ def run_workprecision(plan: WPPlan, store, executor=None, *, code: str | None = 
             scal[f"bie_fast_wall_vs_{xkey}"] = loglog_slope(xs, ys)[0]
             scal[f"bie_fast_wall_vs_{xkey}_points"] = pts
     # FE levels run with different dt: compare the cost per step (the setup and the
-    # contact-node precompute are per run, but they scale with the dofs as well)
-    fem_pts = [(r["dofs"], r["wall_s"] / r["steps"]) for r in rows
-               if r["solver"] == "fem" and r["dofs"] and r["steps"]]
+    # contact-node precompute are per run, but they scale with the unknowns as well)
+    fem_pts = [(r["unknowns"], r["wall_s"] / r["steps"]) for r in rows
+               if r["solver"] == "fem" and r["unknowns"] and r["steps"]]
     if len({x for x, _ in fem_pts}) >= 2:
         xs, ys = zip(*fem_pts)
-        scal["fem_wall_per_step_vs_dofs"] = loglog_slope(xs, ys)[0]
-        scal["fem_wall_per_step_vs_dofs_points"] = fem_pts
+        scal["fem_wall_per_step_vs_unknowns"] = loglog_slope(xs, ys)[0]
+        scal["fem_wall_per_step_vs_unknowns_points"] = fem_pts
     out["scaling"] = scal
     return out
 
@@ -367,9 +377,6 @@ def plot_bench(cases: list[dict], path: Path) -> Path:
 
 def write_bench(cases: list[dict], out: Path) -> dict[str, Path]:
     """bench.md, bench.csv, bench.json and figures/work_precision.png."""
-    import csv
-    import json
-    from comparison.sweep import _jsonable
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     paths = {"md": out / "bench.md", "csv": out / "bench.csv", "json": out / "bench.json"}
@@ -381,6 +388,6 @@ def write_bench(cases: list[dict], out: Path) -> dict[str, Path]:
         for c in cases:
             for r in c["rows"]:
                 w.writerow(r)
-    paths["json"].write_text(json.dumps(_jsonable(cases), indent=1), encoding="utf-8")
+    write_json(paths["json"], cases, nonfinite="text")
     paths["figure"] = plot_bench(cases, out / "figures" / "work_precision.png")
     return paths

@@ -1,13 +1,11 @@
 """The quick scene's report: figures present and not blank, numbers equal to results.json.
 
-Rendered twice: with the fake solvers of ``test_runner`` (always) and with the real solvers
-(once both packages provide ``solve``).
+Rendered twice: with the fake solvers of ``test_runner`` and with the real solvers.
 """
 from __future__ import annotations
 
 import base64
 import html
-import importlib
 import json
 import re
 
@@ -21,21 +19,8 @@ from comparison.runner import Backends, run_scene
 from comparison.scenes import resolve_scene
 
 
-def _real_available() -> bool:
-    try:
-        for mod, name in (("bie_solver.fast", "solve_fast"), ("bie_solver.hertz_shape", "hertz_shape"),
-                          ("bie_solver.steady", "steady_radius"), ("fem_reference", "solve")):
-            if not hasattr(importlib.import_module(mod), name):
-                return False
-    except ImportError:
-        return False
-    return True
-
-
 @pytest.fixture(scope="module", params=["fake", "real"])
 def quick_run(request, tmp_path_factory):
-    if request.param == "real" and not _real_available():
-        pytest.skip("real solvers not available yet")
     be = FakeSolvers(fem_factor=1.004).backends() if request.param == "fake" else Backends.real()
     out = tmp_path_factory.mktemp(f"quick-{request.param}")
     outcome = run_scene(resolve_scene("quick"), out, quiet=True, backends=be)
@@ -123,7 +108,7 @@ def test_failed_check_is_named_with_its_excess(tmp_path):
 
 def _real(quick_run):
     outcome, res = quick_run
-    if res["series"].get("fem", {}).get("stats", {}).get("dofs") == 1234:
+    if res["series"].get("fem", {}).get("stats", {}).get("unknowns") == 1234:
         pytest.skip("fake solvers")
     return outcome, res
 

@@ -101,7 +101,7 @@ class FakeSolvers:
         a = law(t / ts, prm.a0) * acr * self.fem_factor
         for i in range(1, len(t)):
             if progress:
-                progress(i, len(t) - 1)              # fem_reference reports (step, n_steps)
+                progress(i, t[i], a[i])              # fem_reference: (step, t [s], a [m])
         r = np.linspace(0, 5 * acr, 101)
         res = SimpleNamespace(
             t=t, a=a, b=np.zeros_like(t), approach=(1 + 0.1 * t / ts) * s["delta_hertz"],
@@ -109,7 +109,7 @@ class FakeSolvers:
             pressure={tp: (r, hertz(r / acr, law(tp / ts, prm.a0)) * s["pressure_scale"])
                       for tp in pressure_times},
             fields={tf: {} for tf in fields_at},
-            stats={"wall_s": 0.02, "steps": 20, "dofs": 1234, "active_set_iterations": 44})
+            stats={"wall_s": 0.02, "steps": 20, "unknowns": 1234, "iterations": 44})
 
         def write_vtk(folder):
             folder.mkdir(parents=True, exist_ok=True)
@@ -158,7 +158,7 @@ def test_full_run_writes_complete_results(tmp_path):
     assert res["tolerances"] == {"radius_rel": 0.05}
     assert res["scene"]["name"] == "fake" and "a0 = 5.0" in res["scene"]["text"]
     assert "numpy" in res["versions"] and "scikit-fem" in res["versions"]
-    assert res["stats"]["fem"]["dofs"] == 1234
+    assert res["stats"]["fem"]["unknowns"] == 1234
     # FE called in SI: times scaled by a_cr^2/k, radii by a_cr
     fem = fk.called("fem")[0]
     sc = mapping.scales(mapping.parameters_for_a0(5.0))
@@ -222,7 +222,7 @@ def test_skip_fields_unless_vtk(tmp_path):
     acr = mapping.scales(mapping.parameters_for_a0(5.0))["a_cr"]
     assert fk.called("render")[0]["window"] == pytest.approx(3 * 3.3 * 1.01 * acr)
     figs = [f["file"] for f in out.results["report"]["figures"]]
-    assert "figures/T_t{:.4g}.png".format(ts) in figs
+    assert f"figures/T_t{ts:.4g}.png" in figs
     assert "vtk" in out.results["files"]
 
 
@@ -305,7 +305,7 @@ def test_progress_shows_step_t_a_on_a_tty_and_is_quiet_otherwise(tmp_path, monke
     text = "".join(tty.parts)
     assert "bie:fast" in text and "fem:L1" in text
     assert "step=50 a=3.3000" in text            # last BIE step, a in a_cr
-    assert "step=20/20" in text and "t=1.000/1.000" in text   # FE: (step, n_steps)
+    assert "step=20 a=3.3330" in text and "t=1.000/1.000" in text  # FE: dimensionless
     tty.parts.clear()
     run_scene(scene(), tmp_path / "quiet", quiet=True, backends=FakeSolvers().backends())
     assert "".join(tty.parts) == ""
@@ -316,8 +316,8 @@ def test_progress_shows_step_t_a_on_a_tty_and_is_quiet_otherwise(tmp_path, monke
 
 def test_real_bie_only_skips_fem_and_temperature(tmp_path):
     """The shipped bie-only scene with the real BIE: no FE, no T, only the asked snapshots."""
-    from comparison.scenes import resolve_scene
     import fem_reference
+    from comparison.scenes import resolve_scene
     calls = []
     real = Backends.real()
 
@@ -364,6 +364,7 @@ def test_shipped_scene_runs_end_to_end(name, tmp_path):
 def test_fem_scales_must_reproduce_the_scene_a0(tmp_path):
     """A mapping/FE mismatch in the derived scales fails the run instead of passing silently."""
     import dataclasses
+
     import fem_reference
     fk = FakeSolvers(fem_factor=1.0)
     be = fk.backends()
@@ -403,16 +404,22 @@ def test_radius_output_off_skips_radius_metrics(tmp_path):
     assert out.results["verdict"]["checks"]["radius_rel"]["pass"] is None   # not measured
 
 
-def test_progress_shows_fe_radius_when_given(monkeypatch):
-    """fem_reference passes t [s] and a [m] as keywords when the callback accepts them."""
-    import inspect
+def test_progress_shows_the_fe_step_in_dimensionless_units(monkeypatch):
+    """The FE reports (step, t [s], a [m]); the bar shows t in k t/a_cr^2 and a in a_cr."""
     import sys
-    from comparison.runner import _progress
+
+    from comparison.adapters import run_fem
+    from comparison.runner import progress_bar
     tty = _Tty()
     monkeypatch.setattr(sys, "stderr", tty)
-    cb, close = _progress("fem:L1", 1.0, quiet=False, t_scale=0.25, a_scale=2e-3)
-    assert {"t", "a"} <= set(inspect.signature(cb).parameters)
-    cb(10, 20, t=0.125, a=5e-3)
+    sc = mapping.scales(mapping.parameters_for_a0(5.0))
+
+    def solve(prm, progress, **kw):
+        progress(10, 0.5 * sc["time_scale"], 2.5 * sc["a_cr"])
+        raise RuntimeError("stop after one report")
+    cb, close = progress_bar("fem:L1", 1.0, quiet=False)
+    with pytest.raises(RuntimeError, match="stop"):
+        run_fem(1.0, a0=5.0, level=1, progress=cb, solve=solve)
     close()
     text = "".join(tty.parts)
-    assert "step=10/20 a=2.5000" in text and "t=0.500/1.000" in text
+    assert "step=10 a=2.5000" in text and "t=0.500/1.000" in text

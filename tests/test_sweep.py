@@ -99,7 +99,8 @@ def test_duplicate_specs_run_once(tmp_path):
 
 def test_records_are_complete_json_and_temporaries_are_ignored(tmp_path):
     store = Store(tmp_path)
-    (store.runs / ".tmp-deadbeef.json").write_text('{"key": "trunc')   # a killed writer
+    (store.runs / ".tmp-deadbeef.json").write_text('{"key": "trunc')   # killed, old name
+    (store.runs / ".k.json.0123456789abcdef.tmp").write_text('{"ke')   # killed, io's name
     key = run_key("t", {"x": 1}, "c")
     (store.runs / f"{key}.json").write_text('{"key": "' + key + '", "resu')  # corrupt
     CALLS.clear()
@@ -108,7 +109,7 @@ def test_records_are_complete_json_and_temporaries_are_ignored(tmp_path):
     assert rep.ran == [0] and CALLS == [1]          # the corrupt record was rerun
     rec = json.loads((store.runs / f"{key}.json").read_text())
     assert rec["result"]["y"] == 1 and rec["code"] == "c" and rec["params"] == {"x": 1.0}
-    assert not list(store.runs.glob(".tmp-*"))      # cleaned when the sweep opened it
+    assert [p.name for p in store.runs.iterdir()] == [f"{key}.json"]   # cleaned on opening
 
 
 DRIVER = """

@@ -8,21 +8,23 @@ from __future__ import annotations
 
 import math
 import time
-from typing import Callable, Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
-__all__ = ["CASE_RUNNERS", "run_case", "case_code_version", "quantities"]
+import bie_solver
+from comparison import adapters, mapping
+from comparison.io import jsonable
+from comparison.sweep import code_version
+
+__all__ = ["CASE_RUNNERS", "case_code_version", "quantities", "run_case"]
 
 
 # ------------------------------------------------------------------------------- cases
 def _stats(stats: dict) -> dict:
-    out = {}
-    for k, v in (stats or {}).items():
-        v = v.item() if hasattr(v, "item") and getattr(v, "ndim", 1) == 0 else v
-        if isinstance(v, (int, float, str, bool)) or v is None:
-            out[str(k)] = v
-    return out
+    """The scalar counters (the per-step series and events stay out of the store)."""
+    return {k: v for k, v in jsonable(stats or {}).items()
+            if isinstance(v, (int, float, str, bool)) or v is None}
 
 
 def _pack(t, a, b, T_center, pressure: dict, stats: dict, wanted_p: Sequence[float]) -> dict:
@@ -33,14 +35,13 @@ def _pack(t, a, b, T_center, pressure: dict, stats: dict, wanted_p: Sequence[flo
             k = float(keys[np.argmin(np.abs(keys - tp))])
             r, p = pressure[k]
             peaks[repr(float(tp))] = float(np.max(p))
-    return {"t": np.asarray(t, float).tolist(), "a": np.asarray(a, float).tolist(),
-            "b": np.asarray(b, float).tolist(),
-            "T_center": None if T_center is None else np.asarray(T_center, float).tolist(),
-            "p_peak": peaks, "stats": _stats(stats)}
+    return jsonable({"t": np.asarray(t, float), "a": np.asarray(a, float),
+                     "b": np.asarray(b, float),
+                     "T_center": None if T_center is None else np.asarray(T_center, float),
+                     "p_peak": peaks, "stats": _stats(stats)})
 
 
 def _run_bie(spec: dict) -> dict:
-    import bie_solver
     method = spec["solver"].split("-", 1)[1]
     res = bie_solver.solve(spec["a0"], spec["t_end"], method=method, dt=spec.get("dt"),
                            rings=spec.get("rings"),
@@ -51,19 +52,11 @@ def _run_bie(spec: dict) -> dict:
 
 
 def _run_fem(spec: dict) -> dict:
-    import fem_reference
-    from comparison import mapping
-    kw = mapping.parameters_for_a0(spec["a0"])
-    prm = fem_reference.Parameters(**kw)
-    ts = mapping.scales(kw)["time_scale"]
-    dt = spec.get("dt")
-    res = fem_reference.solve(prm, t_end=spec["t_end"] * ts, level=spec["level"],
-                              dt=None if dt is None else dt * ts,
-                              pressure_times=tuple(t * ts for t in spec.get("pressure_times", ())),
-                              temperature_radii=(0.0,) if spec.get("temperature") else ())
-    d = mapping.fem_to_dimensionless(res, prm)
-    Tc = d["temperature"].get(0.0) if d["temperature"] else None
-    return _pack(d["t"], d["a"], d["b"], Tc, d["pressure"], res.stats,
+    run = adapters.run_fem(spec["t_end"], a0=spec["a0"], level=spec["level"], dt=spec.get("dt"),
+                           pressure_times=spec.get("pressure_times", ()),
+                           temperature_radii=(0.0,) if spec.get("temperature") else ())
+    d = run.data
+    return _pack(d["t"], d["a"], d["b"], d["T_center"], d["pressure"], d["stats"],
                  spec.get("pressure_times", ()))
 
 
@@ -119,10 +112,9 @@ def run_case(spec: dict) -> dict:
 
 
 def case_code_version() -> str:
-    """Code version of a case: the solver packages plus the SI mapping the FE case uses."""
-    from comparison import mapping
-    from comparison.sweep import code_version
-    return code_version(extra_files=[mapping.__file__])
+    """Code version of a case: the solver packages plus the SI route the FE case takes
+    (the mapping and the adapter)."""
+    return code_version(extra_files=[mapping.__file__, adapters.__file__])
 
 
 def quantities(result: dict, spec: dict) -> dict[str, float]:

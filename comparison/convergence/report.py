@@ -7,15 +7,16 @@ from __future__ import annotations
 
 import csv
 import math
+from collections.abc import Sequence
 from dataclasses import asdict
 from pathlib import Path
-from typing import Sequence
 
 import numpy as np
 
 from comparison.convergence.study import Study
+from comparison.io import write_json
 
-__all__ = ["COLUMNS", "markdown_table", "agreement_text", "plot_ladders", "write_outputs"]
+__all__ = ["COLUMNS", "agreement_text", "markdown_table", "plot_ladders", "write_outputs"]
 
 
 # ------------------------------------------------------------------------------ output
@@ -100,8 +101,6 @@ def plot_ladders(rows: list[dict], folder: Path) -> list[Path]:
 def write_outputs(study: Study, out: Path, *, title: str = "Convergence study",
                   plots: bool = True) -> dict[str, Path]:
     """convergence.csv, convergence.md, convergence.json and figures/convergence_*.png."""
-    import json
-    from comparison.sweep import _jsonable
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     paths = {"csv": out / "convergence.csv", "md": out / "convergence.md",
@@ -130,10 +129,10 @@ def write_outputs(study: Study, out: Path, *, title: str = "Convergence study",
     if figs:
         md += "\n## Figures\n\n" + "\n".join(f"![{p.stem}](figures/{p.name})" for p in figs) + "\n"
     paths["md"].write_text(md, encoding="utf-8")
-    paths["json"].write_text(json.dumps(_jsonable({
+    write_json(paths["json"], {
         "rows": study.rows, "agreement": study.agreement, "summary": study.sweep_summary,
         "failures": study.failures,
-        "ladders": [asdict(lad) for lad in study.ladders]}), indent=1), encoding="utf-8")
+        "ladders": [asdict(lad) for lad in study.ladders]}, nonfinite="text")
     for i, p in enumerate(figs):
         paths[f"figure{i}"] = p
     return paths

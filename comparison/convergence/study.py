@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 from comparison.convergence.analysis import agreement, analyse
 from comparison.convergence.cases import case_code_version, quantities, run_case
 from comparison.convergence.ladders import Ladder
+from comparison.sweep import canonical, run_sweep
 
 __all__ = ["Study", "run_study"]
 
@@ -32,7 +33,6 @@ class Study:
 def run_study(ladders: list[Ladder], store, executor=None, *, code: str | None = None,
               progress=None) -> Study:
     """Run every case of ``ladders`` through one resumable sweep and analyse the ladders."""
-    from comparison.sweep import canonical, run_sweep
     specs: list[dict] = []
     index: dict[str, int] = {}
     for lad in ladders:

@@ -6,22 +6,19 @@ the report cannot show a number the results file does not hold.
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 from typing import Any
+
+from comparison.io import atomic_write
+from comparison.report.figures import make_figures
+from comparison.report.html import render_html
+from comparison.report.markdown import render_markdown
 
 __all__ = ["write_report"]
 
 #: captions of renderings produced by fem_reference.render (file stem -> caption)
 RENDER_CAPTIONS = {"T": "FE temperature field near the contact (last requested time).",
                    "von_mises": "FE von Mises stress near the contact (last requested time)."}
-
-
-def _write_text_atomic(path: Path, text: str) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    with os.fdopen(fd, "w", encoding="utf-8") as fh:
-        fh.write(text)
-    os.replace(tmp, path)
 
 
 def write_report(res: dict[str, Any], out_dir: str | os.PathLike,
@@ -35,10 +32,6 @@ def write_report(res: dict[str, Any], out_dir: str | os.PathLike,
     list of Path
         Every file written.
     """
-    from comparison.report.figures import make_figures
-    from comparison.report.html import render_html
-    from comparison.report.markdown import render_markdown
-
     out_dir = Path(out_dir)
     figs = make_figures(res, out_dir / "figures")
     for p in extra_images:
@@ -50,6 +43,6 @@ def write_report(res: dict[str, Any], out_dir: str | os.PathLike,
         {"key": k, "caption": c, "file": Path(p).resolve().relative_to(out_dir.resolve()).as_posix()}
         for k, c, p in figs]
     html_path, md_path = out_dir / "report.html", out_dir / "report.md"
-    _write_text_atomic(html_path, render_html(res, figs))
-    _write_text_atomic(md_path, render_markdown(res, figs, out_dir))
+    atomic_write(html_path, render_html(res, figs))
+    atomic_write(md_path, render_markdown(res, figs, out_dir))
     return [p for _, _, p in figs] + [html_path, md_path]

@@ -7,6 +7,9 @@ from __future__ import annotations
 
 from typing import Any
 
+from comparison.metrics import B_EPS, N_R, T_TINY
+from comparison.scenes import TOLERANCE_KEYS
+
 Table = tuple[str, list[str], list[list[str]]]
 
 
@@ -52,7 +55,6 @@ EXTRA_CHECKS = {"annulus_timing": "annulus open/close times",
 
 def verdict_table(res: dict[str, Any]) -> Table:
     rows = []
-    from comparison.scenes import TOLERANCE_KEYS
     for key, c in res["verdict"]["checks"].items():
         state = {True: "PASS", False: "FAIL", None: "not measured"}[c["pass"]]
         by = ""
@@ -160,7 +162,6 @@ def skipped_table(res: dict[str, Any]) -> Table:
 
 def notes(res: dict[str, Any]) -> list[str]:
     """Units and the rules behind the metrics, stated once in every report."""
-    from comparison.metrics import B_EPS, N_R, T_TINY
     a0 = res["parameters"]["a0"]
     return [
         ("Time is k t / a_cr^2 everywhere. The paper's linear law a(t) = a0 - 0.425 t holds in "
