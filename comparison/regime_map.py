@@ -641,21 +641,35 @@ def _draw_events(ax, pts: list[dict]) -> list:
 
 
 def _draw_radii(ax, ax2, pts: list[dict], tol: float) -> None:
+    """Radii on the steady curve's scale; a run that has not settled (an annulus of radius
+    10 at a0 = 40) is drawn at the top edge with its value, not allowed to flatten the
+    curve. The relative difference is linear within +-1% and logarithmic beyond."""
     x = [p["a0"] for p in pts]
+    top = 1.15 * max(p["a_steady"] for p in pts)
     ax.plot(x, [p["a_steady"] for p in pts], "-", color="k", lw=1.2,
             label="steady radius (bie_solver.steady_radius)")
     for settled, style in ((True, "o"), (False, "s")):
         sel = [p for p in pts if p["result"] and (p["result"]["settle_t"] is not None) == settled]
-        if sel:
-            lab = "final a, settled" if settled else "final a at t_max, not settled"
-            ax.plot([p["a0"] for p in sel], [p["result"]["a_final"] for p in sel], style,
-                    mfc="C0" if settled else "none", color="C0", ms=5, label=lab)
-            ax2.plot([p["a0"] for p in sel], [100 * p["result"]["rel_final"] for p in sel],
-                     style, mfc="C0" if settled else "none", color="C0", ms=5)
+        if not sel:
+            continue
+        a0s, af = [p["a0"] for p in sel], [p["result"]["a_final"] for p in sel]
+        kw = {"mfc": "C0" if settled else "none", "color": "C0", "ms": 5, "clip_on": False}
+        ax.plot(a0s, np.minimum(af, top), style, **kw,
+                label="final a, settled" if settled else "final a at t_max, not settled")
+        for xv, av, p in zip(a0s, af, sel):
+            if av > top:
+                last = p["result"]["segments"][-1]["topology"]
+                ax.annotate(f"a = {av:.3g} ({last})", (xv, top), xytext=(-4, -12),
+                            textcoords="offset points", ha="right", fontsize=7)
+        ax2.plot(a0s, [100 * p["result"]["rel_final"] for p in sel], style, **kw)
     for y in (-100 * tol, 100 * tol):
         ax2.axhline(y, color="0.5", ls="--", lw=0.8)
+    ax.set_ylim(0.0, top)
     ax.set_ylabel("radius [a_cr]")
     ax.legend(fontsize=8, loc="lower right")
+    ax2.set_yscale("symlog", linthresh=1.0)
+    from matplotlib.ticker import FuncFormatter
+    ax2.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
     ax2.set_ylabel("a_final / a_s - 1 [%]")
     ax2.set_xlabel("a0 = a(0)/a_cr")
     for a in (ax, ax2):
