@@ -4,11 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy.optimize import Bounds, LinearConstraint, milp
 
 import bie_solver
 from bie_solver.contact_region import solve_contact
+from bie_solver.elastic import ring_displacement
 from bie_solver.errors import SolverError
 from bie_solver.paper import C_T, solve_paper
+from bie_solver.thermal_kernels import disp_ring_matrix
 
 
 def _hertz(r, a0):
@@ -120,11 +123,91 @@ def test_a0_10_annulus_default_resolution():
     assert 0.045 < T[stall].min() and T[stall].max() < 0.056   # docs/verification.md: stalls near 0.051
 
 
-def test_chattering_raises_solver_error_naming_step_and_rings():
-    # a non-physical matrix on which "drop negatives, add penetrations" cycles {1} <-> {1,2}
-    M = np.array([[1.0, 3.0], [0.0, 1.0]])
-    with pytest.raises(SolverError, match=r"step 7 .*rings \[1"):
-        solve_contact(M, np.zeros(2), np.ones(2), 1.0, np.array([True, False]), step=7)
+# ------------------------------------------------------------------ the contact rule
+
+def _complementarity_by_milp(M, f, w, alpha):
+    """The discrete contact problem of one step solved without the paper's rule: find
+    ``p >= 0``, ``Delta0`` and a set of active rings with ``gap = M p - alpha Delta0 - f >= 0``,
+    ``gap = 0`` on active rings, ``p = 0`` off them and ``w . p = 1``, as a mixed-integer
+    feasibility problem (HiGHS through scipy.optimize.milp; binary ``z_i`` = ring ``i``
+    active, big-M bounds ``p_i <= z_i / w_i`` from ``w . p = 1`` and
+    ``gap_i <= G (1 - z_i)``).  Returns ``(p, Delta0, active)``; HiGHS's feasibility
+    tolerance is about 1e-7 of the data."""
+    n = len(f)
+    big_p = 1.0 / w.min()
+    big_g = 10.0 * (np.abs(M).sum(axis=1).max() * big_p + np.abs(f).max() + 1.0)
+    one, eye, zero = np.ones((n, 1)), np.eye(n), np.zeros((n, n))
+    gap = np.hstack([M, -alpha * one, zero])             # x = (p, Delta0, z): gap + f
+    cons = [LinearConstraint(gap, f, np.inf),
+            LinearConstraint(gap + np.hstack([zero, 0 * one, big_g * eye]), -np.inf, f + big_g),
+            LinearConstraint(np.hstack([eye, 0 * one, -big_p * eye]), -np.inf, 0.0),
+            LinearConstraint(np.concatenate([w, [0.0], np.zeros(n)])[None, :], 1.0, 1.0)]
+    bounds = Bounds(np.concatenate([np.zeros(n), [-np.inf], np.zeros(n)]),
+                    np.concatenate([np.full(n, np.inf), [np.inf], np.ones(n)]))
+    out = milp(np.zeros(2 * n + 1), constraints=cons, bounds=bounds,
+               integrality=np.concatenate([np.zeros(n + 1), np.ones(n)]))
+    assert out.status == 0, out.message
+    return out.x[:n], float(out.x[n]), out.x[n + 1:] > 0.5
+
+
+def _ring_problem(kind):
+    """A small contact problem of the paper scheme: a0 = 5 on 10 rings plus 4 candidates,
+    the scheme's own elastic (and thermal) matrices and right-hand sides."""
+    a0, n, extra = 5.0, 10, 4
+    edges = a0 / n * np.arange(n + extra + 1)
+    mids = 0.5 * (edges[1:] + edges[:-1])
+    w = np.pi * (edges[1:] ** 2 - edges[:-1] ** 2)
+    alpha = 3.0 / (8.0 * a0)
+    M = ring_displacement(mids[:, None], edges[None, :-1], edges[None, 1:])
+    f = -alpha * mids ** 2 / (2.0 * a0 ** 2)
+    if kind == "first thermal step":            # the current interval of dt = 0.05 heats
+        M = M - C_T * disp_ring_matrix(mids, edges, 0.0, 0.05)
+    elif kind == "centre lifted":               # a central bulge of the surface: an annulus
+        f = f - 0.02 * np.exp(-(mids / 1.5) ** 2)
+    return M, f, w, alpha, np.arange(n + extra) < n
+
+
+@pytest.mark.parametrize("kind", ["isothermal", "first thermal step", "centre lifted"])
+def test_contact_rule_matches_an_independent_complementarity_solve(kind):
+    """The paper's rule (drop negative rings, add interpenetrating midpoints) returns the
+    solution of the discrete contact problem that a mixed-integer solver finds without it:
+    the same active rings, the same pressures and approach to the solver's tolerance, and
+    the constraints hold to round-off."""
+    M, f, w, alpha, start = _ring_problem(kind)
+    res = solve_contact(M, f, w, alpha, start)
+    p_ref, d0_ref, active_ref = _complementarity_by_milp(M, f, w, alpha)
+    np.testing.assert_array_equal(res.active, active_ref)
+    assert np.abs(res.p - p_ref).max() <= 1e-6 * p_ref.max()
+    assert res.delta0 == pytest.approx(d0_ref, rel=1e-6)
+    if kind == "centre lifted":
+        assert not res.active[0] and res.active[1:10].all()   # an annulus, as built
+    scale = np.abs(f).max()
+    assert res.p.min() >= 0.0 and abs(w @ res.p - 1.0) < 1e-13
+    assert res.gap.min() >= -1e-12 * scale and np.abs(res.gap[res.active]).max() < 1e-12 * scale
+
+
+@pytest.mark.parametrize("M, f, start", [
+    # {1} -> gap_2 = -1 < 0, add ring 2 -> p = (2, -1), drop ring 2 -> {1} again
+    (np.array([[1.0, 3.0], [0.0, 1.0]]), np.zeros(2), np.array([True, False])),
+    (np.array([[0.3611, 0.0614, -0.9641], [0.7572, -0.0342, -0.9145],
+               [0.7096, 1.1564, -0.158]]), np.array([-0.498, 0.328, -0.6092]),
+     np.ones(3, bool)),
+], ids=["2 rings", "3 rings"])
+def test_chattering_contact_rule_is_named_although_a_region_exists(M, f, start):
+    """Non-physical matrices on which the rule and its one-change-at-a-time fallback cycle.
+    The problem itself has an admissible region (found by the mixed-integer solve): the
+    SolverError is the rule's failure, so it must name the step and the rings it cycled on;
+    started on that region, the rule accepts it at once."""
+    w = np.ones(len(f))
+    p_ref, d0_ref, active_ref = _complementarity_by_milp(M, f, w, 1.0)
+    with pytest.raises(SolverError, match=r"chatters at step 7 \(active rings \[") as err:
+        solve_contact(M, f, w, 1.0, start, step=7)
+    named = str(err.value).split("[")[1].split("]")[0]
+    assert named != ", ".join(str(i + 1) for i in np.flatnonzero(active_ref))
+    res = solve_contact(M, f, w, 1.0, active_ref, step=7)
+    assert res.iterations == 1 and not res.fallback
+    np.testing.assert_allclose(res.p, p_ref, atol=1e-7)
+    assert res.delta0 == pytest.approx(d0_ref, abs=1e-7)
 
 
 def test_unknown_option_is_input_error():
@@ -194,4 +277,4 @@ def test_paper_regions_are_runs_of_active_rings():
         assert reg[-1][1] == a and reg[0][0] == b
     assert [e[1] for e in res.stats["events"]] == ["centre-opens", "centre-closes"]
     t_open = res.stats["events"][0][0]
-    assert 3.2 <= t_open <= 3.9 and res.b[int(round(t_open / 0.05))] > 0
+    assert 3.2 <= t_open <= 3.9 and res.b[round(t_open / 0.05)] > 0

@@ -15,6 +15,7 @@ Long runs (slow): ``a(t_end)`` within 0.5 % of ``bie_solver.steady_radius(a0)``.
 """
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -180,8 +181,8 @@ def test_dt_ladder_to_1e3_no_oscillation(a0):
     # successive differences of a(1) keep shrinking (no error growth at small dt); the
     # rate is the convergence tests' business (measured a0 = 5: ratios 4.8, 1.3, 2.4, 2.4)
     ks = sorted(a_at, reverse=True)
-    diffs = [abs(a_at[x] - a_at[y]) for x, y in zip(ks, ks[1:])]
-    assert all(d2 < d1 for d1, d2 in zip(diffs, diffs[1:])), diffs
+    diffs = [abs(a_at[x] - a_at[y]) for x, y in itertools.pairwise(ks)]
+    assert all(d2 < d1 for d1, d2 in itertools.pairwise(diffs)), diffs
 
 
 @pytest.mark.slow
@@ -234,7 +235,7 @@ def test_separating_centre_gives_an_annulus():
     follows it as an annulus with p >= 0 everywhere, the hole open at t = 4."""
     res = bie_solver.solve(a0=10.0, t_end=4.2, dt=0.1, pressure_times=(4.0,))
     check_every_step(res, 10.0)
-    r, p = res.pressure[4.0]
+    _r, p = res.pressure[4.0]
     assert np.all(p >= -P_TOL * p.max())
     k = int(np.argmin(abs(res.t - 4.0)))
     assert res.b[k] > 0.3 and len(res.regions[k]) == 1 and res.regions[k][0][0] == res.b[k]
@@ -245,16 +246,6 @@ def test_separating_centre_gives_an_annulus():
 def test_paper_scheme_radius_leaving_the_grid_is_named():
     with pytest.raises(SolverError, match="last candidate ring"):
         bie_solver.solve(a0=5.0, t_end=0.2, dt=0.05, rings=20, method="paper", extra_rings=0)
-
-
-def test_chattering_contact_rule_is_named():
-    """A contact matrix on which the paper's rule (and its one-change fallback) cycles."""
-    from bie_solver.contact_region import solve_contact
-    M = np.array([[0.3611, 0.0614, -0.9641], [0.7572, -0.0342, -0.9145],
-                  [0.7096, 1.1564, -0.158]])
-    f = np.array([-0.498, 0.328, -0.6092])
-    with pytest.raises(SolverError, match=r"chatters at step 7 \(active rings \["):
-        solve_contact(M, f, np.ones(3), 1.0, np.ones(3, bool), step=7)
 
 
 def test_dt_too_large_for_requested_accuracy():
@@ -276,7 +267,7 @@ def test_fast_reports_condition_number():
 
 def test_condition_bound_warning():
     from bie_solver import paper
-    bound = getattr(paper, "CONDITION_BOUND")
+    bound = paper.CONDITION_BOUND
     assert math.isfinite(bound) and bound > 1
     with pytest.warns(RuntimeWarning, match="condition"):
         bie_solver.solve(a0=50.0, t_end=0.1, dt=0.05, rings=40, method="paper",
