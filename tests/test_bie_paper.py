@@ -1,5 +1,7 @@
-"""The paper's scheme (method="paper"): Hertz limit, discrete constraints, early-time law,
-off-axis pressure peak (a0 = 5) and the annular contact of a0 = 10 (docs/verification.md)."""
+"""The paper's scheme (method="paper"): Hertz limit, discrete constraints, the contact rule
+against an independent complementarity solve, early-time law, off-axis pressure peak
+(a0 = 5), the annular contact of a0 = 10, the stepper, and the regression against the gold
+reference (docs/verification.md)."""
 from __future__ import annotations
 
 import numpy as np
@@ -7,15 +9,12 @@ import pytest
 from scipy.optimize import Bounds, LinearConstraint, milp
 
 import bie_solver
+from bie_solver import stepping
 from bie_solver.contact_region import solve_contact
 from bie_solver.elastic import ring_displacement
 from bie_solver.errors import SolverError
-from bie_solver.paper import C_T, solve_paper
+from bie_solver.paper import C_T, PaperStepper, paper_options, solve_paper
 from bie_solver.thermal_kernels import disp_ring_matrix
-
-
-def _hertz(r, a0):
-    return 3.0 / (2.0 * np.pi * a0 ** 2) * np.sqrt(np.clip(1.0 - (r / a0) ** 2, 0.0, None))
 
 
 def test_constant_is_erratum_4():
@@ -24,7 +23,7 @@ def test_constant_is_erratum_4():
 
 
 @pytest.mark.parametrize("a0", [0.7, 5.0])
-def test_isothermal_limit_is_hertz(a0):
+def test_isothermal_limit_is_hertz(a0, hertz_pressure):
     n = 40
     res = bie_solver.solve(a0=a0, t_end=0.03, method="paper", dt=0.01, rings=n,
                            pressure_times=(0.03,), thermal=False, check=True)
@@ -33,7 +32,7 @@ def test_isothermal_limit_is_hertz(a0):
     np.testing.assert_allclose(res.delta0, 1.0, atol=1e-3)
     r, p = res.pressure[0.03]
     w = r * np.gradient(r)
-    ph = _hertz(r, a0)
+    ph = hertz_pressure(r, a0)
     rel_l2 = np.sqrt(np.sum(w * (p - ph) ** 2) / np.sum(w * ph ** 2))
     assert rel_l2 < 1e-2, rel_l2
     assert res.stats["equilibrium_residual_max"] < 1e-12
@@ -248,7 +247,7 @@ def test_centred_intervals_are_second_order_in_time():
     assert richardson_end == pytest.approx(T[-1], rel=2e-3)
 
 
-def test_progress_defaults_and_t0_snapshot():
+def test_progress_defaults_and_t0_snapshot(hertz_pressure):
     calls = []
     res = bie_solver.solve(a0=5.0, t_end=0.05, method="paper", pressure_times=(0.0, 0.05),
                            progress=lambda s, t, a: calls.append((s, t, a)))
@@ -256,7 +255,8 @@ def test_progress_defaults_and_t0_snapshot():
     assert [c[0] for c in calls] == [1, 2, 3, 4, 5] and calls[-1][1] == pytest.approx(0.05)
     r, p = res.pressure[0.0]                       # t = 0: the discrete Hertz solution
     w = r * np.gradient(r)
-    assert np.sqrt(np.sum(w * (p - _hertz(r, 5.0)) ** 2) / np.sum(w * _hertz(r, 5.0) ** 2)) < 1e-2
+    ph = hertz_pressure(r, 5.0)
+    assert np.sqrt(np.sum(w * (p - ph) ** 2) / np.sum(w * ph ** 2)) < 1e-2
     json_stats = res.to_json()["stats"]
     assert json_stats["radius_iterations_max"] >= 1 and json_stats["solves"] >= 5
 
@@ -278,3 +278,105 @@ def test_paper_regions_are_runs_of_active_rings():
     assert [e[1] for e in res.stats["events"]] == ["centre-opens", "centre-closes"]
     t_open = res.stats["events"][0][0]
     assert 3.2 <= t_open <= 3.9 and res.b[round(t_open / 0.05)] > 0
+
+
+# ------------------------------------------------------------------ the stepper and the loop
+
+def test_paper_stepper_driven_by_hand_gives_what_solve_paper_returns():
+    """The stepper contract (bie_solver.stepping): after each step() the level, its time and
+    the temperature are those solve_paper stores through stepping.run, to the last bit;
+    pressure(r) is the ring pressure (the snapshot at the midpoints, zero outside)."""
+    res = solve_paper(5.0, 0.2, dt=0.05, rings=12, temperature_radii=(0.0,),
+                      pressure_times=(0.1,))
+    st = PaperStepper(5.0, 0.2, 4, paper_options(12, True, {}), True, (0.0,))
+    assert (st.n, st.t, st.level.a, st.level.b, st.level.d0) == (0, 0.0, 5.0, 0.0, 1.0)
+    for k in range(1, 5):
+        st.step()
+        lev = st.level
+        assert (st.n, st.t) == (k, res.t[k]) and lev.region == res.regions[k]
+        assert (lev.a, lev.b, lev.d0) == (res.a[k], res.b[k], res.delta0[k])
+        assert st.temperature(np.array([0.0]))[0] == res.temperature[0.0][k]
+        if k == 2:
+            r, p = lev.snapshot()
+            np.testing.assert_array_equal(r, res.pressure[0.1][0])
+            np.testing.assert_array_equal(p, res.pressure[0.1][1])
+            np.testing.assert_array_equal(lev.pressure(r), p)
+            assert lev.pressure(np.array([lev.a * (1 + 1e-12), 50.0])).tolist() == [0.0, 0.0]
+    with pytest.raises(ValueError, match="temperature radii"):
+        st.temperature(np.array([1.0]))
+
+
+class _LevelK:
+    """Level ``k`` of the toy stepper below: a disk of radius ``k + 1``."""
+
+    def __init__(self, k):
+        self.k, self.a, self.b, self.d0 = k, k + 1.0, 0.0, 1.0
+        self.region = ((0.0, self.a),)
+
+    def pressure(self, r):
+        return np.full(np.shape(r), float(self.k))
+
+
+class _ToyStepper:
+    """The smallest stepper of the contract, with or without ``snapshot(tp)``."""
+
+    def __init__(self, with_snapshot):
+        self.level, self.t, self.events, self.n = _LevelK(0), 0.0, [], 0
+        if with_snapshot:
+            self.snapshot = lambda tp: (np.array([tp]), np.array([float(self.n)]))
+
+    def step(self):
+        self.n += 1
+        self.level = _LevelK(self.n)
+
+    def temperature(self, radii):
+        return np.zeros(len(radii))
+
+    def stats(self):
+        return {}
+
+
+@pytest.mark.parametrize("with_snapshot", [False, True])
+def test_run_takes_the_nearest_level_and_the_steppers_snapshot(with_snapshot):
+    """stepping.run: a pressure time half way between two levels goes to the earlier one
+    (0.375 is exactly between 0.25 and 0.5), a time past the end to the last level; a
+    stepper's snapshot(tp) replaces the 401 samples of pressure(r)."""
+    res = stepping.run(_ToyStepper(with_snapshot), "toy", 1.0, 4, 0.25,
+                       pressure_times=(0.375, 0.125, 7.0))
+    assert list(res.pressure) == [0.125, 0.375, 7.0]          # ascending
+    level_of = {tp: int(p[0]) for tp, (_, p) in res.pressure.items()}
+    assert level_of == {0.125: 0, 0.375: 1, 7.0: 4}, level_of
+    r = res.pressure[0.375][0]
+    if with_snapshot:
+        assert r.tolist() == [0.375]
+    else:
+        assert r.size == 401 and r[-1] == 2.0                 # [0, a] of level 1
+
+
+def test_run_ends_at_t_end_to_the_last_bit():
+    """With ``t_end`` the last time is ``t_end`` even where ``nsteps * (t_end / nsteps)``
+    is not (0.21 / 3 * 3 = 0.20999999999999996)."""
+    dt = 0.21 / 3
+    assert 3 * dt != 0.21
+    assert stepping.run(_ToyStepper(False), "toy", 1.0, 3, dt, t_end=0.21).t[-1] == 0.21
+    assert stepping.run(_ToyStepper(False), "toy", 1.0, 3, dt).t[-1] == 3 * dt
+
+
+# ------------------------------------------------------------------ gold-file regression
+
+def test_regression_paper_a2_error_against_gold_reference(bie_reference_a0_5):
+    """Regression against the gold file tests/data/bie_reference_a0_5.json (the converged
+    a(t) of a0 = 5 on [0, 3] with a per-time error bound, produced by
+    ``python benchmarks/bie_reference.py``: the fast scheme with Richardson extrapolation
+    over dt = 0.025, 0.0125, 0.00625 and over 14, 22 basis functions).  The paper scheme
+    with 300 steps to t = 2 and its default 40 rings is 0.39% low at t = 2, the number
+    docs/methods.md and bie_solver.paper quote; the gold value's own error is 300x smaller."""
+    ref = bie_reference_a0_5
+    k = int(np.argmin(np.abs(ref["t"] - 2.0)))
+    a_ref = ref["a"][k]
+    res = solve_paper(5.0, 2.0, dt=2.0 / 300)
+    err = res.a[-1] / a_ref - 1.0
+    print(f"\npaper a(2) = {res.a[-1]:.10f}, gold {a_ref:.10f}: relative error {err:.4%}")
+    assert ref["t"][k] == 2.0 and res.stats["steps"] == 300 and res.stats["rings"] == 40
+    assert ref["error_estimate"][k] < abs(err) * a_ref / 300
+    assert -0.00395 < err < -0.00385, err
