@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.special import erf, erfc, j0, j1
 
-__all__ = ["h_fun", "HankelHistory", "xi_rule"]
+__all__ = ["HankelHistory", "h_fun", "xi_rule"]
 
 _SQRT_PI = np.sqrt(np.pi)
 

@@ -1,11 +1,15 @@
 """Influence coefficients of bie_solver against brute-force adaptive quadrature."""
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
-from scipy import integrate
+from scipy import integrate, special
 
+from bie_solver import thermal_kernels as tk
 from bie_solver.elastic import disk_potential, ring_displacement
+from bie_solver.thermal_hankel import HankelHistory, h_fun
 
 
 def _elastic_brute(r, a_in, a_out):
@@ -59,10 +63,6 @@ def test_ring_displacement_broadcasts_and_sums():
 
 
 # ------------------------------------------------------------------ thermal coefficients
-from scipy import special  # noqa: E402
-
-from bie_solver import thermal_kernels as tk  # noqa: E402
-from bie_solver.thermal_hankel import HankelHistory, h_fun  # noqa: E402
 
 
 def _disk_chords(r, a, ph):
@@ -120,7 +120,7 @@ def _thermal_brute(r, a1, a2, u1, u2, kind):
         brk.append(np.pi / 2)
     brk = sorted(set(brk))
     return 2 * sum(integrate.quad(over_time, lo, hi, epsabs=0, epsrel=1e-11, limit=200)[0]
-                   for lo, hi in zip(brk[:-1], brk[1:]))
+                   for lo, hi in itertools.pairwise(brk))
 
 
 def test_phi_is_kummer_and_has_the_antiderivative():

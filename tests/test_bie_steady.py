@@ -1,4 +1,5 @@
 """Steady state: critical eigenvalue, steady radius and pressure (bie_solver.steady)."""
+import itertools
 import math
 
 import numpy as np
@@ -112,7 +113,7 @@ def test_steady_radius_limit_is_rounded_over_computed_beta():
 def test_steady_radius_is_monotone_and_below_hertz():
     a0s = [0.05, 0.3, 1.0, 2.0, 4.0, 8.0]
     a = [steady.steady_radius(x) for x in a0s]
-    assert all(x < y for x, y in zip(a, a[1:]))
+    assert all(x < y for x, y in itertools.pairwise(a))
     assert all(ai < x for ai, x in zip(a, a0s))
     # weak heating: the relative shrinkage 1 - a_inf/a0 vanishes linearly with a0
     shrink = [(1 - steady.steady_radius(x) / x) / x for x in (0.005, 0.01)]
