@@ -7,7 +7,9 @@ A stepper (the fast scheme's :class:`~bie_solver.fast.FastStepper`, the paper sc
 * ``step()`` advances one time level and returns nothing; afterwards ``level`` is the
   accepted level (``region``, ``a``, ``b``, ``d0``, ``pressure(r)``), ``t`` its time and
   ``events`` the topology events located inside that step;
-* ``temperature(radii)`` is ``T(r, t) / T0`` at the current level;
+* ``temperature(radii)`` is ``T(r, t) / T0`` at the current level; :func:`run` passes the
+  radii the stepper was constructed with (the paper stepper evaluates its current-interval
+  term inside ``step()``, before the step joins the history, and accepts only those);
 * ``stats()`` returns the cost counters and checks;
 * optionally ``snapshot(tp)``: the ``(r, p)`` pair to store for the pressure time ``tp``
   at the current level.  A scheme whose pressure is not a smooth function (the paper's
