@@ -14,6 +14,10 @@ import argparse
 import importlib
 import sys
 
+import bie_solver.errors
+import fem_reference.errors
+from comparison.errors import SceneError
+
 #: subcommand name -> module under ``comparison.commands``
 COMMANDS: dict[str, str] = {
     "run": "run",
@@ -29,7 +33,7 @@ COMMANDS: dict[str, str] = {
 class _Parser(argparse.ArgumentParser):
     """argparse that reports bad options as one line and exit status 2."""
 
-    def error(self, message: str):  # noqa: D401 - argparse hook
+    def error(self, message: str):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
@@ -37,29 +41,17 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="crosscheck",
                      description="Cross-check BIE and FE solvers of frictionally heated contact.")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
-    for name, modname in COMMANDS.items():
-        try:
-            mod = importlib.import_module(f"comparison.commands.{modname}")
-        except ModuleNotFoundError as exc:  # subcommand not built yet
-            if exc.name != f"comparison.commands.{modname}":
-                raise
-            continue
+    for modname in COMMANDS.values():
+        mod = importlib.import_module(f"comparison.commands.{modname}")
         p = mod.add_parser(sub)
         p.set_defaults(_run=mod.run)
     return parser
 
 
-def _input_errors() -> tuple[type[BaseException], ...]:
-    from comparison.errors import SceneError
-    import bie_solver.errors as be
-    import fem_reference.errors as fe
-    return (SceneError, be.InputError, fe.InputError)
-
-
-def _solver_errors() -> tuple[type[BaseException], ...]:
-    import bie_solver.errors as be
-    import fem_reference.errors as fe
-    return (be.SolverError, fe.SolverError)
+#: bad input of any package: exit status 2, one line
+INPUT_ERRORS = (SceneError, bie_solver.errors.InputError, fem_reference.errors.InputError)
+#: a solver cannot deliver a trustworthy result: exit status 3, one line
+SOLVER_ERRORS = (bie_solver.errors.SolverError, fem_reference.errors.SolverError)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -70,10 +62,10 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     try:
         return int(args._run(args) or 0)
-    except _input_errors() as exc:
+    except INPUT_ERRORS as exc:
         print(f"crosscheck {args.command}: error: {exc}", file=sys.stderr)
         return 2
-    except _solver_errors() as exc:
+    except SOLVER_ERRORS as exc:
         print(f"crosscheck {args.command}: solver failed: {exc}", file=sys.stderr)
         return 3
     except KeyboardInterrupt:

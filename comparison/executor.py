@@ -20,12 +20,23 @@ from __future__ import annotations
 import os
 import time
 import traceback
+from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
-from typing import Any, Callable, Iterable, Iterator
+from typing import Any
 
-__all__ = ["Outcome", "make_executor", "BACKENDS", "SerialExecutor", "PoolExecutor",
-           "DaskExecutor", "add_executor_arguments", "executor_from_args"]
+from comparison.errors import SceneError
+
+__all__ = [
+    "BACKENDS",
+    "DaskExecutor",
+    "Outcome",
+    "PoolExecutor",
+    "SerialExecutor",
+    "add_executor_arguments",
+    "executor_from_args",
+    "make_executor",
+]
 
 
 @dataclass
@@ -273,7 +284,6 @@ def executor_from_args(args, default: str = "pool"):
     jobs = getattr(args, "jobs", None)
     if jobs is not None:
         if jobs < 1:
-            from comparison.errors import SceneError
             raise SceneError(f"--jobs must be >= 1, got {jobs}")
         return make_executor("pool", workers=jobs)
     return make_executor(default)

@@ -15,7 +15,7 @@ def test_fem_command_writes_dimensionless_and_physical_series(tmp_path, capsys):
     assert rc == 0
     d = json.loads(out.read_text())
     for key in ("solver", "a0", "time_unit", "length_unit", "t", "a", "b", "delta0",
-                "T_center", "stats", "physical"):
+                "T_center", "regions", "events", "stats", "physical"):
         assert key in d, key
     assert d["solver"] == "fem" and d["a0"] == 5.0 and d["time_unit"] == "k t / a_cr^2"
     t, a = np.array(d["t"]), np.array(d["a"])
@@ -26,6 +26,11 @@ def test_fem_command_writes_dimensionless_and_physical_series(tmp_path, capsys):
     assert np.allclose(np.array(d["physical"]["a_m"]) / s["a_cr"], a, rtol=1e-12)
     assert np.allclose(np.array(d["physical"]["t_s"]) / s["time_scale"], t, rtol=1e-12)
     assert "0.5" in d["pressure"]
+    # regions per level in a_cr (the outer edge is a), events as [t, kind, r]
+    assert len(d["regions"]) == len(t)
+    assert all(reg[-1][1] == pytest.approx(x, rel=1e-12) for reg, x in zip(d["regions"], a))
+    assert np.allclose(np.array(d["physical"]["regions_m"])[:, -1, 1] / s["a_cr"], a)
+    assert d["events"] == d["stats"]["events"] and d["events"] == []   # a0 = 5: a disk
     assert d["stats"]["steps"] == len(t) - 1
     assert "fem: a0 = 5" in capsys.readouterr().out
 
@@ -42,3 +47,18 @@ def test_fem_command_bad_input_exits_2_naming_the_option(argv, option, capsys):
     assert exc.value.code == 2
     err = capsys.readouterr().err.strip()
     assert option in err and len(err.splitlines()) == 1
+
+
+def test_fem_json_events_are_dimensionless(tmp_path):
+    """a0 = 10 opens its centre near k t/a_cr^2 = 3.7: the event is reported in that unit
+    (and in seconds under "physical"), with the annulus in a_cr after it."""
+    out = tmp_path / "fem.json"
+    assert main(["fem", "--a0", "10", "--t-end", "4", "--level", "0", "--json", str(out)]) == 0
+    d = json.loads(out.read_text())
+    (te, kind, r), = d["events"]
+    assert kind == "centre-opens" and r == 0.0 and 3.3 < te < 4.0
+    te_s = d["physical"]["events_s_m"][0][0]
+    assert te == pytest.approx(te_s / d["scales"]["time_scale"], rel=1e-12)
+    assert d["stats"]["events"] == d["events"]
+    i = int(np.searchsorted(d["t"], te))
+    assert d["regions"][i][0][0] > 0.0 and d["regions"][i - 1][0][0] == 0.0

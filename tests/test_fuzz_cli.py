@@ -4,8 +4,7 @@ traceback, nothing computed and nothing written.
 The expensive entry points (``run_scene``, the convergence study, the work-precision
 study, the solvers) are replaced by tripwires: a bad option must be rejected before any of
 them is called.  A few cases run through a real subprocess (the console entry point).
-Commands that do not exist yet (``bie``, ``fem``) are expected failures, strict, with the
-condition evaluated at import: they turn into ordinary tests when the command lands.
+Output paths that cannot be written are in ``tests/test_cli_outputs.py``.
 """
 from __future__ import annotations
 
@@ -18,7 +17,7 @@ from unittest import mock
 
 import pytest
 
-from comparison.cli import build_parser, main
+from comparison.cli import main
 
 
 class Reached(Exception):
@@ -67,17 +66,6 @@ def assert_rejected(argv, name, tripwires=TRIPWIRES):
     names = {name, name.lstrip("-"), name.lstrip("-").replace("-", "_")}
     assert any(n in lines[0] for n in names), f"{argv}: {name!r} not named in {err!r}"
     return lines[0]
-
-
-def _registered(command: str) -> bool:
-    sub = [a for a in build_parser()._actions if a.dest == "command"]
-    return bool(sub) and command in sub[0].choices
-
-
-def _missing(command):
-    return pytest.mark.xfail(not _registered(command), strict=True,
-                             reason=f"`crosscheck {command}` is not registered yet "
-                                    f"(comparison/commands/{command}.py missing)")
 
 
 # ------------------------------------------------------------------------------ converge
@@ -163,7 +151,6 @@ BIE_BAD = [("--a0", "-1"), ("--a0", "0"), ("--a0", "nan"), ("--a0", "inf"), ("--
            ("--method", "slow"), ("--method", "")]
 
 
-@_missing("bie")
 @pytest.mark.parametrize("opt, value", BIE_BAD)
 def test_bie_bad_option(tmp_path, opt, value):
     args = {"--a0": "5", "--t-end": "0.1", "--json": str(tmp_path / "o.json")}
@@ -178,7 +165,6 @@ FEM_BAD = [("--a0", "-1"), ("--a0", "nan"), ("--a0", "abc"), ("--t-end", "-1"),
            ("--dt", "0"), ("--dt", "nan"), ("--dt", "-1")]
 
 
-@_missing("fem")
 @pytest.mark.parametrize("opt, value", FEM_BAD)
 def test_fem_bad_option(tmp_path, opt, value):
     args = {"--a0": "5", "--t-end": "0.1", "--level": "0", "--json": str(tmp_path / "o.json")}

@@ -11,9 +11,22 @@ must not share the cores); ``--resume`` reuses stored runs of an interrupted ben
 """
 from __future__ import annotations
 
+import cProfile
+import io
+import json
+import pstats
 import shutil
 import sys
 from pathlib import Path
+
+import numpy as np
+
+from comparison import workprecision
+from comparison.convergence import run_case
+from comparison.errors import SceneError
+from comparison.executor import make_executor
+from comparison.io import check_output_dir
+from comparison.sweep import Store
 
 
 def add_parser(sub):
@@ -37,10 +50,6 @@ def add_parser(sub):
 
 def profile_case(spec: dict, path: Path, top: int = 30) -> str:
     """cProfile one case; the top functions by cumulative time go to ``path``."""
-    import cProfile
-    import io
-    import pstats
-    from comparison.convergence import run_case
     prof = cProfile.Profile()
     prof.enable()
     run_case(spec)
@@ -55,9 +64,6 @@ def independent_check(case: dict) -> dict | None:
     """Compare the bench reference with the BIE package's stored reference, if one exists
     for this case (``tests/data/bie_reference_a0_<a0>.json``, built by a different
     Richardson procedure): max relative difference on the common time levels."""
-    import json
-
-    import numpy as np
     root = Path(__file__).resolve().parents[2]
     f = root / "tests" / "data" / f"bie_reference_a0_{case['a0']:g}.json"
     if not f.is_file():
@@ -77,16 +83,14 @@ def independent_check(case: dict) -> dict | None:
 
 
 def run(args) -> int:
-    from comparison.errors import SceneError
-    from comparison.executor import make_executor
-    from comparison.workprecision import PLANS, QUICK_PLANS, bench_markdown, run_workprecision, write_bench
-
-    plans = QUICK_PLANS if args.quick else PLANS
+    plans = workprecision.QUICK_PLANS if args.quick else workprecision.PLANS
     names = list(plans) if not args.cases else [c.strip() for c in args.cases.split(",")]
     bad = [n for n in names if n not in plans]
     if bad:
         raise SceneError(f"--cases: unknown {', '.join(bad)} (allowed: {', '.join(plans)})")
-    out = Path(args.out)
+    out = check_output_dir(args.out, "--out")
+    if args.stored_code and not args.resume:
+        raise SceneError("--stored-code needs --resume")
     store = out / "store"
     if store.exists() and not args.resume:
         shutil.rmtree(store)          # fresh timings: every run measured in this invocation
@@ -94,19 +98,16 @@ def run(args) -> int:
     for name in names:
         code = None
         if args.stored_code:
-            from comparison.sweep import Store
-            if not args.resume:
-                raise SceneError("--stored-code needs --resume")
             versions = Store(store / name).code_versions()
             code = versions[0] if versions else None
         print(f"bench {name}: running serially ...", file=sys.stderr)
-        cases.append(run_workprecision(
+        cases.append(workprecision.run_workprecision(
             plans[name], store / name, make_executor("serial"), with_fem=not args.no_fem,
             code=code, progress=lambda d, t, m: print(f"  [{d}/{t}] {m}", file=sys.stderr)))
     for c in cases:
         c["reference"]["independent_check"] = independent_check(c)
-    paths = write_bench(cases, out)
-    print(bench_markdown(cases))
+    paths = workprecision.write_bench(cases, out)
+    print(workprecision.bench_markdown(cases))
     for c in cases:
         chk = c["reference"]["independent_check"]
         if chk:

@@ -4,29 +4,34 @@
 
 Writes ``Result.to_json()`` (with ``T_center``: the temperature at r = 0 is always
 requested) and prints a short human summary: a(t) and b(t) at a few times, T(0, t), the
-run time, steps and rings.  Invalid values exit with status 2 and one line naming the
-option.
+events with the region after each, the run time, steps and rings.  Invalid values exit
+with status 2 and one line naming the option, before the solver runs: ``--a0`` has the
+range of the scenes and of ``crosscheck fem``, and a ``--json`` path that cannot be
+written (a directory, a file on the way, a folder without write permission) is rejected.
 """
 from __future__ import annotations
 
-import json
-from pathlib import Path
+import numpy as np
 
-from .argtypes import int_in, positive_float
+import bie_solver
+from comparison.io import check_output_file, write_json
+from comparison.scenes import A0_RANGE
 
+from .argtypes import float_in, int_in, positive_float
 
+_a0 = float_in(*A0_RANGE)
 _rings = int_in(2)
 
 
 def add_parser(sub):
-    from bie_solver import METHODS
     p = sub.add_parser("bie", help="run the integral-equation solver for one a0",
                        description=__doc__.split("\n\n")[0])
-    p.add_argument("--a0", type=positive_float, default=5.0,
-                   help="Hertz radius a(0)/a_cr (> 0; default 5)")
+    p.add_argument("--a0", type=_a0, default=5.0,
+                   help=f"Hertz radius a(0)/a_cr, in ({A0_RANGE[0]:g}, {A0_RANGE[1]:g}] "
+                        "(default 5)")
     p.add_argument("--t-end", dest="t_end", type=positive_float, default=3.0,
                    help="final time in k t / a_cr^2 (> 0; default 3)")
-    p.add_argument("--method", choices=sorted(METHODS), default="fast",
+    p.add_argument("--method", choices=sorted(bie_solver.METHODS), default="fast",
                    help="scheme (default fast)")
     p.add_argument("--dt", type=positive_float, default=None,
                    help="time step (> 0; default: the scheme's own)")
@@ -38,7 +43,6 @@ def add_parser(sub):
 
 
 def _summary(res, args) -> str:
-    import numpy as np
     t, a, b = res.t, res.a, res.b
     st = res.stats
     lines = [f"bie:{res.method}  a0 = {res.a0:g}  t_end = {t[-1]:g} (time unit k t / a_cr^2, "
@@ -65,13 +69,11 @@ def _summary(res, args) -> str:
 
 
 def run(args) -> int:
-    import bie_solver
+    path = None if args.json_file is None else check_output_file(args.json_file, "--json")
     res = bie_solver.solve(a0=args.a0, t_end=args.t_end, method=args.method, dt=args.dt,
                            rings=args.rings, temperature_radii=(0.0,))
-    if args.json_file:
-        path = Path(args.json_file)
-        if path.parent and not path.parent.exists():
-            path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(json.dumps(res.to_json(), indent=1))
+    if path is not None:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        write_json(path, res.to_json())
     print(_summary(res, args))
     return 0

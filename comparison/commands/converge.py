@@ -17,6 +17,13 @@ import math
 import sys
 from pathlib import Path
 
+from comparison import convergence
+from comparison.errors import SceneError
+from comparison.executor import add_executor_arguments, executor_from_args
+from comparison.io import check_output_dir
+from comparison.scenes import resolve_scene
+from comparison.sweep import Store, canonical
+
 from .argtypes import float_in, int_in
 
 #: --quick: coarse but still 4 levels per ladder; the FE dt ladder on level 1, the level
@@ -32,7 +39,6 @@ DEFAULT = {"fem_dt0": 0.08, "fem_level0": 0, "fem_dt_level": 2}
 
 
 def add_parser(sub):
-    from comparison.executor import add_executor_arguments
     p = sub.add_parser("converge", help="refinement ladders, observed orders and GCI",
                        description=__doc__.split("\n\n")[0])
     p.add_argument("scene", metavar="SCENE", help="a .toml path or a shipped scene name")
@@ -61,14 +67,12 @@ def add_parser(sub):
 
 
 def _solvers(args, scene) -> list[str]:
-    from comparison.convergence import CASE_RUNNERS
-    from comparison.errors import SceneError
     if args.solvers:
         names = [s.strip() for s in args.solvers.split(",") if s.strip()]
-        bad = [s for s in names if s not in CASE_RUNNERS]
+        bad = [s for s in names if s not in convergence.CASE_RUNNERS]
         if bad:
             raise SceneError(f"--solvers: unknown {', '.join(bad)} "
-                             f"(allowed: {', '.join(sorted(CASE_RUNNERS))})")
+                             f"(allowed: {', '.join(sorted(convergence.CASE_RUNNERS))})")
         return names
     names = []
     if scene.solvers.bie is not None:
@@ -81,17 +85,12 @@ def _solvers(args, scene) -> list[str]:
 
 
 def run(args) -> int:
-    from comparison.convergence import LadderPlan, build_ladders, run_study, write_outputs
-    from comparison.errors import SceneError
-    from comparison.executor import executor_from_args
-    from comparison.scenes import resolve_scene
-
     scene = resolve_scene(args.scene)
     if args.levels < 4:
         raise SceneError(f"--levels must be >= 4 (a fit on the finest levels needs them), "
                          f"got {args.levels}")
     base = dict(QUICK if args.quick else DEFAULT)
-    bie = dict(base.pop("bie", LadderPlan().bie))
+    bie = dict(base.pop("bie", convergence.LadderPlan().bie))
     for k in ("bie_dt0", "bie_rings0", "fem_dt0", "fem_level0"):
         v = getattr(args, k)
         if v is None:
@@ -105,14 +104,14 @@ def run(args) -> int:
             base[k] = v
     base["bie"] = bie
     solvers = _solvers(args, scene)
-    plan = LadderPlan(n_levels=args.levels, **base)
+    plan = convergence.LadderPlan(n_levels=args.levels, **base)
     t_end = scene.t_end
     times = sorted({float(t) for t in scene.outputs.pressure_times if t > 0} | {t_end})
-    ladders = build_ladders(scene.physics.a0, t_end, solvers, plan, times=times,
+    ladders = convergence.build_ladders(scene.physics.a0, t_end, solvers, plan, times=times,
                             pressure_times=scene.outputs.pressure_times,
                             temperature=True)
-    out = Path(args.out) if args.out else Path("crosscheck-out") / scene.name / "converge"
-    from comparison.sweep import canonical
+    out = check_output_dir(Path(args.out) if args.out else
+                           Path("crosscheck-out") / scene.name / "converge", "--out")
     n_runs = len({canonical(s) for lad in ladders for s in lad.specs})
     executor = executor_from_args(args)
     print(f"converge {scene.name}: {len(ladders)} ladders, {n_runs} runs, "
@@ -123,22 +122,20 @@ def run(args) -> int:
 
     code = None
     if args.stored_code:
-        from comparison.sweep import Store
         versions = Store(out / "store").code_versions()
         if not versions:
             raise SceneError(f"--stored-code: no stored runs in {out / 'store'}")
         code = versions[0]
         print(f"  using stored code version {code}", file=sys.stderr)
-    study = run_study(ladders, out / "store", executor, code=code, progress=progress)
-    paths = write_outputs(study, out, title=f"Convergence study: {scene.name}",
+    study = convergence.run_study(ladders, out / "store", executor, code=code, progress=progress)
+    paths = convergence.write_outputs(study, out, title=f"Convergence study: {scene.name}",
                           plots=not args.no_plots)
     print(study.sweep_summary)
-    from comparison.convergence import agreement_text
     for r in study.rows:
         print(f"  {r['solver']:>9} {r['vary']:>9} {r['quantity']:<14} p_ls={r['p_ls']:.3g} "
               f"p_celik={r['p_celik']:.3g} ({r['behaviour']}) ext={r['phi_ext21']:.7g} "
               f"GCI={100 * r['gci21']:.3g}%")
-    print(agreement_text(study.agreement))
+    print(convergence.agreement_text(study.agreement))
     print(f"tables: {paths['csv']}  {paths['md']}")
     if study.failures:
         for v in study.failures.values():

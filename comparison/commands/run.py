@@ -8,8 +8,15 @@ compare), 1 a tolerance missed (the summary and the report say which and by how 
 """
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
+
+from comparison import runner
+from comparison.errors import SceneError
+from comparison.executor import add_executor_arguments, executor_from_args
+from comparison.io import check_output_dir
+from comparison.scenes import resolve_scene
 
 
 def add_parser(sub):
@@ -25,16 +32,14 @@ def add_parser(sub):
     p.add_argument("--out", default="crosscheck-out", metavar="DIR",
                    help="output folder; each scene goes to DIR/<name>/ (default ./crosscheck-out)")
     p.add_argument("--quiet", action="store_true", help="no progress display")
-    from comparison.executor import add_executor_arguments
     add_executor_arguments(p)
     return p
 
 
 def _run_one(task: tuple) -> dict:
     """Run one scene (in a worker): ``(scene, out_dir) -> {exit_code, summary}``."""
-    from comparison.runner import run_scene
     scene, out_dir = task
-    outcome = run_scene(scene, out_dir, quiet=True)
+    outcome = runner.run_scene(scene, out_dir, quiet=True)
     return {"exit_code": outcome.exit_code, "summary": _summary(outcome)}
 
 
@@ -58,35 +63,27 @@ def _summary(outcome) -> str:
 
 
 def run(args) -> int:
-    from comparison.runner import run_scene
-    from comparison.scenes import resolve_scene
-
     specs = args.scenes or ["quick"]
     scenes = [resolve_scene(s) for s in specs]   # all validated before anything runs
     names = [s.name for s in scenes]
     dup = {n for n in names if names.count(n) > 1}
     if dup:
-        from comparison.errors import SceneError
         raise SceneError(f"scene names must be unique in one run (output folders), "
                          f"repeated: {', '.join(sorted(dup))}")
     out = Path(args.out)
-    for folder in [out] + [out / n for n in names]:
-        if folder.exists() and not folder.is_dir():
-            from comparison.errors import SceneError
-            raise SceneError(f"--out: {folder} exists and is not a directory")
+    for folder in [out] + [out / n for n in names]:   # before any scene runs
+        check_output_dir(folder, "--out")
     if len(scenes) == 1 or getattr(args, "serial", False):
         code = 0
         for sc in scenes:
-            outcome = run_scene(sc, out / sc.name, quiet=args.quiet)
+            outcome = runner.run_scene(sc, out / sc.name, quiet=args.quiet)
             print(_summary(outcome), file=sys.stdout)
             code = max(code, outcome.exit_code)
         return code
     # Several scenes: one task each through the executor (process pool by default, Dask
     # with --scheduler/--dask-local); progress bars are off in workers, summaries arrive
     # as scenes finish. A scene whose solver fails is reported and gives exit status 3.
-    from comparison.executor import executor_from_args
     if getattr(args, "jobs", None) is None and not (args.scheduler or args.dask_local):
-        import os
         args.jobs = max(1, min(len(scenes), os.cpu_count() or 1))
     code = 0
     with executor_from_args(args) as ex:

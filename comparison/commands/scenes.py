@@ -8,6 +8,8 @@ differ::
 """
 from __future__ import annotations
 
+from comparison.scenes import A0_RANGE, REQUIRED, SCHEMA, SCHEMA_RULES, shipped_scenes
+
 #: a scene that uses most sections; the page shows it and tests/test_docs.py parses it
 EXAMPLE = """\
 [scene]
@@ -85,7 +87,6 @@ def _allowed(key) -> str:
 
 
 def _default(key) -> str:
-    from comparison.scenes import REQUIRED
     if key.default is REQUIRED:
         return "none"
     return key.default_text or f"`{_toml(key.default)}`"
@@ -93,7 +94,6 @@ def _default(key) -> str:
 
 def schema_markdown() -> str:
     """docs/scenes.md: the scene format as the validator checks it."""
-    from comparison.scenes import A0_RANGE, SCHEMA, SCHEMA_RULES
     lines = [
         "# Scene files",
         "",
@@ -152,8 +152,6 @@ def run(args) -> int:
     if getattr(args, "schema", False):
         print(schema_markdown(), end="")
         return 0
-    from comparison.scenes import shipped_scenes
-
     sc = shipped_scenes()
     width = max(len(n) for n in sc)
     for name, s in sc.items():
