@@ -1,4 +1,9 @@
-"""Off-screen pyvista renderings of the FE fields near the contact, for reports."""
+"""Off-screen pyvista renderings of the FE fields near the contact, for reports.
+
+The title gives the time in seconds (this package's unit) and, when the result knows its
+parameters, in ``k t / a_cr^2`` too (the unit of the harness's reports): a reader of a
+report sees the picture's time in the report's unit.
+"""
 from __future__ import annotations
 
 import os
@@ -13,6 +18,14 @@ VIEWS = {"T": ("Temperature", 1.0, "K"), "von_mises": ("von Mises stress", 1e-6,
 def _nearest_time(fields: dict, t: float) -> float:
     times = np.array(sorted(fields))
     return float(times[np.argmin(np.abs(times - t))])
+
+
+def time_label(t: float, time_scale: float | None) -> str:
+    """``"t = 0.7394 s (k t/a_cr^2 = 3)"``; seconds only without a finite time scale [s]."""
+    text = f"t = {t:.4g} s"
+    if time_scale is not None and np.isfinite(time_scale) and time_scale > 0:
+        text += f" (k t/a_cr^2 = {t / time_scale:.4g})"
+    return text
 
 
 def render_views(res, t: float, folder: str | os.PathLike, window: float | None = None,
@@ -44,6 +57,7 @@ def render_views(res, t: float, folder: str | os.PathLike, window: float | None 
         raise ValueError("no fields stored: solve with fields_at=[...] to render views")
     tk = _nearest_time(fields, t)
     snap = fields[tk]
+    time_scale = getattr(getattr(res, "params", None), "time_scale", None)
     pts = np.zeros((len(res.mesh_points), 3))
     pts[:, 0] = res.mesh_points[:, 0]
     pts[:, 1] = -res.mesh_points[:, 1]
@@ -79,8 +93,8 @@ def render_views(res, t: float, folder: str | os.PathLike, window: float | None 
         p.camera.focal_point = (fx, fy - shift, fz)
         p.camera.position = (px, py - shift, pz)
         p.camera.zoom(0.72)
-        p.add_text(f"{title}, t = {tk:.4g} s (section r-z, depth down)", font_size=10,
-                   color="black")
+        p.add_text(f"{title}, {time_label(tk, time_scale)} (section r-z, depth down)",
+                   font_size=10, color="black")
         path = folder / f"{name}_t{tk:.4g}.png"
         p.screenshot(str(path))
         p.close()
