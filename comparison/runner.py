@@ -53,6 +53,8 @@ _STALE = ("results.json", "report.html", "report.md", "figures/radius.png",
           "figures/pressure.png", "figures/temperature.png", "figures/radius_error.png",
           "figures/contact_map.png",
           "figures/T_t*.png", "figures/von_mises_t*.png", "vtk/fields*.vtu", "vtk/fields*.pvd")
+#: (columns, lines) assumed for a terminal that reports no size
+FALLBACK_SIZE = (80, 24)
 #: the FE package's own a0 must equal the scene's (mapping and FE derive the scales apart)
 A0_CONSISTENCY = 1e-9
 
@@ -90,18 +92,24 @@ class RunOutcome:
 
 
 # ------------------------------------------------------------------------------- helpers
-def terminal_width(stream) -> int:
-    """Columns of the terminal behind ``stream``; when it reports none (0, as a pty
-    without a size does, or an error), ``COLUMNS`` or 80 (:func:`shutil.get_terminal_size`).
+def terminal_size(stream) -> tuple[int, int]:
+    """(columns, lines) of the terminal behind ``stream``; a size it does not report (0,
+    as on a pty nobody sized, or an error) comes from ``COLUMNS``/``LINES``
+    (:func:`shutil.get_terminal_size`), else from :data:`FALLBACK_SIZE`.
 
-    tqdm reads the size itself and takes a reported 0 as -1 columns: it then prints an
-    empty line instead of the bar.
+    tqdm reads the size itself and takes a reported 0 as -1: -1 columns print an empty
+    line instead of the bar, -1 lines hide the bar (and Python 3.11's ``shutil`` passes
+    a reported 0 on as well).
     """
+    cols = lines = 0
     try:
-        cols = os.get_terminal_size(stream.fileno()).columns
+        cols, lines = os.get_terminal_size(stream.fileno())
     except (AttributeError, ValueError, OSError):
-        cols = 0
-    return cols if cols > 0 else shutil.get_terminal_size((80, 24)).columns
+        pass
+    if cols <= 0 or lines <= 0:
+        env_cols, env_lines = shutil.get_terminal_size(FALLBACK_SIZE)
+        cols, lines = cols if cols > 0 else env_cols, lines if lines > 0 else env_lines
+    return (cols if cols > 0 else FALLBACK_SIZE[0], lines if lines > 0 else FALLBACK_SIZE[1])
 
 
 def progress_bar(label: str, total: float, quiet: bool):
@@ -114,8 +122,9 @@ def progress_bar(label: str, total: float, quiet: bool):
     stream = sys.stderr
     if quiet or not stream.isatty():
         return None, lambda: None
+    cols, lines = terminal_size(stream)
     bar = tqdm(total=round(total, 6), desc=f"{label:>11}", unit="t", leave=True,
-               file=stream, ncols=terminal_width(stream), dynamic_ncols=False,
+               file=stream, ncols=cols, nrows=lines, dynamic_ncols=False,
                bar_format="{desc}: {percentage:3.0f}%|{bar}| t={n:.3f}/{total:.3f} "
                           "[{elapsed}<{remaining}{postfix}]")
 
