@@ -11,14 +11,23 @@ from __future__ import annotations
 
 import importlib
 import math
-from typing import Callable
+from collections.abc import Callable
 
 from . import checks
 from .errors import InputError, SolverError
 from .result import Result
 
-__all__ = ["solve", "METHODS", "SCHEMES", "Result", "InputError", "SolverError",
-           "critical_eigenvalue", "steady_radius", "hertz_shape"]
+__all__ = [
+    "METHODS",
+    "SCHEMES",
+    "InputError",
+    "Result",
+    "SolverError",
+    "critical_eigenvalue",
+    "hertz_shape",
+    "solve",
+    "steady_radius",
+]
 
 #: method name -> "module:function" (imported lazily so a broken scheme cannot break the others)
 METHODS: dict[str, str] = {
@@ -151,7 +160,6 @@ def solve(a0: float, t_end: float, method: str = "fast", dt: float | None = None
     return res
 
 
-# Imported eagerly (they are light): a lazy wrapper named like its module would be
-# replaced by the module object on first import of ``bie_solver.hertz_shape``.
-from .steady import critical_eigenvalue, steady_radius  # noqa: E402
-from .hertz_shape import hertz_shape  # noqa: E402
+# At the end: these modules import from the package (constants, Result)
+from .hertz_model import hertz_shape
+from .steady import critical_eigenvalue, steady_radius

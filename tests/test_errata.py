@@ -129,7 +129,7 @@ def test_paper_22_percent_claim():
     import importlib
 
     import bie_solver
-    hs = importlib.import_module("bie_solver.hertz_shape")
+    hs = importlib.import_module("bie_solver.hertz_model")
     exact = bie_solver.steady_radius(math.inf)
     approx = hs.steady_radius_hertz_shape(math.inf)
     assert approx == pytest.approx(0.783, abs=1e-12)

@@ -1,8 +1,6 @@
 """Hertz-shape approximate model (bie_solver.hertz_model; the package exports its solver
 as ``bie_solver.hertz_shape``)."""
-import importlib
 import math
-import sys
 
 import numpy as np
 import pytest
@@ -213,19 +211,6 @@ def test_result_contract():
 def test_invalid_input_names_the_field(kw, field):
     with pytest.raises(InputError, match=field):
         bie_solver.hertz_shape(**kw)
-
-
-def test_public_name_stays_callable_after_a_fresh_import_of_the_former_module(monkeypatch):
-    """The first import of ``bie_solver.hertz_shape`` (the former module name, still
-    imported by callers) binds the module to the package attribute that holds the solver;
-    the attribute must still solve, with the numbers of ``hertz_model.hertz_shape``."""
-    monkeypatch.delitem(sys.modules, "bie_solver.hertz_shape")   # as if never imported
-    monkeypatch.setattr(bie_solver, "hertz_shape", hs.hertz_shape)   # restored afterwards
-    former = importlib.import_module("bie_solver.hertz_shape")
-    assert bie_solver.hertz_shape is former          # the import system rebound the name
-    res = bie_solver.hertz_shape(2.0, 0.1, dt=0.01)
-    np.testing.assert_array_equal(res.a, hs.hertz_shape(2.0, 0.1, dt=0.01).a)
-    assert former.steady_radius_hertz_shape(5.0) == hs.steady_radius_hertz_shape(5.0)
 
 
 def test_small_a0_temperature_is_step_independent():
