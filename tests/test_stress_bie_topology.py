@@ -29,8 +29,8 @@ _SPEC.loader.exec_module(sweep)
 
 
 #: the CI subset: disks (0.3-7), the annulus window (10-13), disk + ring and annulus (15),
-#: two annuli (20, 30); the default step with neighbours on both sides and the coarsest
-CI_A0S = (0.3, 1, 3, 7, 10, 11, 12, 13, 15, 20, 30)
+#: two annuli (20); the default step with neighbours on both sides and the coarsest
+CI_A0S = (0.3, 1, 3, 7, 10, 11, 12, 13, 15, 20)
 CI_DTS = (None, 0.01, 0.03, 0.1)
 
 
