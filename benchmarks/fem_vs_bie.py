@@ -2,7 +2,7 @@
 
     python benchmarks/fem_vs_bie.py [--levels 2 3] [--a0 5] [--t-end 3]
 
-Prints, per FE level: wall time (and per phase), dofs, contact nodes, steps, the maximum
+Prints, per FE level: wall time (and per phase), unknowns, contact nodes, steps, the maximum
 relative difference of a(t) and of T(0, t) (t >= 0.3, where T is not tiny) against
 ``bie_solver.solve(a0, t_end, method="fast")`` on the FE time grid (BIE interpolated
 linearly), and the relative L2 difference of p(r) at t = 0.5, 1, 2, and the relative error of T(0, t) at
@@ -67,7 +67,7 @@ def main(argv=None) -> None:
     prm = fr.Parameters(**kw)
     ts = prm.time_scale
     print(f"material {kw}")
-    print("level  wall_s  setup  precomp  steps_s  dofs    nodes  steps  max|da/a|  at t   "
+    print("level  wall_s  setup  precomp  steps_s  unknowns nodes  steps  max|da/a|  at t   "
           "max|dT/T|  L2 p(" + ", ".join(f"{t:g}" for t in times) + ")  "
           "T(0) vs BIE(dt/4) at steps 1,2,3  coeffs")
     for level in args.levels:
@@ -87,7 +87,7 @@ def main(argv=None) -> None:
             l2.append(_l2(np.asarray(rf), np.asarray(pf), np.asarray(rb), np.asarray(pb)))
         s = res.stats
         print(f"{level:5d}  {s['wall_s']:6.1f}  {s['wall_setup_s']:5.1f}  {s['wall_precompute_s']:7.1f}"
-              f"  {s['wall_steps_s']:7.1f}  {s['dofs']:6d}  {s['contact_nodes']:5d}  {s['steps']:5d}"
+              f"  {s['wall_steps_s']:7.1f}  {s['unknowns']:6d}  {s['contact_nodes']:5d}  {s['steps']:5d}"
               f"  {rel.max():9.2e}  {t[rel.argmax()]:5.2f}  {relT.max():9.2e}  "
               + "  ".join(f"{x:.2e}" for x in l2) + "  "
               + " ".join(f"{x:+.2%}" for x in _first_steps(bie_solver, args.a0, d))

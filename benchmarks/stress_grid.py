@@ -158,7 +158,7 @@ def run_fem(kw):
         if growth is not None:
             model.GROWTH = old
     bad, note = fem_checks(res, prm, kw.get("level", 2))
-    note += f"; dofs {res.stats['dofs']}, steps {res.stats['steps']}"
+    note += f"; unknowns {res.stats['unknowns']}, steps {res.stats['steps']}"
     if np.any(res.b > 0):
         note += f", annulus b_max {res.b.max() / prm.a_cr:.3f}"
     return bad, note
