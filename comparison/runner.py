@@ -296,7 +296,7 @@ def claims(scene: Scene, series: dict[str, Series], be: Backends) -> list[dict[s
             "paper: five suffice for < 1% in a" + ("" if mean is None else f"; mean {mean:.2f}"))
     if "fem" in series:
         st = series["fem"].stats
-        its, steps = st.get("iterations", st.get("active_set_iterations")), st.get("steps")
+        its, steps = st.get("iterations"), st.get("steps")
         row("active-set iterations per step (FE, mean)", PAPER["active_set_iterations"],
             its / steps if isinstance(its, (int, float)) and steps else None, "fem",
             f"{its} iterations in {steps} steps")

@@ -284,7 +284,8 @@ class BieSettings:
 
 @dataclass(frozen=True)
 class FemSettings:
-    """Settings of ``fem_reference.solve`` (dt in ``a_cr^2/k``, converted to s by the runner)."""
+    """Settings of ``fem_reference.solve`` (dt in ``a_cr^2/k``, converted to s by
+    :func:`comparison.adapters.run_fem`)."""
 
     level: int = 2
     dt: float | None = None
