@@ -517,9 +517,11 @@ def _f(v, fmt: str = ".4g") -> str:
 
 
 def _short(error: str) -> str:
-    """The error without its list of tried regions (the full text is in 'Failed runs')."""
-    head = error.split(" (tried", 1)[0]
-    return head if len(head) <= 100 else head[:97] + "..."
+    """The error without its lists of tried regions, ``(kind: pressure ...; ...)`` (the full
+    text is in 'Failed runs'); a parenthesis without a colon, ``(gap -7e-05)``, stays."""
+    import re
+    head = re.sub(r" \([^()]*:[^()]*\)", "", error)
+    return head if len(head) <= 160 else head[:157] + "..."
 
 
 def event_rows(study: MapStudy) -> list[dict]:

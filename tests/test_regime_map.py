@@ -126,6 +126,16 @@ def test_compare_fem_pairs_by_nearest_time_when_one_solver_has_an_extra_event():
     assert not c["agree"] and c["sequence_agree"]
 
 
+def test_short_error_drops_the_tried_regions_only():
+    cyc = ("SolverError: fast: the contact region cycles at t = 10.63 (disk+1 ring: pressure "
+           "-8.4e-06 at r = 10.89; disk: pressure -8.6e-05 at r = 10.15): each topology "
+           "violates the contact conditions of the other")
+    assert rm._short(cyc) == ("SolverError: fast: the contact region cycles at t = 10.63: each "
+                              "topology violates the contact conditions of the other")
+    gap = "SolverError: fast: interpenetration (gap -7.27e-05) at t = 6.15"
+    assert rm._short(gap) == gap
+
+
 def test_failure_time_read_off_the_solver_message():
     assert rm._failure_time("SolverError: fast: no admissible contact region at t = 6.35 "
                             "(tried disk: pressure -1.2e-05 at r = 0)") == 6.35
