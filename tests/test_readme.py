@@ -11,7 +11,7 @@ README = Path(__file__).resolve().parents[1] / "README.md"
 
 def python_blocks(text: str) -> list[str]:
     """The fenced ```python blocks of a Markdown text, in order."""
-    return re.findall(r"^```python\n(.*?)^```$", text, flags=re.S | re.M)
+    return re.findall(r"^```python\n(.*?)^```$", text, flags=re.DOTALL | re.MULTILINE)
 
 
 def test_readme_has_python_examples():
@@ -23,7 +23,8 @@ def test_readme_has_python_examples():
 def test_readme_python_block_runs(index, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     code = python_blocks(README.read_text(encoding="utf-8"))[index]
-    exec(compile(code, f"README.md python block {index + 1}", "exec"), {"__name__": "readme"})
+    compiled = compile(code, f"README.md python block {index + 1}", "exec")
+    exec(compiled, {"__name__": "readme"})  # noqa: S102 - running the README is the test
     if "write_vtk(" in code:            # the example's VTK series is there and complete
         pvd = tmp_path / "vtk" / "fields.pvd"
         assert pvd.is_file() and len(list(pvd.parent.glob("fields_*.vtu"))) == 2
