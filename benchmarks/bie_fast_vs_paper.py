@@ -9,6 +9,7 @@ compare ratios, not absolute numbers.
 
     python benchmarks/bie_fast_vs_paper.py [--quick]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -54,8 +55,10 @@ def main(argv=None) -> int:
     ref_t, ref_a = np.array(ref["t"]), np.array(ref["a"])
     est = float(np.max(np.array(ref["error_estimate"]) / ref_a))
     print(f"reference: {REF.name}, a0 = {A0}, max relative error estimate {est:.1e}")
-    print(f"{'scheme':7s} {'dt':>7s} {'rings':>5s} {'steps':>5s} {'wall s':>7s} "
-          f"{'max rel err a':>13s} {'at t':>5s}")
+    print(
+        f"{'scheme':7s} {'dt':>7s} {'rings':>5s} {'steps':>5s} {'wall s':>7s} "
+        f"{'max rel err a':>13s} {'at t':>5s}"
+    )
     rows = {}
     for method, table in (("fast", FAST), ("paper", PAPER[:2] if args.quick else PAPER)):
         for dt, rings in table:
@@ -64,23 +67,31 @@ def main(argv=None) -> int:
             st = res.stats
             dtu = float(res.t[1] - res.t[0])
             label = "default" if dt is None else ""
-            print(f"{method:7s} {dtu:7.4f} {st['rings']:5d} {st['steps']:5d} {wall:7.2f} "
-                  f"{err:13.2e} {tmax:5.1f} {label}", flush=True)
+            print(
+                f"{method:7s} {dtu:7.4f} {st['rings']:5d} {st['steps']:5d} {wall:7.2f} "
+                f"{err:13.2e} {tmax:5.1f} {label}",
+                flush=True,
+            )
             rows[(method, round(dtu, 6))] = (err, wall, st["rings"])
     print("\nratios at equal dt (paper / fast):")
     for (method, dtu), (err_p, wall_p, rings_p) in rows.items():
         if method != "paper" or ("fast", dtu) not in rows:
             continue
         err_f, wall_f, rings_f = rows[("fast", dtu)]
-        print(f"  dt = {dtu:.4f}: error {err_p / err_f:8.1f}x, wall {wall_p / wall_f:6.2f}x "
-              f"(paper {rings_p} rings, fast {rings_f} modes)")
+        print(
+            f"  dt = {dtu:.4f}: error {err_p / err_f:8.1f}x, wall {wall_p / wall_f:6.2f}x "
+            f"(paper {rings_p} rings, fast {rings_f} modes)"
+        )
     perr = [rows[k][0] for k in sorted(rows, reverse=True) if k[0] == "paper"]
     if len(perr) >= 3:
         # independent check of the reference: the paper scheme's error against it falls
         # like dt (its design order) -- it converges to the same a(t)
         ratios = [perr[i] / perr[i + 1] for i in range(len(perr) - 1)]
-        print("\npaper error ratio per halving of dt (and doubling of rings):",
-              ", ".join(f"{x:.2f}" for x in ratios), "(first order: 2)")
+        print(
+            "\npaper error ratio per halving of dt (and doubling of rings):",
+            ", ".join(f"{x:.2f}" for x in ratios),
+            "(first order: 2)",
+        )
     return 0
 
 

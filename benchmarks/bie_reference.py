@@ -16,6 +16,7 @@ Method (Richardson over dt and over rings, both with the fast scheme):
 Run ``python benchmarks/bie_reference.py [--out tests/data/bie_reference_a0_5.json]``;
 it takes a few minutes on 2 cores.  The gold file in ``tests/data`` was made by this script.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -37,8 +38,7 @@ XI_FAR = 640.0
 
 def _run(dt: float, rings: int) -> tuple[np.ndarray, float]:
     t0 = time.perf_counter()
-    res = bie_solver.solve(a0=A0, t_end=T_END, method="fast", dt=dt, rings=rings,
-                           xi_far=XI_FAR)
+    res = bie_solver.solve(a0=A0, t_end=T_END, method="fast", dt=dt, rings=rings, xi_far=XI_FAR)
     step = int(round(T_OUT / dt))
     return res.a[::step], time.perf_counter() - t0
 
@@ -55,18 +55,22 @@ def reference() -> dict:
     with np.errstate(divide="ignore", invalid="ignore"):
         p = np.log2(d12 / d23)
     p = np.where(np.isfinite(p), np.clip(p, 1.2, 3.0), 2.0)
-    corr_t = (a3 - a2) / (2.0 ** p - 1.0)
+    corr_t = (a3 - a2) / (2.0**p - 1.0)
     a_dt = a3 + corr_t
     ac, af = runs[(DTS[1], M_COARSE)], runs[(DTS[1], M_FINE)]
     corr_m = (af - ac) / ((M_FINE / M_COARSE) ** 4 - 1.0)
     a_ref = a_dt + corr_m
     t = np.arange(a_ref.size) * T_OUT
     return {
-        "a0": A0, "t_end": T_END, "time_unit": "k t / a_cr^2", "length_unit": "a_cr",
+        "a0": A0,
+        "t_end": T_END,
+        "time_unit": "k t / a_cr^2",
+        "length_unit": "a_cr",
         "method": "fast scheme, Richardson over dt (observed order, clipped to [1.2, 3]) "
-                  "and over rings (order 4); see benchmarks/bie_reference.py",
+        "and over rings (order 4); see benchmarks/bie_reference.py",
         "levels": {"dt": list(DTS), "rings": [M_COARSE, M_FINE], "xi_far": XI_FAR},
-        "t": t.tolist(), "a": a_ref.tolist(),
+        "t": t.tolist(),
+        "a": a_ref.tolist(),
         "error_estimate": (np.abs(corr_t) + np.abs(corr_m)).tolist(),
         "observed_dt_order": p.tolist(),
         "wall_s": walls,
@@ -79,11 +83,15 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     ref = reference()
     err = np.array(ref["error_estimate"]) / np.array(ref["a"])
-    print(f"reference a(t), a0 = {A0}: {len(ref['t'])} times, max relative error estimate "
-          f"{err.max():.2e}; a(1) = {ref['a'][40]:.8f}, a(2) = {ref['a'][80]:.8f}, "
-          f"a(3) = {ref['a'][120]:.8f}")
-    print("observed dt order at t = 0.5, 1, 2, 3:",
-          [round(ref["observed_dt_order"][k], 2) for k in (20, 40, 80, 120)])
+    print(
+        f"reference a(t), a0 = {A0}: {len(ref['t'])} times, max relative error estimate "
+        f"{err.max():.2e}; a(1) = {ref['a'][40]:.8f}, a(2) = {ref['a'][80]:.8f}, "
+        f"a(3) = {ref['a'][120]:.8f}"
+    )
+    print(
+        "observed dt order at t = 0.5, 1, 2, 3:",
+        [round(ref["observed_dt_order"][k], 2) for k in (20, 40, 80, 120)],
+    )
     print("wall:", {k: round(v, 1) for k, v in ref["wall_s"].items()})
     if args.out:
         Path(args.out).parent.mkdir(parents=True, exist_ok=True)

@@ -9,6 +9,7 @@ one run of this script.
 
     python benchmarks/bie_step_cost.py [--a0 20] [--t-end 15]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -37,10 +38,14 @@ def main(argv=None) -> int:
     M = default_rings(args.a0)
     res = bie_solver.solve(args.a0, args.t_end)
     st = res.stats
-    print(f"a0 = {args.a0:g} to t = {args.t_end:g}: {st['steps']} steps, wall "
-          f"{st['wall_s']:.1f} s, basis {M}")
-    print(f"{'topology':>14} {'steps':>6} {'unknowns':>9} {'s/step':>8} {'disk s/step':>12} "
-          f"{'ratio':>6}")
+    print(
+        f"a0 = {args.a0:g} to t = {args.t_end:g}: {st['steps']} steps, wall "
+        f"{st['wall_s']:.1f} s, basis {M}"
+    )
+    print(
+        f"{'topology':>14} {'steps':>6} {'unknowns':>9} {'s/step':>8} {'disk s/step':>12} "
+        f"{'ratio':>6}"
+    )
     disk_cost: dict[int, float] = {}
     for topo, n in st["topology_steps"].items():
         per = st["topology_wall_s"][topo] / n
@@ -48,9 +53,13 @@ def main(argv=None) -> int:
         Md = min(40, N)
         if Md not in disk_cost:
             ref = bie_solver.solve(args.a0, 6.0, rings=Md)
-            disk_cost[Md] = ref.stats["topology_wall_s"]["disk"] / ref.stats["topology_steps"]["disk"]
-        print(f"{topo:>14} {n:6d} {N:9d} {per:8.4f} {disk_cost[Md]:12.4f} "
-              f"{per / disk_cost[Md]:6.2f}   (disk with {Md} functions)")
+            disk_cost[Md] = (
+                ref.stats["topology_wall_s"]["disk"] / ref.stats["topology_steps"]["disk"]
+            )
+        print(
+            f"{topo:>14} {n:6d} {N:9d} {per:8.4f} {disk_cost[Md]:12.4f} "
+            f"{per / disk_cost[Md]:6.2f}   (disk with {Md} functions)"
+        )
     return 0
 
 

@@ -11,6 +11,7 @@ asserts the same criteria.
 
     python benchmarks/bie_topology_sweep.py [--quick] [--jobs N] [--json FILE]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -37,26 +38,43 @@ def run_one(a0: float, dt: float | None, t_end: float = T_END) -> dict:
     try:
         res = bie_solver.solve(float(a0), t_end, dt=dt)
     except bie_solver.SolverError as exc:
-        return {"a0": a0, "dt": dt, "ok": False, "error": str(exc),
-                "wall_s": time.perf_counter() - t0}
+        return {
+            "a0": a0,
+            "dt": dt,
+            "ok": False,
+            "error": str(exc),
+            "wall_s": time.perf_counter() - t0,
+        }
     st = res.stats
-    p_scale = [3.0 / (2 * math.pi * a ** 2) for a in res.a]
+    p_scale = [3.0 / (2 * math.pi * a**2) for a in res.a]
     # levels accepted at the resolution limit of a fresh separation (bie_solver.fast
     # UNRESOLVED) are held to that limit instead, and counted
     unresolved = {int(round(t / st["dt"])) for t, _ in st["unresolved_levels"]}
-    p_ok = all(p >= -(1e-3 if n in unresolved else 1e-6) * s
-               for n, (p, s) in enumerate(zip(st["per_step_min_pressure"], p_scale)))
-    g_ok = all(g >= -2 * max(r, 1e-12) for g, r in zip(st["per_step_min_gap"],
-                                                       st["per_step_residual"]))
-    return {"a0": a0, "dt": st["dt"], "dt_asked": dt, "ok": True,
-            "wall_s": time.perf_counter() - t0, "steps": st["steps"],
-            "events": [list(e) for e in st["events"]],
-            "topologies": st["topology_steps"],
-            "min_pressure_ok": p_ok, "min_gap_ok": g_ok,
-            "unresolved_levels": len(unresolved),
-            "min_pressure": st["min_pressure"], "min_gap": st["min_gap"],
-            "equilibrium_error": st["equilibrium_error"],
-            "unknowns_max": st["unknowns_max"], "a_end": float(res.a[-1])}
+    p_ok = all(
+        p >= -(1e-3 if n in unresolved else 1e-6) * s
+        for n, (p, s) in enumerate(zip(st["per_step_min_pressure"], p_scale))
+    )
+    g_ok = all(
+        g >= -2 * max(r, 1e-12) for g, r in zip(st["per_step_min_gap"], st["per_step_residual"])
+    )
+    return {
+        "a0": a0,
+        "dt": st["dt"],
+        "dt_asked": dt,
+        "ok": True,
+        "wall_s": time.perf_counter() - t0,
+        "steps": st["steps"],
+        "events": [list(e) for e in st["events"]],
+        "topologies": st["topology_steps"],
+        "min_pressure_ok": p_ok,
+        "min_gap_ok": g_ok,
+        "unresolved_levels": len(unresolved),
+        "min_pressure": st["min_pressure"],
+        "min_gap": st["min_gap"],
+        "equilibrium_error": st["equilibrium_error"],
+        "unknowns_max": st["unknowns_max"],
+        "a_end": float(res.a[-1]),
+    }
 
 
 def compare_events(runs: list[dict]) -> list[dict]:
@@ -67,12 +85,22 @@ def compare_events(runs: list[dict]) -> list[dict]:
         kf = [e[1] for e in fine["events"]]
         kc = [e[1] for e in coarse["events"]]
         tol = 2 * max(fine["dt"], coarse["dt"])
-        dts = ([abs(e[0] - f[0]) for e, f in zip(fine["events"], coarse["events"])]
-               if kf == kc else [])
-        out.append({"a0": fine["a0"], "dt_fine": fine["dt"], "dt_coarse": coarse["dt"],
-                    "same_kinds": kf == kc, "max_dt_event": max(dts, default=0.0),
-                    "tolerance": tol, "ok": kf == kc and max(dts, default=0.0) <= tol,
-                    "kinds_fine": kf, "kinds_coarse": kc})
+        dts = (
+            [abs(e[0] - f[0]) for e, f in zip(fine["events"], coarse["events"])] if kf == kc else []
+        )
+        out.append(
+            {
+                "a0": fine["a0"],
+                "dt_fine": fine["dt"],
+                "dt_coarse": coarse["dt"],
+                "same_kinds": kf == kc,
+                "max_dt_event": max(dts, default=0.0),
+                "tolerance": tol,
+                "ok": kf == kc and max(dts, default=0.0) <= tol,
+                "kinds_fine": kf,
+                "kinds_coarse": kc,
+            }
+        )
     return out
 
 
@@ -101,8 +129,10 @@ def sweep(a0s, dts, jobs: int, log: str | None = None) -> list[dict]:
 
 
 def print_table(results: list[dict], pairs: list[dict]) -> None:
-    print(f"{'a0':>5} {'dt':>8} {'status':>6} {'wall':>7} {'p>=0':>5} {'gap>=0':>6} "
-          f"{'load err':>9}  events (t kind)")
+    print(
+        f"{'a0':>5} {'dt':>8} {'status':>6} {'wall':>7} {'p>=0':>5} {'gap>=0':>6} "
+        f"{'load err':>9}  events (t kind)"
+    )
     for r in sorted(results, key=lambda r: (r["a0"], r.get("dt") or 0)):
         dt = r.get("dt") or r["dt"]
         if not r["ok"]:
@@ -111,17 +141,23 @@ def print_table(results: list[dict], pairs: list[dict]) -> None:
         ev = ", ".join(f"{e[0]:.3f} {e[1]}" for e in r["events"]) or "-"
         if r.get("unresolved_levels"):
             ev += f"  [{r['unresolved_levels']} level(s) at the resolution limit]"
-        print(f"{r['a0']:>5} {r['dt']:8.5f} {'ok':>6} {r['wall_s']:7.1f} "
-              f"{'yes' if r['min_pressure_ok'] else 'NO':>5} "
-              f"{'yes' if r['min_gap_ok'] else 'NO':>6} {r['equilibrium_error']:9.1e}  {ev}")
+        print(
+            f"{r['a0']:>5} {r['dt']:8.5f} {'ok':>6} {r['wall_s']:7.1f} "
+            f"{'yes' if r['min_pressure_ok'] else 'NO':>5} "
+            f"{'yes' if r['min_gap_ok'] else 'NO':>6} {r['equilibrium_error']:9.1e}  {ev}"
+        )
     print()
     bad = [p for p in pairs if not p["ok"]]
-    print(f"neighbouring step sizes: {len(pairs) - len(bad)} of {len(pairs)} pairs agree "
-          f"(same event kinds, times within two steps)")
+    print(
+        f"neighbouring step sizes: {len(pairs) - len(bad)} of {len(pairs)} pairs agree "
+        f"(same event kinds, times within two steps)"
+    )
     for p in bad:
-        print(f"  a0 = {p['a0']}: dt {p['dt_fine']:.4g} vs {p['dt_coarse']:.4g}: "
-              f"{p['kinds_fine']} vs {p['kinds_coarse']}, max |dt_event| "
-              f"{p['max_dt_event']:.3g} > {p['tolerance']:.3g}")
+        print(
+            f"  a0 = {p['a0']}: dt {p['dt_fine']:.4g} vs {p['dt_coarse']:.4g}: "
+            f"{p['kinds_fine']} vs {p['kinds_coarse']}, max |dt_event| "
+            f"{p['max_dt_event']:.3g} > {p['tolerance']:.3g}"
+        )
     errors = sum(not r["ok"] for r in results)
     total = sum(r["wall_s"] for r in results)
     print(f"{len(results)} runs, {errors} SolverErrors, sum of run times {total:.0f} s")

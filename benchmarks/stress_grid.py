@@ -17,6 +17,7 @@ A case is ``ok``, ``CHECK`` (ran, but a property failed: that is a wrong result)
 ``SolverError`` / ``InputError`` (a clear, named refusal) or ``CRASH`` (any other
 exception: a defect).  The table is printed; nothing is asserted.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -34,6 +35,7 @@ FE_SETTLE = {0: 0.04, 1: 0.01, 2: 0.01}
 # ------------------------------------------------------------------------- the checks
 def bie_checks(res, a0):
     import bie_solver
+
     s = res.stats
     bad = []
     for name in ("a", "b", "delta0"):
@@ -42,10 +44,13 @@ def bie_checks(res, a0):
     for r, T in res.temperature.items():
         if not np.all(np.isfinite(T)):
             bad.append(f"T({r:g}) not finite")
-    eq = s.get("per_step_equilibrium_error", [s.get("equilibrium_error",
-                                                    s.get("equilibrium_residual_max"))])
-    pm = np.asarray(s.get("per_step_min_pressure", [s.get("min_pressure",
-                                                          s.get("pressure_min", 0.0))]))
+    eq = s.get(
+        "per_step_equilibrium_error",
+        [s.get("equilibrium_error", s.get("equilibrium_residual_max"))],
+    )
+    pm = np.asarray(
+        s.get("per_step_min_pressure", [s.get("min_pressure", s.get("pressure_min", 0.0))])
+    )
     gm = np.asarray(s.get("per_step_min_gap", [s.get("min_gap", s.get("gap_min", 0.0))]))
     if max(eq) > 1e-10:
         bad.append(f"equilibrium {max(eq):.1e}")
@@ -83,6 +88,7 @@ def fem_checks(res, prm, level):
     note = f"a_end {res.a[-1] / prm.a_cr:.4f}"
     if res.t[-1] / prm.time_scale >= 50:
         from bie_solver import steady_radius
+
         err = res.a[-1] / prm.a_cr / steady_radius(prm.a0) - 1
         note += f", a_end/a_inf-1 {err:+.2e}"
         if abs(err) >= FE_SETTLE.get(level, 0.01):
@@ -96,11 +102,11 @@ def bie_cases(quick: bool):
     for a0 in long_a0:
         yield "a0 sweep", dict(a0=a0, t_end=50.0, dt=0.1)
     dts = [(1e-4, 0.02), (1e-3, 0.5), (0.01, 3.0), (0.1, 50.0), (0.5, 50.0)]
-    for dt, t_end in (dts[1:] if quick else dts):
+    for dt, t_end in dts[1:] if quick else dts:
         yield "dt sweep", dict(a0=5.0, t_end=t_end, dt=dt)
-    for rings in ([4, 8, 14, 40, 400] if quick else [4, 8, 14, 24, 40, 100, 400]):
+    for rings in [4, 8, 14, 40, 400] if quick else [4, 8, 14, 24, 40, 100, 400]:
         yield "rings sweep", dict(a0=5.0, t_end=3.0, dt=0.05, rings=rings)
-    for rings in ([4, 40] if quick else [4, 40, 100, 400]):
+    for rings in [4, 40] if quick else [4, 40, 100, 400]:
         yield "paper rings", dict(a0=5.0, t_end=1.0, dt=0.05, rings=rings, method="paper")
     if not quick:
         yield "paper long", dict(a0=5.0, t_end=50.0, dt=0.1, rings=40, method="paper")
@@ -108,19 +114,20 @@ def bie_cases(quick: bool):
 
 
 def fem_cases(quick: bool):
-    for level in ([0, 1] if quick else [0, 1, 2]):
+    for level in [0, 1] if quick else [0, 1, 2]:
         yield "level", dict(a0=5.0, t_end=2.0, level=level, dt=0.05)
-    for dt, t_end in ([(1e-3, 0.05), (0.5, 10.0), (1.0, 10.0)]
-                      + ([] if quick else [(2.0, 20.0)])):
+    for dt, t_end in [(1e-3, 0.05), (0.5, 10.0), (1.0, 10.0)] + ([] if quick else [(2.0, 20.0)]):
         yield "dt extreme", dict(a0=5.0, t_end=t_end, level=0, dt=dt)
-    for ro in ([5.0, 20.0] if quick else [3.0, 5.0, 20.0, 100.0]):
-        yield "domain r_out=z_out [a_h]", dict(a0=5.0, t_end=1.0, level=0, dt=0.05,
-                                               r_out=ro, z_out=ro)
-    for rx in ([0, 3] if quick else [0, 1, 3, 4]):
+    for ro in [5.0, 20.0] if quick else [3.0, 5.0, 20.0, 100.0]:
+        yield (
+            "domain r_out=z_out [a_h]",
+            dict(a0=5.0, t_end=1.0, level=0, dt=0.05, r_out=ro, z_out=ro),
+        )
+    for rx in [0, 3] if quick else [0, 1, 3, 4]:
         yield "aspect (r_extra)", dict(a0=5.0, t_end=1.0, level=0, dt=0.05, r_extra=rx)
-    for g in ([4.0] if quick else [1.2, 4.0, 8.0]):
+    for g in [4.0] if quick else [1.2, 4.0, 8.0]:
         yield "far grading (GROWTH)", dict(a0=5.0, t_end=1.0, level=0, dt=0.05, growth=g)
-    for a0 in ([2.0, 5.0] if quick else [0.3, 2.0, 5.0, 10.0]):
+    for a0 in [2.0, 5.0] if quick else [0.3, 2.0, 5.0, 10.0]:
         yield "long run", dict(a0=a0, t_end=50.0, level=0, dt=0.1)
     if not quick:
         yield "long run", dict(a0=5.0, t_end=50.0, level=1, dt=0.1)
@@ -129,6 +136,7 @@ def fem_cases(quick: bool):
 
 def run_bie(kw):
     import bie_solver
+
     res = bie_solver.solve(temperature_radii=(0.0,), **kw)
     bad, note = bie_checks(res, kw["a0"])
     extra = f"steps {res.stats['steps']}"
@@ -141,6 +149,7 @@ def run_fem(kw):
     import fem_reference as fr
     from comparison.mapping import parameters_for_a0
     from fem_reference import model
+
     kw = dict(kw)
     prm = fr.Parameters(**parameters_for_a0(kw.pop("a0")))
     ts, ah = prm.time_scale, prm.hertz_radius
@@ -152,8 +161,9 @@ def run_fem(kw):
     if growth is not None:
         model.GROWTH = growth
     try:
-        res = fr.solve(prm, t_end=kw.pop("t_end") * ts, dt=kw.pop("dt") * ts,
-                       temperature_radii=[0.0], **kw)
+        res = fr.solve(
+            prm, t_end=kw.pop("t_end") * ts, dt=kw.pop("dt") * ts, temperature_radii=[0.0], **kw
+        )
     finally:
         if growth is not None:
             model.GROWTH = old
@@ -167,6 +177,7 @@ def run_fem(kw):
 def run_case(solver, group, kw):
     import bie_solver
     import fem_reference
+
     t0 = time.perf_counter()
     try:
         with warnings.catch_warnings(record=True) as caught:
@@ -182,8 +193,14 @@ def run_case(solver, group, kw):
         status, note = "InputError", str(exc)[:110]
     except Exception as exc:  # noqa: BLE001 - the grid records every failure
         status, note = "CRASH", f"{type(exc).__name__}: {str(exc)[:100]}"
-    return {"solver": solver, "group": group, "case": _fmt(kw), "status": status,
-            "wall_s": time.perf_counter() - t0, "note": note}
+    return {
+        "solver": solver,
+        "group": group,
+        "case": _fmt(kw),
+        "status": status,
+        "wall_s": time.perf_counter() - t0,
+        "note": note,
+    }
 
 
 def _fmt(kw):
@@ -191,11 +208,12 @@ def _fmt(kw):
 
 
 def table(rows) -> str:
-    lines = ["| solver | group | case | status | wall [s] | note |",
-             "|---|---|---|---|---:|---|"]
+    lines = ["| solver | group | case | status | wall [s] | note |", "|---|---|---|---|---:|---|"]
     for r in rows:
-        lines.append(f"| {r['solver']} | {r['group']} | {r['case']} | {r['status']} | "
-                     f"{r['wall_s']:.1f} | {r['note'].replace('|', '/')} |")
+        lines.append(
+            f"| {r['solver']} | {r['group']} | {r['case']} | {r['status']} | "
+            f"{r['wall_s']:.1f} | {r['note'].replace('|', '/')} |"
+        )
     return "\n".join(lines)
 
 
@@ -213,15 +231,20 @@ def main(argv=None) -> int:
         for group, kw in cases(args.quick):
             row = run_case(solver, group, kw)
             rows.append(row)
-            print(f"[{time.perf_counter() - t0:7.1f} s] {solver} {group}: {row['case']} -> "
-                  f"{row['status']} ({row['wall_s']:.1f} s)", file=sys.stderr, flush=True)
+            print(
+                f"[{time.perf_counter() - t0:7.1f} s] {solver} {group}: {row['case']} -> "
+                f"{row['status']} ({row['wall_s']:.1f} s)",
+                file=sys.stderr,
+                flush=True,
+            )
     text = table(rows)
     counts = {}
     for r in rows:
         key = r["status"].split(":")[0]
         counts[key] = counts.get(key, 0) + 1
-    summary = (f"\n{len(rows)} cases in {time.perf_counter() - t0:.0f} s: "
-               + ", ".join(f"{v} {k}" for k, v in sorted(counts.items())))
+    summary = f"\n{len(rows)} cases in {time.perf_counter() - t0:.0f} s: " + ", ".join(
+        f"{v} {k}" for k, v in sorted(counts.items())
+    )
     print(text + summary)
     if args.out:
         with open(args.out, "w", encoding="utf-8") as fh:

@@ -5,6 +5,7 @@
 Same as ``crosscheck bench``: BIE paper, BIE fast and FE against the extrapolated BIE fast
 reference, ratios at equal error, accuracy targets and scaling exponents.
 """
+
 import sys
 
 from comparison.cli import main

@@ -7,6 +7,7 @@ pressure ``P / a_cr^2``, temperature ``T0``, approach ``Delta(0)``.
 every solver has the signature of :func:`solve` without ``method`` and returns a
 :class:`~bie_solver.result.Result`.  (``SCHEMES`` is the former name of the same dict.)
 """
+
 from __future__ import annotations
 
 import importlib
@@ -34,7 +35,7 @@ METHODS: dict[str, str] = {
     "paper": "bie_solver.paper:solve_paper",
     "fast": "bie_solver.fast:solve_fast",
 }
-SCHEMES = METHODS           # the former name, kept for scripts that import it
+SCHEMES = METHODS  # the former name, kept for scripts that import it
 
 
 def _scheme(method: str) -> Callable[..., Result]:
@@ -48,8 +49,14 @@ def _scheme(method: str) -> Callable[..., Result]:
 MAX_STEPS: int = 200_000
 
 
-def _check_positive(name: str, value, *, allow_none: bool = False, integer: bool = False,
-                    minimum: float | None = None) -> None:
+def _check_positive(
+    name: str,
+    value,
+    *,
+    allow_none: bool = False,
+    integer: bool = False,
+    minimum: float | None = None,
+) -> None:
     if value is None and allow_none:
         return
     if isinstance(value, (str, bytes, bool)):
@@ -77,10 +84,20 @@ def _check_entries(name: str, values, lo: float, hi: float) -> None:
             raise InputError(f"{name} must hold finite numbers in [{lo:g}, {hi:g}], got {v!r}")
 
 
-def solve(a0: float, t_end: float, method: str = "fast", dt: float | None = None,
-          rings: int | None = None, pressure_times=(), temperature_radii=(),
-          thermal: bool = True, progress: Callable | None = None, rtol: float | None = None,
-          condition_bound: float | None = None, **options) -> Result:
+def solve(
+    a0: float,
+    t_end: float,
+    method: str = "fast",
+    dt: float | None = None,
+    rings: int | None = None,
+    pressure_times=(),
+    temperature_radii=(),
+    thermal: bool = True,
+    progress: Callable | None = None,
+    rtol: float | None = None,
+    condition_bound: float | None = None,
+    **options,
+) -> Result:
     """Solve the transient thermoelastic contact problem for one value of ``a0``.
 
     Parameters
@@ -129,34 +146,51 @@ def solve(a0: float, t_end: float, method: str = "fast", dt: float | None = None
     _check_positive("condition_bound", condition_bound, allow_none=True)
     fn = _scheme(method)
     if dt is not None and math.ceil(float(t_end) / float(dt) - 1e-9) > MAX_STEPS:
-        raise InputError(f"dt={dt!r} asks for more than {MAX_STEPS} steps on t_end={t_end!r}; "
-                         f"use dt >= {float(t_end) / MAX_STEPS:.3g}")
-    kwargs = dict(a0=float(a0), t_end=float(t_end), rings=rings,
-                  pressure_times=tuple(float(x) for x in pressure_times),
-                  temperature_radii=tuple(float(x) for x in temperature_radii),
-                  thermal=thermal, **options)
+        raise InputError(
+            f"dt={dt!r} asks for more than {MAX_STEPS} steps on t_end={t_end!r}; "
+            f"use dt >= {float(t_end) / MAX_STEPS:.3g}"
+        )
+    kwargs = dict(
+        a0=float(a0),
+        t_end=float(t_end),
+        rings=rings,
+        pressure_times=tuple(float(x) for x in pressure_times),
+        temperature_radii=tuple(float(x) for x in temperature_radii),
+        thermal=thermal,
+        **options,
+    )
     res = fn(dt=dt, progress=progress, **kwargs)
-    checks.warn_if_ill_conditioned(res.stats, method,
-                                   checks.CONDITION_BOUND if condition_bound is None
-                                   else float(condition_bound))
+    checks.warn_if_ill_conditioned(
+        res.stats,
+        method,
+        checks.CONDITION_BOUND if condition_bound is None else float(condition_bound),
+    )
     if rtol is not None:
         dt_used = float(res.stats.get("dt", dt or 0.0))
-        companion = {**kwargs, "rings": res.stats.get("rings", rings),
-                     "pressure_times": (), "temperature_radii": ()}
+        companion = {
+            **kwargs,
+            "rings": res.stats.get("rings", rings),
+            "pressure_times": (),
+            "temperature_radii": (),
+        }
         coarse = fn(dt=2.0 * dt_used, progress=None, **companion)
         coarser = fn(dt=4.0 * dt_used, progress=None, **companion)
-        est, p_obs = checks.dt_error_estimate(res, coarse, coarser,
-                                              checks.TIME_ORDER.get(method, 1))
+        est, p_obs = checks.dt_error_estimate(
+            res, coarse, coarser, checks.TIME_ORDER.get(method, 1)
+        )
         res.stats["dt_error_order"] = p_obs
         res.stats["dt_error_estimate"] = est
-        res.stats["wall_s_error_estimate"] = (coarse.stats.get("wall_s", float("nan"))
-                                              + coarser.stats.get("wall_s", float("nan")))
+        res.stats["wall_s_error_estimate"] = coarse.stats.get(
+            "wall_s", float("nan")
+        ) + coarser.stats.get("wall_s", float("nan"))
         if est > float(rtol):
             order = p_obs
             suggest = dt_used * (float(rtol) / est) ** (1.0 / order)
-            raise SolverError(f"dt={dt_used:.4g} is too large for rtol={float(rtol):.3g}: "
-                              f"estimated max relative error of a(t) is {est:.2g} "
-                              f"(step doubling, observed order {p_obs:.2f}); try dt <= {suggest:.3g}")
+            raise SolverError(
+                f"dt={dt_used:.4g} is too large for rtol={float(rtol):.3g}: "
+                f"estimated max relative error of a(t) is {est:.2g} "
+                f"(step doubling, observed order {p_obs:.2f}); try dt <= {suggest:.3g}"
+            )
     return res
 
 

@@ -7,6 +7,7 @@ per-step collocation systems (rings + ``Delta0``).  Measured over the stress gri
 precision, which is no longer enough for the 1e-12 equilibrium and the gap checks, so
 :func:`bie_solver.solve` warns (``RuntimeWarning`` naming the condition number).
 """
+
 from __future__ import annotations
 
 import warnings
@@ -26,12 +27,18 @@ def warn_if_ill_conditioned(stats: dict, method: str, bound: float = CONDITION_B
     """Warn when ``stats['condition_max']`` exceeds ``bound``."""
     cond = float(stats.get("condition_max", np.nan))
     if np.isfinite(cond) and cond > bound:
-        warnings.warn(f"bie_solver[{method}]: condition number of a step system reached "
-                      f"{cond:.3g} > bound {bound:.3g}; results may have lost accuracy "
-                      f"(reduce rings or check a0)", RuntimeWarning, stacklevel=3)
+        warnings.warn(
+            f"bie_solver[{method}]: condition number of a step system reached "
+            f"{cond:.3g} > bound {bound:.3g}; results may have lost accuracy "
+            f"(reduce rings or check a0)",
+            RuntimeWarning,
+            stacklevel=3,
+        )
     elif not np.isfinite(cond) and "condition_max" in stats:
-        raise SolverError(f"bie_solver[{method}]: condition number of a step system is "
-                          f"not finite ({cond}); the step systems are singular")
+        raise SolverError(
+            f"bie_solver[{method}]: condition number of a step system is "
+            f"not finite ({cond}); the step systems are singular"
+        )
 
 
 def _on_common_levels(fine, coarse) -> np.ndarray:
@@ -71,5 +78,5 @@ def dt_error_estimate(fine, coarse, coarser, order: int) -> tuple[float, float]:
         p = float(np.clip(np.log2(m24 / m12) - 0.5, 1.0, order))
     else:
         p = 1.0
-    est = SAFETY * m12 / (2.0 ** p - 1.0) / float(np.max(np.abs(fine.a)))
+    est = SAFETY * m12 / (2.0**p - 1.0) / float(np.max(np.abs(fine.a)))
     return float(est), p

@@ -7,6 +7,7 @@ docs/formulation.md, "Scales"), so every scheme must use the same value, not the
 term of the dimensionless contact equation (docs/errata.md, erratum 4).  ``fem_reference`` keeps its own copy of
 ``BETA``: the two solvers do not import each other.
 """
+
 from __future__ import annotations
 
 __all__ = ["BETA", "C_T"]

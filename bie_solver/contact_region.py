@@ -13,6 +13,7 @@ changes.  A repeated active set means chattering: the rule is then retried once 
 only one ring per iteration (most negative pressure first); if that cycles too a :class:`SolverError` names the
 step and the rings.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -114,8 +115,9 @@ def _loop(M, f, w, alpha, active0, max_iter, single, gap_tol):
     return None, None, None, act, max_iter, True
 
 
-def solve_contact(M, f, w, alpha, active0, *, step: int = 0, max_iter: int = 60,
-                  gap_tol: float = 0.0) -> ActiveSetResult:
+def solve_contact(
+    M, f, w, alpha, active0, *, step: int = 0, max_iter: int = 60, gap_tol: float = 0.0
+) -> ActiveSetResult:
     """Run the paper's rule on one ring grid.
 
     Parameters
@@ -154,5 +156,6 @@ def solve_contact(M, f, w, alpha, active0, *, step: int = 0, max_iter: int = 60,
         if not cyc:
             return ActiveSetResult(p, d0, gap, act, total, single, _condition(M, w, alpha, act))
     rings = (np.flatnonzero(act) + 1).tolist()
-    raise SolverError(f"contact region chatters at step {step} (active rings {rings}) "
-                      f"after {total} iterations")
+    raise SolverError(
+        f"contact region chatters at step {step} (active rings {rings}) after {total} iterations"
+    )

@@ -14,6 +14,7 @@ scipy's ``ellipk`` / ``ellipe`` take the parameter ``m = k^2``.  At ``r = a`` bo
 equal ``2 a`` (``E(1) = 1``; the ``K`` term is multiplied by zero), so the first branch is
 used there to avoid ``0 * inf``.  ``F0(r, 0) = 0`` and ``F0(0, a) = pi a``.
 """
+
 from __future__ import annotations
 
 import numpy as np

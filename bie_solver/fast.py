@@ -42,6 +42,7 @@ Failure modes raise :class:`~bie_solver.errors.SolverError`: no admissible regio
 the topology attempts of a step (the message lists them), non-finite values, or
 interpenetration beyond the discretisation level.
 """
+
 from __future__ import annotations
 
 import math
@@ -76,6 +77,8 @@ def default_rings(a0: float) -> int:
     (the FE puts it at 7.52), while up to a0 = 15 the event times move by < 0.005 from 14
     to 20 functions."""
     return DEFAULT_M if a0 <= 14 else min(40, int(math.ceil(a0)))
+
+
 DEFAULT_XI_FAR = 320.0
 #: default end of the far grid times the outer radius, ``xi_far = min(320, FAR_XI_A / a)``.
 #: Measured truncation error of a(t) against xi_far = 640-1280 (t <= 2): a0 = 20: 3e-8 at
@@ -132,35 +135,64 @@ class FastStepper:
     ``events`` (located in the last step).
     """
 
-    def __init__(self, a0: float, t_end: float, dt: float, M: int, radii: tuple,
-                 thermal: bool, xi_near: float, xi_far: float, xi_panel: float,
-                 far_panel: float, tol: float, far_xa: float | None = None):
+    def __init__(
+        self,
+        a0: float,
+        t_end: float,
+        dt: float,
+        M: int,
+        radii: tuple,
+        thermal: bool,
+        xi_near: float,
+        xi_far: float,
+        xi_panel: float,
+        far_panel: float,
+        tol: float,
+        far_xa: float | None = None,
+    ):
         self.a0, self.dt, self.M, self.thermal, self.tol = a0, dt, M, thermal, tol
         self.nsteps = max(1, int(round(t_end / dt)))
         self.a_max = 1.5 * a0
-        self.hist = fs.History(a0, dt, self.nsteps, xi_near, max(xi_far, xi_near), xi_panel,
-                               bool(radii), far_panel, far_xa)
+        self.hist = fs.History(
+            a0,
+            dt,
+            self.nsteps,
+            xi_near,
+            max(xi_far, xi_near),
+            xi_panel,
+            bool(radii),
+            far_panel,
+            far_xa,
+        )
         self.disk, self.annulus = DiskBlock(M), AnnulusBlock(2 * M)
         self._systems: dict = {}
         Phi = a0 * a0 * fd.transform(M, a0 * self.hist.xi)
-        self.level = RegionLevel(True, np.array([a0]), [fd.hertz_coefficients(a0, M)], 1.0,
-                                 Phi, [self.disk])
+        self.level = RegionLevel(
+            True, np.array([a0]), [fd.hertz_coefficients(a0, M)], 1.0, Phi, [self.disk]
+        )
         self.hist.P[0] = self.level.Phi @ self.level.coef
         self.check = check_level(self.level, a0, self.hist, 0, False)
         self.n, self.t = 0, 0.0
         self.tracks = [ev.Track([a0], [0.0])]
-        self.older = None                     # edges of level n-1 (same topology) or None
-        self.carry = None                     # secant slope / Jacobian of the topology
+        self.older = None  # edges of level n-1 (same topology) or None
+        self.carry = None  # secant slope / Jacobian of the topology
         self.events: list = []
-        self.per_step = {"equilibrium_error": [], "min_pressure": [], "min_gap": [],
-                         "residual": [], "iterations": [], "attempts": [], "unknowns": []}
+        self.per_step = {
+            "equilibrium_error": [],
+            "min_pressure": [],
+            "min_gap": [],
+            "residual": [],
+            "iterations": [],
+            "attempts": [],
+            "unknowns": [],
+        }
         self.per_step["equilibrium_error"].append(self.check.load_error)
         self.per_step["min_pressure"].append(self.check.min_pressure)
         self.per_step["min_gap"].append(self.check.min_gap)
         self.per_step["residual"].append(self.check.max_residual)
-        self.unresolved: list = []           # (t, relative violation) of UNRESOLVED steps
+        self.unresolved: list = []  # (t, relative violation) of UNRESOLVED steps
         self.topology_steps: dict[str, int] = {}
-        self.topology_wall: dict[str, float] = {}      # wall time of the steps [s]
+        self.topology_wall: dict[str, float] = {}  # wall time of the steps [s]
         self._t_step = 0.0
         self.cond_max = 1.0
 
@@ -168,14 +200,16 @@ class FastStepper:
     def system(self, central: bool, K: int) -> RegionSystem:
         key = (central, K)
         if key not in self._systems:
-            self._systems[key] = RegionSystem(self.a0, self.M, self.hist, self.thermal,
-                                              central, K, self.disk, self.annulus)
+            self._systems[key] = RegionSystem(
+                self.a0, self.M, self.hist, self.thermal, central, K, self.disk, self.annulus
+            )
         return self._systems[key]
 
     def _predicted_trial(self, t_n: float) -> ev.Trial:
         lev = self.level
-        x = np.array([predict_edge(tr, t_n, k == len(self.tracks) - 1)
-                      for k, tr in enumerate(self.tracks)])
+        x = np.array(
+            [predict_edge(tr, t_n, k == len(self.tracks) - 1) for k, tr in enumerate(self.tracks)]
+        )
         a_last = lev.edges[-1]
         # kept within [0.5, 1.2] x the last radius (large dt)
         x[-1] = min(max(x[-1], 0.5 * a_last), 1.2 * a_last, self.a_max)
@@ -187,7 +221,7 @@ class FastStepper:
         """Converged level on the trial's topology, or (None, reason)."""
         sysm = self.system(trial.central, trial.K)
         starts = [(trial.x, None if trial.fresh else self.carry)]
-        if not trial.fresh:                  # a stale carried model: restart from level n-1
+        if not trial.fresh:  # a stale carried model: restart from level n-1
             starts.append((self.level.edges.copy(), None))
         why = ""
         for x0, carry in starts:
@@ -210,12 +244,12 @@ class FastStepper:
             tr = [trial.tracks[k] for k in (i, j) if k >= 0]
             if any(len(t.values) < 2 for t in tr):
                 continue
-            w1 = (trial.tracks[j].values[-1] - (trial.tracks[i].values[-1] if i >= 0 else 0.0))
-            w0 = (trial.tracks[j].values[-2] - (trial.tracks[i].values[-2] if i >= 0 else 0.0))
+            w1 = trial.tracks[j].values[-1] - (trial.tracks[i].values[-1] if i >= 0 else 0.0)
+            w0 = trial.tracks[j].values[-2] - (trial.tracks[i].values[-2] if i >= 0 else 0.0)
             if w1 >= w0:
                 continue
             y1, y0 = w1 * w1, w0 * w0
-            steps_left = y1 / (y0 - y1)      # levels until the square width reaches zero
+            steps_left = y1 / (y0 - y1)  # levels until the square width reaches zero
             if best is None or steps_left < best[0]:
                 best = (steps_left, kind, i, j)
         if best is None:
@@ -250,7 +284,7 @@ class FastStepper:
             trial, name, r = ev.remove_feature(trial, kind, i, j)
             found.append((t_prev + frac * self.dt, name, r))
         seen: dict = {}
-        best = None                 # least violating solved candidate (see UNRESOLVED)
+        best = None  # least violating solved candidate (see UNRESOLVED)
         for attempt in range(MAX_ATTEMPTS):
             key = trial.key()
             seen[key] = seen.get(key, 0) + 1
@@ -262,7 +296,8 @@ class FastStepper:
                     f"fast: the contact region cycles at t = {t_n:.4g} ({'; '.join(tried)}): "
                     f"each topology violates the contact conditions of the other, which means "
                     f"the basis does not resolve the pressure there (rings = {self.M}; "
-                    f"try more)")
+                    f"try more)"
+                )
             lev, carry, sysm = self._solve(trial, hist_w)
             if lev is None:
                 tried.append(f"{topology(_region_of(trial))}: {carry}")
@@ -275,7 +310,7 @@ class FastStepper:
                 continue
             self.hist.store(n, lev)
             chk = check_level(lev, self.a0, self.hist, n, self.thermal)
-            p_tol = 1e-6 * 3.0 / (2 * math.pi * lev.a ** 2)
+            p_tol = 1e-6 * 3.0 / (2 * math.pi * lev.a**2)
             g_tol = max(1e-6 * 3.0 / (8.0 * self.a0), 10.0 * chk.max_residual)
             v = ev.find_violation(chk, p_tol, g_tol)
             if v is None:
@@ -293,8 +328,9 @@ class FastStepper:
         if best is not None and best[0] <= UNRESOLVED:
             self._accept_unresolved(n, best, found, solves0, MAX_ATTEMPTS)
             return
-        raise SolverError(f"fast: no admissible contact region at t = {t_n:.4g} "
-                          f"(tried {'; '.join(tried)})")
+        raise SolverError(
+            f"fast: no admissible contact region at t = {t_n:.4g} (tried {'; '.join(tried)})"
+        )
 
     def _accept_unresolved(self, n, best, found, solves0, attempts) -> None:
         """Accept the least violating candidate of a cycling step (see UNRESOLVED)."""
@@ -307,8 +343,9 @@ class FastStepper:
         if not (np.all(np.isfinite(lev.coef)) and np.isfinite(lev.d0)):
             raise SolverError(f"fast: non-finite solution at t = {n * self.dt:.4g}")
         if chk.min_gap < -1e-3 * 3.0 / (8.0 * self.a0):
-            raise SolverError(f"fast: interpenetration (gap {chk.min_gap:.3g}) "
-                              f"at t = {n * self.dt:.4g}")
+            raise SolverError(
+                f"fast: interpenetration (gap {chk.min_gap:.3g}) at t = {n * self.dt:.4g}"
+            )
         same = (lev.central, lev.edges.size) == (self.level.central, self.level.edges.size)
         self.events = _match_events(classify(self.level.region, lev.region), found)
         self.older = self.level.edges.copy() if same and not self.events else None
@@ -322,14 +359,19 @@ class FastStepper:
         self.cond_max = max(self.cond_max, float(np.linalg.cond(sysm.last_matrix)))
         name = topology(lev.region)
         self.topology_steps[name] = self.topology_steps.get(name, 0) + 1
-        self.topology_wall[name] = (self.topology_wall.get(name, 0.0)
-                                    + time.perf_counter() - self._t_step)
+        self.topology_wall[name] = (
+            self.topology_wall.get(name, 0.0) + time.perf_counter() - self._t_step
+        )
         ps = self.per_step
-        for key, val in (("equilibrium_error", chk.load_error), ("min_pressure",
-                         chk.min_pressure), ("min_gap", chk.min_gap),
-                         ("residual", chk.max_residual), ("attempts", attempts),
-                         ("unknowns", sysm.N + 1),
-                         ("iterations", sum(s.solves for s in self._systems.values()) - solves0)):
+        for key, val in (
+            ("equilibrium_error", chk.load_error),
+            ("min_pressure", chk.min_pressure),
+            ("min_gap", chk.min_gap),
+            ("residual", chk.max_residual),
+            ("attempts", attempts),
+            ("unknowns", sysm.N + 1),
+            ("iterations", sum(s.solves for s in self._systems.values()) - solves0),
+        ):
             ps[key].append(val)
 
     def temperature(self, radii: np.ndarray) -> np.ndarray:
@@ -347,8 +389,7 @@ class FastStepper:
             "radius_iterations_max": int(max(its, default=0)),
             "topology_steps": dict(self.topology_steps),
             "topology_wall_s": dict(self.topology_wall),
-            "annulus_steps": int(sum(v for k, v in self.topology_steps.items()
-                                     if "annul" in k)),
+            "annulus_steps": int(sum(v for k, v in self.topology_steps.items() if "annul" in k)),
             "ring_steps": int(sum(v for k, v in self.topology_steps.items() if "ring" in k)),
             "topology_attempts_max": int(max(ps["attempts"], default=1)),
             "unresolved_levels": [list(u) for u in self.unresolved],
@@ -382,14 +423,27 @@ def _match_events(net: list, found: list) -> list:
             best = min(cands, key=lambda f: abs(f[2] - r))
             pool.remove(best)
             out.append((best[0], kind, r))
-        else:                         # e.g. a merge read off two removals: the last time
+        else:  # e.g. a merge read off two removals: the last time
             out.append((max((f[0] for f in found), default=math.nan), kind, r))
     return out
 
 
-def solve_fast(a0, t_end, dt=None, rings=None, pressure_times=(), temperature_radii=(),
-               thermal=True, progress=None, xi_near=None, xi_far=None, xi_panel=None,
-               far_panel=5.0, tol=1e-10, **options) -> Result:
+def solve_fast(
+    a0,
+    t_end,
+    dt=None,
+    rings=None,
+    pressure_times=(),
+    temperature_radii=(),
+    thermal=True,
+    progress=None,
+    xi_near=None,
+    xi_far=None,
+    xi_panel=None,
+    far_panel=5.0,
+    tol=1e-10,
+    **options,
+) -> Result:
     """Fast scheme; see the module docstring.
 
     Extra options: ``xi_near`` (end of the history grid, default ``max(20, 6.5/sqrt(dt))``),
@@ -410,6 +464,18 @@ def solve_fast(a0, t_end, dt=None, rings=None, pressure_times=(), temperature_ra
     panel = xi_panel if xi_panel is not None else 12.0 / (a0 + rmax)
     xnear = xi_near if xi_near is not None else max(20.0, 6.5 / math.sqrt(dt))
     xfar = xi_far if xi_far is not None else DEFAULT_XI_FAR
-    stepper = FastStepper(a0, nsteps * dt, dt, M, radii, thermal, xnear, xfar, panel,
-                          far_panel, tol, None if xi_far is not None else FAR_XI_A)
+    stepper = FastStepper(
+        a0,
+        nsteps * dt,
+        dt,
+        M,
+        radii,
+        thermal,
+        xnear,
+        xfar,
+        panel,
+        far_panel,
+        tol,
+        None if xi_far is not None else FAR_XI_A,
+    )
     return stepping.run(stepper, "fast", a0, nsteps, dt, pressure_times, radii, progress)

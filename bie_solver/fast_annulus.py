@@ -18,6 +18,7 @@ in closed form (``int T_n(x) ln|y - x| / sqrt(1-x^2) dx = -(pi/n) T_n(y)``, ``n 
 ``-pi ln 2``, ``n = 0``).  Points outside ``[b, a]`` (gap checks) use dense Gauss-Chebyshev.
 Hankel transforms use dense Gauss-Chebyshev of the interpolated ``G``.
 """
+
 from __future__ import annotations
 
 import math
@@ -128,13 +129,14 @@ def elastic_inside(Q: int, a: float, b: float, r: np.ndarray, ell=None) -> np.nd
     lnrs = np.log(np.abs(R_ - S_))
     lnD = lnrs - np.log(np.abs(y[:, None] - x[None, :]))
     Rr = Lk - A * lnrs
-    W = _log_weights(Q, y)                          # (len(r), Q) acting on F = A G
+    W = _log_weights(Q, y)  # (len(r), Q) acting on F = A G
     # int G L / sqrt = int (A G) ln|y-x| + int G (A ln D + R)
     return (W * A + (np.pi / Q) * (A * lnD + Rr)) / np.pi
 
 
-def elastic_outside(Q: int, a: float, b: float, r: np.ndarray, Qf: int = 600,
-                    ell=None) -> np.ndarray:
+def elastic_outside(
+    Q: int, a: float, b: float, r: np.ndarray, Qf: int = 600, ell=None
+) -> np.ndarray:
     """Boussinesq displacement at ``r`` outside ``[b, a]`` (dense Gauss-Chebyshev)."""
     xf = cheb_nodes(Qf)
     sf = Map(a, b, ell).s(xf)

@@ -13,6 +13,7 @@ edges ``e`` (``(a,)`` or ``(b, a)``):
 The blocks hold only what does not depend on the edges (basis sizes, nodes, cached
 matrices), so one instance per basis size serves every level of a run.
 """
+
 from __future__ import annotations
 
 import math
@@ -32,7 +33,7 @@ class DiskBlock:
     def __init__(self, M: int):
         self.size = M
         self.w = fd.collocation_w(M)
-        self.rho = np.sqrt(1.0 - self.w ** 2)
+        self.rho = np.sqrt(1.0 - self.w**2)
         self.E1 = fd.elastic_inside(M, self.w)
         self.p0 = fd.p2k0(M)
 
@@ -65,20 +66,20 @@ class DiskBlock:
     def samples(self, e, c) -> tuple[np.ndarray, np.ndarray]:
         """``(r, p)``, ascending in ``r``, on 200 points uniform in ``w`` (the check grid)."""
         wfine = np.linspace(0.0, 1.0, 201)[1:][::-1]
-        return e[0] * np.sqrt(1 - wfine ** 2), fd.legendre_even(self.size, wfine) @ c / wfine
+        return e[0] * np.sqrt(1 - wfine**2), fd.legendre_even(self.size, wfine) @ c / wfine
 
     def load(self, e, c) -> float:
         """``2 pi int p r dr`` by Gauss-Legendre in ``w`` (independent of the load row)."""
         xg, wg = np.polynomial.legendre.leggauss(self.size + 4)
         wv, ww = (xg + 1) / 2, wg / 2
-        r = e[0] * np.sqrt(1 - wv ** 2)
+        r = e[0] * np.sqrt(1 - wv**2)
         return 2 * math.pi * e[0] ** 2 * np.sum(ww * fd.pressure(c, e[0], r) * wv)
 
     def midpoints(self, e) -> np.ndarray:
         """Radii between the collocation points (where the residual is checked)."""
         wc = self.w
         wm = np.concatenate([(wc[1:] + wc[:-1]) / 2, [wc[0] / 2, (1 + wc[-1]) / 2]])
-        return e[0] * np.sqrt(1 - wm ** 2)
+        return e[0] * np.sqrt(1 - wm**2)
 
     def elastic_inside_at(self, e, r) -> np.ndarray:
         w = np.sqrt(np.clip(1 - (np.asarray(r, float) / e[0]) ** 2, 0.0, 1.0))
@@ -93,7 +94,7 @@ class AnnulusBlock:
 
     def __init__(self, Q: int):
         if Q % 2:
-            Q += 1                         # even Q keeps collocation and quadrature apart
+            Q += 1  # even Q keeps collocation and quadrature apart
         self.size = Q
         self.xc = fa.colloc_nodes(Q)
         self.ep, self.em = fa.edge_rows(Q)
@@ -134,7 +135,7 @@ class AnnulusBlock:
     def samples(self, e, G) -> tuple[np.ndarray, np.ndarray]:
         mp = fa.Map(*self._abl(e))
         y = np.cos(np.linspace(0, np.pi, 203)[1:-1])
-        p = fa.interp_matrix(self.size, y) @ G / (np.sqrt(1 - y ** 2) * mp.ds(y))
+        p = fa.interp_matrix(self.size, y) @ G / (np.sqrt(1 - y**2) * mp.ds(y))
         return mp.s(y)[::-1], p[::-1]
 
     def load(self, e, G) -> float:

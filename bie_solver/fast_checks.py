@@ -5,6 +5,7 @@ The checks do not reuse the collocation system: the load is a separate quadratur
 pressure representation, the pressure is sampled on fine grids, and the gap and the
 residual of the contact equation are evaluated at points that are not collocation points.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -24,12 +25,12 @@ HOLE_SAMPLES = np.linspace(0.02, 0.98, 25)
 class LevelCheck:
     """Checks and samples of one level (dimensionless)."""
 
-    load_error: float          # |2 pi int p r dr - 1|
-    min_pressure: float        # over the fine samples of every interval
-    min_gap: float             # in the holes and outside
-    max_residual: float        # contact equation between the collocation points
-    p_samples: list            # per interval: (r, p)
-    gap_r: np.ndarray          # radii of the gap samples used for new contacts
+    load_error: float  # |2 pi int p r dr - 1|
+    min_pressure: float  # over the fine samples of every interval
+    min_gap: float  # in the holes and outside
+    max_residual: float  # contact equation between the collocation points
+    p_samples: list  # per interval: (r, p)
+    gap_r: np.ndarray  # radii of the gap samples used for new contacts
     gap: np.ndarray
 
     def as_tuple(self):
@@ -69,9 +70,16 @@ def check_level(lev: RegionLevel, a0: float, hist, n: int, thermal: bool) -> Lev
     rr = np.concatenate([ro, ri])
     ue = elastic_displacement(lev, rr)
     ut = hist.displacement(rr, n) if thermal else np.zeros(rr.size)
-    u = ue - ut - 3.0 / (8.0 * a0) * (lev.d0 - rr ** 2 / (2 * a0 ** 2))
-    gap, res = u[:ro.size], u[ro.size:]
+    u = ue - ut - 3.0 / (8.0 * a0) * (lev.d0 - rr**2 / (2 * a0**2))
+    gap, res = u[: ro.size], u[ro.size :]
     # new contacts are looked for in the holes and beyond the first tenth outside
     far = np.concatenate([np.ones(hole_r.size, bool), RHO_GAP > 1.05])
-    return LevelCheck(abs(load - 1.0), pmin, float(np.min(gap)), float(np.max(np.abs(res))),
-                      samples, ro[far], gap[far])
+    return LevelCheck(
+        abs(load - 1.0),
+        pmin,
+        float(np.min(gap)),
+        float(np.max(np.abs(res))),
+        samples,
+        ro[far],
+        gap[far],
+    )

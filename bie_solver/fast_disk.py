@@ -14,11 +14,12 @@ Three closed forms make it the natural basis (each checked against quadrature in
 The square-root edge coefficient (stress-intensity-like) of ``p = sum c_k phi_k`` is
 ``lim_{r->a} p w = sum_k c_k P_{2k}(0)``; the smooth-edge condition sets it to zero.
 """
+
 from __future__ import annotations
 
-import numpy as np
 from functools import lru_cache
 
+import numpy as np
 from scipy import special as sp
 
 
@@ -59,9 +60,14 @@ def elastic_outside(M: int, rho: np.ndarray) -> np.ndarray:
     rho = np.atleast_1d(np.asarray(rho, dtype=float))
     k = np.arange(M)[None, :]
     x = rho[:, None]
-    coef = ((-1.0) ** k * p2k0(M)[None, :] * (np.sqrt(np.pi) / 2) * sp.gamma(k + 0.5)
-            / (sp.gamma(0.5 - k) * sp.gamma(2 * k + 1.5)))
-    return coef * x ** (-(2 * k + 1)) * sp.hyp2f1(k + 0.5, k + 0.5, 2 * k + 1.5, 1.0 / x ** 2)
+    coef = (
+        (-1.0) ** k
+        * p2k0(M)[None, :]
+        * (np.sqrt(np.pi) / 2)
+        * sp.gamma(k + 0.5)
+        / (sp.gamma(0.5 - k) * sp.gamma(2 * k + 1.5))
+    )
+    return coef * x ** (-(2 * k + 1)) * sp.hyp2f1(k + 0.5, k + 0.5, 2 * k + 1.5, 1.0 / x**2)
 
 
 def transform(M: int, eta: np.ndarray) -> np.ndarray:
@@ -69,9 +75,9 @@ def transform(M: int, eta: np.ndarray) -> np.ndarray:
     shape ``(len(eta), M)``."""
     eta = np.atleast_1d(np.asarray(eta, dtype=float))
     sg = (-1.0) ** np.arange(M) * p2k0(M)
-    N = 2 * M - 1                           # highest order needed is 2M - 2
+    N = 2 * M - 1  # highest order needed is 2M - 2
     out = np.empty((eta.size, M))
-    big = eta > N + 5.0                     # upward recurrence is stable for x > n
+    big = eta > N + 5.0  # upward recurrence is stable for x > n
     x = eta[big]
     if x.size:
         res = np.empty((M, x.size))
@@ -145,7 +151,7 @@ def edge_coefficient(c: np.ndarray) -> float:
 
 def hertz_coefficients(a0: float, M: int) -> np.ndarray:
     """Hertz pressure ``3/(2 pi a0^2) sqrt(1 - r^2/a0^2)`` in the basis (exact)."""
-    p0 = 3.0 / (2 * np.pi * a0 ** 2)
+    p0 = 3.0 / (2 * np.pi * a0**2)
     c = np.zeros(M)
     c[0] = p0 / 3
     c[1] = 2 * p0 / 3

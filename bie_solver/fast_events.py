@@ -23,6 +23,7 @@ sqrt(b^2 - r^2) dr = 0`` gives ``b^2 = 3 e / c``).  A new contact starts on the 
 negative gap.  New edges then grow like ``sqrt(t - t_e)`` from the event radius, which the
 edge predictor uses for the following steps.
 """
+
 from __future__ import annotations
 
 import math
@@ -41,7 +42,7 @@ class Track:
 
     values: list = field(default_factory=list)
     times: list = field(default_factory=list)
-    birth: tuple | None = None          # (t_e, r_e) when born at an event
+    birth: tuple | None = None  # (t_e, r_e) when born at an event
 
 
 @dataclass
@@ -51,7 +52,7 @@ class Trial:
     central: bool
     x: np.ndarray
     tracks: list
-    fresh: bool = True                  # no Jacobian to carry over
+    fresh: bool = True  # no Jacobian to carry over
 
     @property
     def K(self) -> int:
@@ -65,13 +66,13 @@ class Trial:
 class Violation:
     """Where the trial level breaks a contact condition."""
 
-    what: str           # "pressure" or "gap"
-    index: int          # interval (pressure) or position in the sorted gap samples
-    lo: float           # zone where the quantity is negative [a_cr]
+    what: str  # "pressure" or "gap"
+    index: int  # interval (pressure) or position in the sorted gap samples
+    lo: float  # zone where the quantity is negative [a_cr]
     hi: float
-    value: float        # its most negative value
-    r: float            # where that is
-    at_left: bool = False     # the negative zone reaches the first / last sample
+    value: float  # its most negative value
+    r: float  # where that is
+    at_left: bool = False  # the negative zone reaches the first / last sample
     at_right: bool = False
 
 
@@ -84,8 +85,7 @@ def _zone(r: np.ndarray, v: np.ndarray, i: int) -> tuple[float, float]:
     while hi + 1 < v.size and v[hi + 1] < 0:
         hi += 1
     z1 = r[lo] if lo == 0 else r[lo - 1] - v[lo - 1] * (r[lo] - r[lo - 1]) / (v[lo] - v[lo - 1])
-    z2 = (r[hi] if hi + 1 == v.size else
-          r[hi] - v[hi] * (r[hi + 1] - r[hi]) / (v[hi + 1] - v[hi]))
+    z2 = r[hi] if hi + 1 == v.size else r[hi] - v[hi] * (r[hi + 1] - r[hi]) / (v[hi + 1] - v[hi])
     return float(z1), float(z2)
 
 
@@ -96,8 +96,9 @@ def find_violation(chk, p_tol: float, g_tol: float) -> Violation | None:
         i = int(np.argmin(p))
         if -p[i] / p_tol > score:
             z1, z2 = _zone(r, p, i)
-            worst = Violation("pressure", k, z1, z2, float(p[i]), float(r[i]),
-                              z1 <= r[0], z2 >= r[-1])
+            worst = Violation(
+                "pressure", k, z1, z2, float(p[i]), float(r[i]), z1 <= r[0], z2 >= r[-1]
+            )
             score = -p[i] / p_tol
     if chk.gap.size:
         order = np.argsort(chk.gap_r)
@@ -153,7 +154,7 @@ def open_separation(trial: Trial, v: Violation, t_e: float) -> tuple[Trial, str,
     w = RING_OPEN * 0.5 * (v.hi - v.lo)
     lo = max(c - w, r_in + 0.3 * (c - r_in))
     hi = min(c + w, r_out - 0.3 * (r_out - c))
-    pos = i_in + 1                              # the new edges follow r_in in x
+    pos = i_in + 1  # the new edges follow r_in in x
     t1, t2 = Track(birth=(t_e, c)), Track(birth=(t_e, c))
     xn = np.concatenate([x[:pos], [lo, hi], x[pos:]])
     tracks = trial.tracks[:pos] + [t1, t2] + trial.tracks[pos:]
@@ -165,8 +166,11 @@ def open_contact(trial: Trial, v: Violation, t_e: float) -> tuple[Trial, str, fl
     x = trial.x
     if not trial.central and v.lo <= 0.0:
         tr = Track(birth=(t_e, 0.0))
-        return Trial(True, np.concatenate([[max(v.hi, 1e-3 * x[0])], x]),
-                     [tr] + trial.tracks), "contact-appears", 0.0
+        return (
+            Trial(True, np.concatenate([[max(v.hi, 1e-3 * x[0])], x]), [tr] + trial.tracks),
+            "contact-appears",
+            0.0,
+        )
     c = 0.5 * (v.lo + v.hi)
     pos = int(np.searchsorted(x, c))
     t1, t2 = Track(birth=(t_e, c)), Track(birth=(t_e, c))
@@ -176,16 +180,21 @@ def open_contact(trial: Trial, v: Violation, t_e: float) -> tuple[Trial, str, fl
     if pos < x.size:
         hi = min(hi, x[pos] - 0.3 * (x[pos] - c))
     xn = np.concatenate([x[:pos], [lo, hi], x[pos:]])
-    return (Trial(trial.central, xn, trial.tracks[:pos] + [t1, t2] + trial.tracks[pos:]),
-            "contact-appears", float(c))
+    return (
+        Trial(trial.central, xn, trial.tracks[:pos] + [t1, t2] + trial.tracks[pos:]),
+        "contact-appears",
+        float(c),
+    )
 
 
 def features(trial: Trial) -> list[tuple[str, int, int]]:
     """Every interval and hole as (kind, first edge index, second edge index), with -1 for
     the axis; kinds "interval" and "hole".  Contact and holes alternate from the axis."""
     idx = [-1] + list(range(trial.x.size))
-    return [("interval" if (j % 2 == 0) == trial.central else "hole", idx[j], idx[j + 1])
-            for j in range(len(idx) - 1)]
+    return [
+        ("interval" if (j % 2 == 0) == trial.central else "hole", idx[j], idx[j + 1])
+        for j in range(len(idx) - 1)
+    ]
 
 
 def removable(trial: Trial) -> list[tuple[str, int, int]]:
@@ -198,7 +207,7 @@ def remove_feature(trial: Trial, kind: str, i: int, j: int) -> tuple[Trial, str,
     x = trial.x
     lo = 0.0 if i < 0 else float(x[i])
     mid = 0.5 * (lo + float(x[j]))
-    if i < 0:                                   # the central hole closes, or the disk goes
+    if i < 0:  # the central hole closes, or the disk goes
         keep = [k for k in range(x.size) if k != j]
         central = kind == "hole"
         name = "centre-closes" if kind == "hole" else "interval-vanishes"
@@ -208,8 +217,11 @@ def remove_feature(trial: Trial, kind: str, i: int, j: int) -> tuple[Trial, str,
         name = "interval-vanishes" if kind == "interval" else "merge"
     if not keep:
         raise ValueError("the last interval cannot vanish")
-    return (Trial(central, x[keep].copy(), [trial.tracks[k] for k in keep]), name,
-            0.0 if (i < 0 and kind == "hole") else mid)
+    return (
+        Trial(central, x[keep].copy(), [trial.tracks[k] for k in keep]),
+        name,
+        0.0 if (i < 0 and kind == "hole") else mid,
+    )
 
 
 def square_width(trial_x: np.ndarray, i: int, j: int) -> float:
@@ -217,8 +229,9 @@ def square_width(trial_x: np.ndarray, i: int, j: int) -> float:
     return (float(trial_x[j]) - lo) ** 2
 
 
-def collapsing(trial: Trial, prev_x: np.ndarray, older_x: np.ndarray | None,
-               predicted_x: np.ndarray):
+def collapsing(
+    trial: Trial, prev_x: np.ndarray, older_x: np.ndarray | None, predicted_x: np.ndarray
+):
     """Features whose square width, extrapolated linearly from the last two levels, reaches
     zero in this step: list of (fraction of the step at the crossing, kind, i, j), earliest
     first.  ``prev_x``/``older_x`` are the edges of levels n-1 and n-2 (same topology)."""
@@ -228,7 +241,7 @@ def collapsing(trial: Trial, prev_x: np.ndarray, older_x: np.ndarray | None,
     for kind, i, j in removable(trial):
         w1 = square_width(prev_x, i, j)
         w0 = square_width(older_x, i, j)
-        w_next = 2 * w1 - w0                   # linear in t: the sqrt(t_e - t) law
+        w_next = 2 * w1 - w0  # linear in t: the sqrt(t_e - t) law
         if w_next <= 0 < w1:
             out.append((w1 / (w1 - w_next), kind, i, j))
     return sorted(out)

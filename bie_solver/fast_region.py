@@ -9,6 +9,7 @@ other blocks' points through its exterior Boussinesq displacement and on every p
 through its Hankel transform (thermal operators).  The edge coefficients of all blocks,
 in the order of ``x``, vanish at the physical edges: one code path for every K.
 """
+
 from __future__ import annotations
 
 import math
@@ -63,8 +64,7 @@ def holes(central: bool, x: np.ndarray) -> list[tuple[float, float]]:
     """Gaps between intervals, the central hole ``(0, b)`` included; contact and holes
     alternate from the axis."""
     e = np.concatenate([[0.0], x])
-    return [(float(e[j]), float(e[j + 1])) for j in range(x.size)
-            if (j % 2 == 0) != central]
+    return [(float(e[j]), float(e[j + 1])) for j in range(x.size) if (j % 2 == 0) != central]
 
 
 def smallest_feature(central: bool, x: np.ndarray) -> float:
@@ -86,12 +86,12 @@ def hole_scaling(central: bool, x: np.ndarray) -> np.ndarray:
     g = np.ones(x.size)
     e = np.concatenate([[0.0], x])
     for k in range(x.size):
-        is_inner = (k % 2 == 0) != central        # edge k starts an interval
+        is_inner = (k % 2 == 0) != central  # edge k starts an interval
         if is_inner:
-            w = e[k + 1] - e[k]                   # the hole to its left
+            w = e[k + 1] - e[k]  # the hole to its left
             g[k] = 1.0 / (w if (k == 0 and not central) else math.sqrt(w))
             if k > 0:
-                g[k - 1] = 1.0 / math.sqrt(w)     # the outer edge across the gap
+                g[k - 1] = 1.0 / math.sqrt(w)  # the outer edge across the gap
     return g
 
 
@@ -103,7 +103,7 @@ class RegionLevel:
     edges: np.ndarray
     coefs: list
     d0: float
-    Phi: np.ndarray | None    # near-grid transform matrix (None: computed when stored)
+    Phi: np.ndarray | None  # near-grid transform matrix (None: computed when stored)
     blocks: list
 
     @property
@@ -134,20 +134,31 @@ class RegionLevel:
         return np.hstack([bk.transform(e, xi) for bk, e in zip(self.blocks, self.block_edges())])
 
     def transform(self, xi) -> np.ndarray:
-        return sum(bk.transform(e, xi) @ c
-                   for bk, e, c in zip(self.blocks, self.block_edges(), self.coefs))
+        return sum(
+            bk.transform(e, xi) @ c for bk, e, c in zip(self.blocks, self.block_edges(), self.coefs)
+        )
 
     def pressure(self, r) -> np.ndarray:
         r = np.asarray(r, float)
-        return sum(bk.pressure(e, c, r)
-                   for bk, e, c in zip(self.blocks, self.block_edges(), self.coefs))
+        return sum(
+            bk.pressure(e, c, r) for bk, e, c in zip(self.blocks, self.block_edges(), self.coefs)
+        )
 
 
 class RegionSystem:
     """Collocation system of one level on a region of fixed topology (``central``, K)."""
 
-    def __init__(self, a0: float, M: int, hist: fs.History, thermal: bool, central: bool,
-                 K: int, disk: DiskBlock, annulus: AnnulusBlock):
+    def __init__(
+        self,
+        a0: float,
+        M: int,
+        hist: fs.History,
+        thermal: bool,
+        central: bool,
+        K: int,
+        disk: DiskBlock,
+        annulus: AnnulusBlock,
+    ):
         self.a0, self.h, self.thermal, self.central, self.K = a0, hist, thermal, central, K
         self.blocks = ([disk] if central else [annulus]) + [annulus] * (K - 1)
         self.slices = edge_slices(central, K)
@@ -182,8 +193,9 @@ class RegionSystem:
     def _update_far(self, x) -> None:
         if not (self.thermal and self.h.xf.size):
             return
-        if self._far_at is not None and (np.max(np.abs(x - self._far_at))
-                                         <= FAR_REFRESH * smallest_feature(self.central, x)):
+        if self._far_at is not None and (
+            np.max(np.abs(x - self._far_at)) <= FAR_REFRESH * smallest_feature(self.central, x)
+        ):
             return
         J = sp.j0(np.outer(self.points(x), self.h.xf))
         self.Tfar = (J * self.h.wxaf) @ self.phi(x, self.h.xf)
@@ -219,12 +231,15 @@ class RegionSystem:
             else:
                 Tm = (sp.j0(np.outer(r, g.xi)) * g.wxa) @ self.phi(x, g.xi) + self.Tfar
         load = np.concatenate([bk.load_row(e) for bk, e in zip(self.blocks, self._edges(x))])
-        u, d0, self.last_matrix = fs.assemble_and_solve(self.a0, self.elastic(x), Tm, J,
-                                                        hist_w, r, load, self.hfar)
+        u, d0, self.last_matrix = fs.assemble_and_solve(
+            self.a0, self.elastic(x), Tm, J, hist_w, r, load, self.hfar
+        )
         self.solves += 1
-        coefs = [u[self.offsets[k]:self.offsets[k + 1]] for k in range(self.K)]
+        coefs = [u[self.offsets[k] : self.offsets[k + 1]] for k in range(self.K)]
         f = np.array([v for bk, c in zip(self.blocks, coefs) for v in bk.edge_values(c)])
-        return f * hole_scaling(self.central, x), RegionLevel(self.central, x.copy(), coefs, d0, Phi, self.blocks)
+        return f * hole_scaling(self.central, x), RegionLevel(
+            self.central, x.copy(), coefs, d0, Phi, self.blocks
+        )
 
 
 class TrialGrid:
@@ -275,13 +290,20 @@ def find_edges(system: RegionSystem, hist_w, x0, jac, a_max: float, tol: float):
 
     if not admissible(x0):
         raise fs.SolverError(f"fast: region guess {tuple(x0)} is not ordered in (0, {a_max:.3g}]")
-    return fs.newton_broyden(lambda y: system.solve(y, hist_w), x0, jac, name="region",
-                             coords="edges", admissible=admissible,
-                             region="ordered edges in (0, a_max]",
-                             fd_step=lambda y: 1e-6 * (min(np.min(np.diff(np.r_[0.0, y])),
-                                                           y[-1]) + 1e-3 * y[-1]),
-                             limit=region_limit, scale=lambda y: y[-1],
-                             tol=tol, max_iter=80)
+    return fs.newton_broyden(
+        lambda y: system.solve(y, hist_w),
+        x0,
+        jac,
+        name="region",
+        coords="edges",
+        admissible=admissible,
+        region="ordered edges in (0, a_max]",
+        fd_step=lambda y: 1e-6 * (min(np.min(np.diff(np.r_[0.0, y])), y[-1]) + 1e-3 * y[-1]),
+        limit=region_limit,
+        scale=lambda y: y[-1],
+        tol=tol,
+        max_iter=80,
+    )
 
 
 class _ScalarStep:

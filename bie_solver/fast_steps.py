@@ -3,6 +3,7 @@ solve and the edge searches (secant for a lone disk, Newton-Broyden for any regi
 
 See :mod:`bie_solver.fast` for the design.  Everything here is dimensionless.
 """
+
 from __future__ import annotations
 
 import math
@@ -27,14 +28,15 @@ class History:
     few trial radii is below 1e-8 relative), so the trials cost only the near grid.
     """
 
-    def __init__(self, a0, dt, nsteps, xi_near, xi_far, panel, want_temperature,
-                 far_panel=5.0, far_xa=None):
+    def __init__(
+        self, a0, dt, nsteps, xi_near, xi_far, panel, want_temperature, far_panel=5.0, far_xa=None
+    ):
         self.far_panel = far_panel
         self.xi, self.wq = hk.xi_grid(xi_near, panel)
         self.panel = panel
         self.C, self.B = hk.lag_weights(self.xi, dt, nsteps, "erfc")
         self.cut = hk.cutoffs(self.C)
-        self.wxa = self.wq * self.xi * self.C[0] * THERM   # current-interval factor
+        self.wxa = self.wq * self.xi * self.C[0] * THERM  # current-interval factor
         self.dt, self.xi_near, self.xi_far = dt, xi_near, xi_far
         self.far_xa = far_xa
         self.want_T = want_temperature
@@ -90,8 +92,9 @@ class History:
     def temperature(self, n, radii):
         J = hk.history(self.Ce, self.Be, self.cute, self.P, n) + self.Ce[0] * self.P[n]
         near = sp.j0(np.outer(radii, self.xi)) @ (self.wq * J)
-        far = sp.j0(np.outer(radii, self.xf)) @ (self.wf * (self.Cef * self.Pf
-                                                            + self.Bef * self.Pf_prev))
+        far = sp.j0(np.outer(radii, self.xf)) @ (
+            self.wf * (self.Cef * self.Pf + self.Bef * self.Pf_prev)
+        )
         return (8.0 / 3.0) * (near + far)
 
     def displacement(self, r, n):
@@ -110,7 +113,7 @@ def assemble_and_solve(a0, E, Tm, J, hist_w, r, load, hfar):
     rhs = np.zeros(n + 1)
     A[:n, :n] = E - Tm
     A[:n, n] = -3.0 / (8.0 * a0)
-    rhs[:n] = -3.0 * r ** 2 / (16.0 * a0 ** 3)
+    rhs[:n] = -3.0 * r**2 / (16.0 * a0**3)
     if J is not None:
         rhs[:n] += J @ hist_w + hfar
     A[n, :n] = load
@@ -149,16 +152,30 @@ def find_radius(step, hist_w, a_pred, slope, a_max, tol):
             raise SolverError(f"fast: edge search left (0, {a_max:.3g}] (trial a = {a2!r})")
         a2 = min(max(a2, 0.5 * a1), 1.5 * a1, a_max)
         if it >= 40:
-            raise SolverError(f"fast: edge search did not converge (a = {a1:.6g}, "
-                              f"edge coefficient {f1:.3g})")
+            raise SolverError(
+                f"fast: edge search did not converge (a = {a1:.6g}, edge coefficient {f1:.3g})"
+            )
         f2, lev2 = step.solve(a2, hist_w)
         it += 1
         slope = (f2 - f1) / (a2 - a1)
         a1, f1, lev1 = a2, f2, lev2
 
 
-def newton_broyden(solve, x0, jac, *, name: str, coords: str, admissible, region: str,
-                   fd_step, limit, scale, tol: float, max_iter: int):
+def newton_broyden(
+    solve,
+    x0,
+    jac,
+    *,
+    name: str,
+    coords: str,
+    admissible,
+    region: str,
+    fd_step,
+    limit,
+    scale,
+    tol: float,
+    max_iter: int,
+):
     """Damped Newton-Broyden iteration on the edge coefficients ``f(x) = 0`` of a region.
 
     Shared by the annulus (two edges) and the disk-plus-ring (three edges) searches.  A
@@ -205,7 +222,7 @@ def newton_broyden(solve, x0, jac, *, name: str, coords: str, admissible, region
         fn, levn = solve(xn)
         it += 1
         if np.linalg.norm(fn) > np.linalg.norm(f) and not fresh:
-            jac = fd_jacobian(x, f)      # stale Broyden model: rebuild
+            jac = fd_jacobian(x, f)  # stale Broyden model: rebuild
             fresh = True
             continue
         s = xn - x

@@ -18,6 +18,7 @@ by Gauss-Legendre in ``s``.  Every weight of lag ``L >= 1`` carries the factor
 how many leading xi nodes are nonzero, so a history sum over ``n`` steps costs
 ``O(K sqrt(n))`` multiply-adds instead of ``O(K n)``.
 """
+
 from __future__ import annotations
 
 import math
@@ -27,9 +28,9 @@ import numpy as np
 from scipy import special as sp
 
 _SQPI = math.sqrt(math.pi)
-_NSER = 40          # terms of the small-argument series (W < 2: terms < 4^k / k!, no loss)
+_NSER = 40  # terms of the small-argument series (W < 2: terms < 4^k / k!, no loss)
 _WSER = 2.0
-_DROP = 41.4        # xi^2 (t - tau) beyond which a past interval's weight is dropped (1e-18)
+_DROP = 41.4  # xi^2 (t - tau) beyond which a past interval's weight is dropped (1e-18)
 
 
 @lru_cache(maxsize=32)
@@ -37,8 +38,9 @@ def _leggauss(n):
     return np.polynomial.legendre.leggauss(n)
 
 
-def xi_grid(xi_max: float, panel: float, order: int = 10,
-            start: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+def xi_grid(
+    xi_max: float, panel: float, order: int = 10, start: float = 0.0
+) -> tuple[np.ndarray, np.ndarray]:
     """Composite Gauss-Legendre nodes and weights on ``[start, xi_max]``.
 
     Parameters
@@ -85,15 +87,15 @@ def erfc_moments(xi: np.ndarray, u: float) -> tuple[np.ndarray, np.ndarray]:
     E1 = np.empty_like(W)
     small = W < _WSER
     Ws = W[small]
-    E0[small] = u - (4 / _SQPI) * xi[small] * u ** 1.5 * _series(Ws, 3)
-    E1[small] = u * u / 2 - (4 / _SQPI) * xi[small] * u ** 2.5 * _series(Ws, 5)
+    E0[small] = u - (4 / _SQPI) * xi[small] * u**1.5 * _series(Ws, 3)
+    E1[small] = u * u / 2 - (4 / _SQPI) * xi[small] * u**2.5 * _series(Ws, 5)
     Wl = W[~small]
     xl = xi[~small]
     ex = np.exp(-Wl * Wl) / (2 * _SQPI)
     S1 = Wl * Wl * sp.erfc(Wl) / 2 - Wl * ex + sp.erf(Wl) / 4
-    S3 = Wl ** 4 * sp.erfc(Wl) / 4 - (Wl ** 3 / 2 + 0.75 * Wl) * ex + 3 * sp.erf(Wl) / 16
-    E0[~small] = 2 * S1 / xl ** 2
-    E1[~small] = 2 * S3 / xl ** 4
+    S3 = Wl**4 * sp.erfc(Wl) / 4 - (Wl**3 / 2 + 0.75 * Wl) * ex + 3 * sp.erf(Wl) / 16
+    E0[~small] = 2 * S1 / xl**2
+    E1[~small] = 2 * S3 / xl**4
     return E0, E1
 
 
@@ -106,7 +108,7 @@ def erf_moments(xi: np.ndarray, u: float) -> tuple[np.ndarray, np.ndarray]:
     small = W < _WSER
     # (1/xi^2)(2/sqrt(pi)) int_0^W s^2 exp(-s^2) ds, series sum (-1)^k W^{2k+3}/(k!(2k+3))
     acc = _alternating(W[small], lambda k: 2 * k + 3)
-    G1[small] = (2 / _SQPI) * xi[small] * u ** 1.5 * acc
+    G1[small] = (2 / _SQPI) * xi[small] * u**1.5 * acc
     Wl = W[~small]
     G1[~small] = (sp.erf(Wl) / 2 - Wl * np.exp(-Wl * Wl) / _SQPI) / xi[~small] ** 2
     return G0, G1
@@ -152,8 +154,8 @@ def lag_weights(xi: np.ndarray, dt: float, nsteps: int, kind: str = "erfc") -> n
         M0, M1 = erfc_moments(xi, dt)
     else:
         M0, M1 = erf_moments(xi, dt)
-    A[0] = M0 - M1 / dt            # hat (dt - v)/dt
-    B[0] = M1 / dt                 # hat v/dt
+    A[0] = M0 - M1 / dt  # hat (dt - v)/dt
+    B[0] = M1 / dt  # hat v/dt
     for L in range(1, nsteps + 1):
         # beyond xi^2 L dt = 41.4 every kernel is below exp(-41.4) = 1e-18 of its peak
         k = int(np.searchsorted(xi, math.sqrt(_DROP / (L * dt))))
@@ -188,7 +190,7 @@ def history(C: np.ndarray, B: np.ndarray, cut: np.ndarray, P: np.ndarray, n: int
         if k == 0:
             break
         out[:k] += C[L, :k] * P[n - L, :k]
-    k = cutoffs(B[n - 1:n])[0]
+    k = cutoffs(B[n - 1 : n])[0]
     if k:
         out[:k] += B[n - 1, :k] * P[0, :k]
     return out

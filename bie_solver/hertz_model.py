@@ -84,6 +84,7 @@ transient's time scale only (the kernel is integrated exactly); the cost is ``O(
 Temperatures are only available at ``r = 0`` (other radii would need a Hankel transform per
 history interval); other radii are rejected with :class:`InputError`.
 """
+
 from __future__ import annotations
 
 import math
@@ -126,7 +127,7 @@ def steady_radius_hertz_shape(a0: float, beta: float = BETA) -> float:
     """Steady radius of the model: root of ``1/a^3 - 2/(beta a^2) = 1/a0^3`` (units a_cr)."""
     a0 = _check_pos("a0", a0, allow_inf=True)
     c = 2.0 / beta
-    inv3 = 0.0 if math.isinf(a0) else a0 ** -3
+    inv3 = 0.0 if math.isinf(a0) else a0**-3
     # x = 1/a:  x^2 (x - c) = a0^-3 has one root x > c; x = c + 1/a0 overshoots
     if inv3 == 0.0:
         return 1.0 / c
@@ -161,8 +162,9 @@ def _psi(a: np.ndarray, u: np.ndarray) -> np.ndarray:
     uu = np.where(pos, u, 1.0)
     m = a * a / (4.0 * uu)
     sm = np.sqrt(m)
-    val = uu * (1.0 - math.sqrt(math.pi) * erf(sm) / (3.0 * sm) - np.exp(-m) / 3.0
-                + m * exp1(m) / 3.0)
+    val = uu * (
+        1.0 - math.sqrt(math.pi) * erf(sm) / (3.0 * sm) - np.exp(-m) / 3.0 + m * exp1(m) / 3.0
+    )
     return np.where(pos, val, 0.0)
 
 
@@ -175,7 +177,7 @@ def _gauss(n: int = 48):
 def theta_center_constant(a: float, t) -> np.ndarray:
     """Closed-form ``Theta(0, t)`` for a radius held constant at ``a`` (reference)."""
     t = np.asarray(t, float)
-    return 12.0 * a ** -2 * _psi(np.asarray(a, float), t)
+    return 12.0 * a**-2 * _psi(np.asarray(a, float), t)
 
 
 def temperature_center_constant(a: float, t) -> np.ndarray:
@@ -185,8 +187,9 @@ def temperature_center_constant(a: float, t) -> np.ndarray:
 
 # h(y) = (1 - (2/y) F(y/2)) / y^2 = sum_{n>=1} (-1)^(n+1) y^(2n-2) / (2^n (2n+1)!!), entire;
 # 15 terms reach 1e-17 for y <= 1.  H: coefficients of its integral in y, divided by y.
-_H_COEF = np.array([(-1) ** (n + 1) / (2.0 ** n * np.prod(np.arange(3, 2 * n + 2, 2.0)))
-                    for n in range(1, 16)])
+_H_COEF = np.array(
+    [(-1) ** (n + 1) / (2.0**n * np.prod(np.arange(3, 2 * n + 2, 2.0))) for n in range(1, 16)]
+)
 _HI_COEF = _H_COEF / np.arange(1, 2 * len(_H_COEF), 2)
 
 
@@ -214,7 +217,7 @@ def chi_center(lam) -> np.ndarray:
     if big.any():
         yb = 1.0 / np.where(np.isinf(lam[big]), np.inf, lam[big])
         yb = np.where(np.isfinite(yb), yb, 0.0)
-        out[big] = math.pi ** 1.5 / 8.0 - _series_tail(yb)
+        out[big] = math.pi**1.5 / 8.0 - _series_tail(yb)
     small = (~big) & (lam > 0)
     if small.any():
         x, w = _gauss()
@@ -244,7 +247,7 @@ def _moments(u_hi: np.ndarray, u_lo: np.ndarray, q: float) -> np.ndarray:
 
 def _product_trapezoid(t: np.ndarray, k: int, r_nodes: np.ndarray, q: float) -> float:
     """``∫_0^{t_k} (t_k - tau)^q R(tau) dtau`` with ``R`` linear between the nodes ``t[:k+1]``."""
-    u = t[k] - t[:k + 1]
+    u = t[k] - t[: k + 1]
     u_hi, u_lo = u[:-1], u[1:]
     h = u_hi - u_lo
     m0 = _moments(u_hi, u_lo, q)
@@ -265,16 +268,15 @@ def theta_center(t: np.ndarray, a: np.ndarray) -> np.ndarray:
     """
     out = np.zeros(len(t))
     for k in range(1, len(t)):
-        ak, ai = a[k], a[:k + 1]
-        u = t[k] - t[:k + 1]
+        ak, ai = a[k], a[: k + 1]
+        u = t[k] - t[: k + 1]
         su = np.sqrt(np.where(u > 0, u, 1.0))
         e_i = np.where(u > 0, erf(ai / (2.0 * su)), 1.0)
         e_k = np.where(u > 0, erf(ak / (2.0 * su)), 1.0)
-        smooth = 12.0 * (ai ** -2 - ak ** -2)
-        r2 = 12.0 * math.sqrt(math.pi) * (ai ** -3 * e_i - ak ** -3 * e_k)
-        trap = float(np.sum(0.5 * (smooth[:-1] + smooth[1:]) * np.diff(t[:k + 1])))
-        out[k] = (float(theta_center_constant(ak, t[k])) + trap
-                  - _product_trapezoid(t, k, r2, 0.5))
+        smooth = 12.0 * (ai**-2 - ak**-2)
+        r2 = 12.0 * math.sqrt(math.pi) * (ai**-3 * e_i - ak**-3 * e_k)
+        trap = float(np.sum(0.5 * (smooth[:-1] + smooth[1:]) * np.diff(t[: k + 1])))
+        out[k] = float(theta_center_constant(ak, t[k])) + trap - _product_trapezoid(t, k, r2, 0.5)
     return out
 
 
@@ -287,13 +289,12 @@ def temperature_center(t: np.ndarray, a: np.ndarray) -> np.ndarray:
     ``tau = t``) by the product trapezoid rule with the ``(t - tau)^(-1/2)`` factor exact.
     """
     out = np.zeros(len(t))
-    c = 4.0 / math.pi ** 1.5
+    c = 4.0 / math.pi**1.5
     for k in range(1, len(t)):
-        ak, ai = a[k], a[:k + 1]
-        su = np.sqrt(t[k] - t[:k + 1])
-        r = c * (ai ** -2 * _j_kernel(su / ai) - ak ** -2 * _j_kernel(su / ak))
-        out[k] = (float(temperature_center_constant(ak, t[k])[0])
-                  + _product_trapezoid(t, k, r, -0.5))
+        ak, ai = a[k], a[: k + 1]
+        su = np.sqrt(t[k] - t[: k + 1])
+        r = c * (ai**-2 * _j_kernel(su / ai) - ak**-2 * _j_kernel(su / ak))
+        out[k] = float(temperature_center_constant(ak, t[k])[0]) + _product_trapezoid(t, k, r, -0.5)
     return out
 
 
@@ -312,8 +313,9 @@ def _checked_inputs(a0, t_end, dt, temperature_radii, pressure_times):
     radii = tuple(float(r) for r in temperature_radii)
     for r in radii:
         if r != 0.0:
-            raise InputError(f"temperature_radii: the Hertz-shape model gives T at r = 0 only, "
-                             f"got {r!r}")
+            raise InputError(
+                f"temperature_radii: the Hertz-shape model gives T at r = 0 only, got {r!r}"
+            )
     ptimes = tuple(float(x) for x in pressure_times)
     for x in ptimes:
         if not (0.0 <= x <= t_end):
@@ -321,16 +323,16 @@ def _checked_inputs(a0, t_end, dt, temperature_radii, pressure_times):
     return a0, t_end, dt, radii, ptimes
 
 
-def _new_radius(x: float, a_k: float, h: float, rhs: float, coef: float,
-                tn: float) -> tuple[float, int]:
+def _new_radius(
+    x: float, a_k: float, h: float, rhs: float, coef: float, tn: float
+) -> tuple[float, int]:
     """Safeguarded Newton for ``a_{k+1}`` from the start ``x``: the root of
     ``x^-3 - rhs - coef A^-4 Omega(A, h)``, ``A = (a_k + x) / 2``; returns ``(x, iterations)``."""
     for it in range(1, 60):
         am_ = 0.5 * (a_k + x)
         om = float(_omega(np.array(am_), np.array(h)))
-        res = x ** -3 - rhs - coef * am_ ** -4 * om
-        dres = -3.0 * x ** -4 - coef * 0.5 * (-4.0 * am_ ** -5 * om
-                                                + am_ ** -4 * _domega_da(am_, h))
+        res = x**-3 - rhs - coef * am_**-4 * om
+        dres = -3.0 * x**-4 - coef * 0.5 * (-4.0 * am_**-5 * om + am_**-4 * _domega_da(am_, h))
         step = res / dres
         x_new = x - step
         if not (0.0 < x_new < 2.0 * a_k):
@@ -354,16 +356,16 @@ def _radius_history(t: np.ndarray, a0: float, beta: float, progress) -> tuple:
     n = len(t) - 1
     a = np.empty(n + 1)
     a[0] = a0
-    mid = np.empty(n)      # frozen radius of each interval
+    mid = np.empty(n)  # frozen radius of each interval
     coef = 8.0 / beta
-    inv_a0 = a0 ** -3
+    inv_a0 = a0**-3
     newton_total, newton_max = 0, 0
     for k in range(n):
         tn = t[k + 1]
         h = tn - t[k]
         if k:
             am = mid[:k]
-            hist = float(np.sum(am ** -4 * (_omega(am, tn - t[:k]) - _omega(am, tn - t[1:k + 1]))))
+            hist = float(np.sum(am**-4 * (_omega(am, tn - t[:k]) - _omega(am, tn - t[1 : k + 1]))))
         else:
             hist = 0.0
         # start: linear extrapolation (the initial slope on the first step), kept in
@@ -386,13 +388,22 @@ def _hertz_profiles(t: np.ndarray, a: np.ndarray, ptimes) -> dict:
     for tp in ptimes:
         j = int(np.argmin(np.abs(t - tp)))
         r = np.linspace(0.0, a[j], 101)
-        pressure[tp] = (r, 3.0 / (2.0 * math.pi * a[j] ** 2)
-                        * np.sqrt(np.clip(1.0 - (r / a[j]) ** 2, 0.0, None)))
+        pressure[tp] = (
+            r,
+            3.0 / (2.0 * math.pi * a[j] ** 2) * np.sqrt(np.clip(1.0 - (r / a[j]) ** 2, 0.0, None)),
+        )
     return pressure
 
 
-def hertz_shape(a0: float, t_end: float, dt: float | None = None, temperature_radii=(),
-                pressure_times=(), beta: float = BETA, progress=None) -> Result:
+def hertz_shape(
+    a0: float,
+    t_end: float,
+    dt: float | None = None,
+    temperature_radii=(),
+    pressure_times=(),
+    beta: float = BETA,
+    progress=None,
+) -> Result:
     """Solve the Hertz-shape model for ``a(t)``, ``Delta0(t)`` and ``T(0, t)``.
 
     Parameters
@@ -425,8 +436,7 @@ def hertz_shape(a0: float, t_end: float, dt: float | None = None, temperature_ra
         ``radius_iterations`` and ``radius_iterations_max`` (Newton iterations).
     """
     wall0 = time.perf_counter()
-    a0, t_end, dt, radii, ptimes = _checked_inputs(a0, t_end, dt, temperature_radii,
-                                                   pressure_times)
+    a0, t_end, dt, radii, ptimes = _checked_inputs(a0, t_end, dt, temperature_radii, pressure_times)
     t = _time_grid(t_end, dt)
     n = len(t) - 1
     a, newton_total, newton_max = _radius_history(t, a0, beta, progress)
@@ -435,8 +445,25 @@ def hertz_shape(a0: float, t_end: float, dt: float | None = None, temperature_ra
     pressure = _hertz_profiles(t, a, ptimes)
     if not (np.all(np.isfinite(a)) and np.all(np.isfinite(delta0))):
         raise SolverError("hertz_shape: non-finite values in the solution")
-    stats = {"wall_s": time.perf_counter() - wall0, "steps": n, "rings": 0, "unknowns": 1,
-             "solves": newton_total, "radius_iterations": newton_total,
-             "radius_iterations_max": newton_max, "dt": float(t[1] - t[0]), "beta": beta}
-    return Result(method="hertz_shape", a0=a0, t=t, a=a, b=np.zeros(n + 1), delta0=delta0,
-                  temperature=temperature, pressure=pressure, stats=stats)
+    stats = {
+        "wall_s": time.perf_counter() - wall0,
+        "steps": n,
+        "rings": 0,
+        "unknowns": 1,
+        "solves": newton_total,
+        "radius_iterations": newton_total,
+        "radius_iterations_max": newton_max,
+        "dt": float(t[1] - t[0]),
+        "beta": beta,
+    }
+    return Result(
+        method="hertz_shape",
+        a0=a0,
+        t=t,
+        a=a,
+        b=np.zeros(n + 1),
+        delta0=delta0,
+        temperature=temperature,
+        pressure=pressure,
+        stats=stats,
+    )

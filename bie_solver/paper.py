@@ -28,6 +28,7 @@ Defaults: ``rings = 40``, ``dt = 0.01`` (the step is adjusted down so that whole
 at ``t_end``).  The scheme is first order in time; a0 = 5 with 300 steps to t = 2 has
 0.39% error in a(t = 2) against tests/data/bie_reference_a0_5.json (docs/methods.md).
 """
+
 from __future__ import annotations
 
 import math
@@ -64,11 +65,10 @@ __all__ = [
 
 DEFAULT_DT = 0.01
 DEFAULT_RINGS = 40
-MAX_STEPS = 20000            #: beyond this the O(steps^2) history is impractical
-_T_FACTOR = 2.0 / (3.0 * np.pi ** 1.5)   # T = _T_FACTOR * sum p d
-_OPTIONS = ("check", "extra_rings", "intervals", "max_iter", "max_regrid",
-            "thermal_snapshots")
-_MAX_GRIDS = 4               # grids kept (a regrid revisits the last few widths)
+MAX_STEPS = 20000  #: beyond this the O(steps^2) history is impractical
+_T_FACTOR = 2.0 / (3.0 * np.pi**1.5)  # T = _T_FACTOR * sum p d
+_OPTIONS = ("check", "extra_rings", "intervals", "max_iter", "max_regrid", "thermal_snapshots")
+_MAX_GRIDS = 4  # grids kept (a regrid revisits the last few widths)
 
 
 class _Grid:
@@ -83,9 +83,12 @@ class _Grid:
         if thermal:
             M = M - C_T * disp_ring_matrix(self.mids, self.edges, 0.0, dt)
         self.M = M
-        self.profile = -alpha * self.mids ** 2 / (2.0 * a0 * a0)
-        self.temp_now = (_T_FACTOR * temp_ring_matrix(t_radii, self.edges, 0.0, dt)
-                         if (thermal and len(t_radii)) else None)
+        self.profile = -alpha * self.mids**2 / (2.0 * a0 * a0)
+        self.temp_now = (
+            _T_FACTOR * temp_ring_matrix(t_radii, self.edges, 0.0, dt)
+            if (thermal and len(t_radii))
+            else None
+        )
         # Hankel-rule matrices of this grid: ring transforms and J0 at the midpoints
         self.edge_matrix = hist.edge_matrix(self.edges) if (thermal and hist is not None) else None
         self.field = hist.field_matrix(self.mids) if (thermal and hist is not None) else None
@@ -130,8 +133,9 @@ class PaperOptions:
 def _check_options(options: dict) -> None:
     unknown = set(options) - set(_OPTIONS)
     if unknown:
-        raise InputError(f"unknown option(s) for method 'paper': {sorted(unknown)}; "
-                         f"allowed: {sorted(_OPTIONS)}")
+        raise InputError(
+            f"unknown option(s) for method 'paper': {sorted(unknown)}; allowed: {sorted(_OPTIONS)}"
+        )
 
 
 def paper_options(rings: int | None, thermal: bool, options: dict) -> PaperOptions:
@@ -161,11 +165,14 @@ def paper_options(rings: int | None, thermal: bool, options: dict) -> PaperOptio
     if intervals not in ("end", "centred"):
         raise InputError(f"intervals must be 'end' or 'centred', got {intervals!r}")
     return PaperOptions(
-        rings=n, extra_rings=int(options.get("extra_rings", max(3, n // 10))),
+        rings=n,
+        extra_rings=int(options.get("extra_rings", max(3, n // 10))),
         max_iter=int(options.get("max_iter", 60)),
         max_regrid=int(options.get("max_regrid", 8)),
-        check=bool(options.get("check", False)), intervals=intervals,
-        thermal_snapshots=bool(options.get("thermal_snapshots", False)) and thermal)
+        check=bool(options.get("check", False)),
+        intervals=intervals,
+        thermal_snapshots=bool(options.get("thermal_snapshots", False)) and thermal,
+    )
 
 
 class PaperLevel:
@@ -230,8 +237,15 @@ class PaperStepper:
     (of the last step), ``counters``, ``hist`` (:class:`HankelHistory` or None).
     """
 
-    def __init__(self, a0: float, t_end: float, steps: int, opts: PaperOptions,
-                 thermal: bool, temperature_radii=()):
+    def __init__(
+        self,
+        a0: float,
+        t_end: float,
+        steps: int,
+        opts: PaperOptions,
+        thermal: bool,
+        temperature_radii=(),
+    ):
         self.a0, self.opts, self.thermal, self.steps = a0, opts, thermal, steps
         self.dt = t_end / steps
         self.times = np.linspace(0.0, t_end, steps + 1)
@@ -243,16 +257,30 @@ class PaperStepper:
         self.t_radii = np.asarray(temperature_radii, dtype=float)
         n, radii = opts.rings, self.t_radii
         a_max = max(1.3 * a0 * opts.n_total / n, float(radii.max()) if radii.size else 0.0)
-        self.hist = (HankelHistory(self.dt, steps, a_max, temperature=bool(radii.size),
-                                   offset=self.dt - self.dt_now) if thermal else None)
-        self._t_field = (self.hist.field_matrix(radii)
-                         if (self.hist is not None and radii.size) else None)
+        self.hist = (
+            HankelHistory(
+                self.dt, steps, a_max, temperature=bool(radii.size), offset=self.dt - self.dt_now
+            )
+            if thermal
+            else None
+        )
+        self._t_field = (
+            self.hist.field_matrix(radii) if (self.hist is not None and radii.size) else None
+        )
         self._grids: OrderedDict = OrderedDict()
-        self.counters = {"solves": 0, "radius_iterations": 0, "radius_iterations_max": 0,
-                         "regrids": 0, "matrix_builds": 0, "fallbacks": 0,
-                         "regrid_cycles": 0, "regrid_unsettled": 0, "condition_max": 0.0}
+        self.counters = {
+            "solves": 0,
+            "radius_iterations": 0,
+            "radius_iterations_max": 0,
+            "regrids": 0,
+            "matrix_builds": 0,
+            "fallbacks": 0,
+            "regrid_cycles": 0,
+            "regrid_unsettled": 0,
+            "condition_max": 0.0,
+        }
         self.checks: dict = {"equilibrium": [], "p_min": [], "gap_min": [], "iterations": []}
-        self._extremes = [0.0, np.inf, np.inf]     # equilibrium max, p min, gap min
+        self._extremes = [0.0, np.inf, np.inf]  # equilibrium max, p min, gap min
         self.thermal_term: dict = {}
         self._hertz = None
         self._hist_now = None
@@ -269,10 +297,18 @@ class PaperStepper:
         snapshot and the heat of the first half step of centred intervals."""
         if self._hertz is None:
             o = self.opts
-            g0 = _Grid(self.a0 / o.rings, o.n_total, self.dt_now, self.alpha, self.a0,
-                       False, None, ())
-            res0 = solve_contact(g0.M, g0.profile, g0.area, self.alpha,
-                                 np.arange(o.n_total) < o.rings, step=0, max_iter=o.max_iter)
+            g0 = _Grid(
+                self.a0 / o.rings, o.n_total, self.dt_now, self.alpha, self.a0, False, None, ()
+            )
+            res0 = solve_contact(
+                g0.M,
+                g0.profile,
+                g0.area,
+                self.alpha,
+                np.arange(o.n_total) < o.rings,
+                step=0,
+                max_iter=o.max_iter,
+            )
             self._hertz = (g0, res0.p, o.rings)
         return self._hertz
 
@@ -280,11 +316,14 @@ class PaperStepper:
         key = float(h)
         o, hist = self.opts, self.hist
         if hist is not None and h * o.n_total > hist.a_max:
-            raise SolverError(f"contact radius {h * o.rings:.4g} grew beyond the range prepared "
-                              f"for the Hankel history (a_max = {hist.a_max:.4g})")
+            raise SolverError(
+                f"contact radius {h * o.rings:.4g} grew beyond the range prepared "
+                f"for the Hankel history (a_max = {hist.a_max:.4g})"
+            )
         if key not in self._grids:
-            self._grids[key] = _Grid(h, o.n_total, self.dt_now, self.alpha, self.a0,
-                                     self.thermal, hist, self.t_radii)
+            self._grids[key] = _Grid(
+                h, o.n_total, self.dt_now, self.alpha, self.a0, self.thermal, hist, self.t_radii
+            )
             self.counters["matrix_builds"] += 1
             if len(self._grids) > _MAX_GRIDS:
                 self._grids.popitem(last=False)
@@ -299,9 +338,10 @@ class PaperStepper:
             f += C_T * hist_now
         active0 = (g.mids > region[0]) & (g.mids < region[1])
         if not active0.any():
-            active0[:self.opts.rings] = True
-        res = solve_contact(g.M, f, g.area, self.alpha, active0, step=step,
-                            max_iter=self.opts.max_iter)
+            active0[: self.opts.rings] = True
+        res = solve_contact(
+            g.M, f, g.area, self.alpha, active0, step=step, max_iter=self.opts.max_iter
+        )
         self.counters["fallbacks"] += int(res.fallback)
         return res, hist_now
 
@@ -321,21 +361,23 @@ class PaperStepper:
             idx = np.flatnonzero(res.active)
             outer = int(idx.max()) + 1
             if outer == o.n_total:
-                raise SolverError(f"contact reached the last candidate ring at step {step} "
-                                  f"(t = {self.times[step]:.4g}); increase extra_rings")
+                raise SolverError(
+                    f"contact reached the last candidate ring at step {step} "
+                    f"(t = {self.times[step]:.4g}); increase extra_rings"
+                )
             a_new = outer * g.h
             region = (g.edges[int(idx.min())], a_new)
             if outer == o.rings:
                 break
             key = round(a_new, 12)
-            if key in visited:        # the widths cycle: accept the last solve
+            if key in visited:  # the widths cycle: accept the last solve
                 c["regrid_cycles"] += 1
                 break
             visited.add(key)
             c["regrids"] += 1
             a_try = a_new
         else:
-            c["regrid_unsettled"] += 1    # accepted with outer ring != n (rare)
+            c["regrid_unsettled"] += 1  # accepted with outer ring != n (rare)
         return g, res, float(region[0]), a_new, hist_now, iters
 
     def _record(self, g: _Grid, res: ActiveSetResult, iters: int) -> None:
@@ -353,8 +395,12 @@ class PaperStepper:
         ex = self._extremes
         ex[0], ex[1], ex[2] = max(ex[0], eq), min(ex[1], pmin), min(ex[2], gmin)
         if self.opts.check:
-            for key, val in (("equilibrium", eq), ("p_min", pmin), ("gap_min", gmin),
-                             ("iterations", iters)):
+            for key, val in (
+                ("equilibrium", eq),
+                ("p_min", pmin),
+                ("gap_min", gmin),
+                ("iterations", iters),
+            ):
                 self.checks[key].append(val)
 
     # ---------------------------------------------------------------------- the step
@@ -371,7 +417,7 @@ class PaperStepper:
         # ring-quantised: an event is known only to the level at which it shows
         t_step = float(self.times[step])
         self.events = [(t_step, kind, r) for kind, r in classify(self.level.region, new.region)]
-        if self.t_radii.size:       # before the push: the history excludes this step
+        if self.t_radii.size:  # before the push: the history excludes this step
             cur = g.temp_now @ p if self.thermal else np.zeros(self.t_radii.size)
             past = self.hist.temperature(self.t_radii, self._t_field) if self.thermal else 0.0
             self._temp = cur + past
@@ -387,29 +433,43 @@ class PaperStepper:
         if self.opts.thermal_snapshots and self.n > 0:
             g, p_all, m = self.level.rings()
             # total minus elastic part of M p, plus the history, times c_T
-            u_now = ring_displacement(g.mids[:m, None], g.edges[None, :-1],
-                                      g.edges[None, 1:]) @ p_all - g.M[:m] @ p_all
-            self.thermal_term[tp] = (g.mids[:m].tolist(),
-                                     (u_now + C_T * self._hist_now[:m]).tolist())
+            u_now = (
+                ring_displacement(g.mids[:m, None], g.edges[None, :-1], g.edges[None, 1:]) @ p_all
+                - g.M[:m] @ p_all
+            )
+            self.thermal_term[tp] = (
+                g.mids[:m].tolist(),
+                (u_now + C_T * self._hist_now[:m]).tolist(),
+            )
         return r, p
 
     def temperature(self, radii) -> np.ndarray:
         """``T(r, t) / T0`` at the current level, for the radii given at construction."""
         radii = np.asarray(radii, dtype=float)
         if radii.shape != self.t_radii.shape or np.any(radii != self.t_radii):
-            raise ValueError(f"the paper stepper was built for temperature radii "
-                             f"{self.t_radii.tolist()}, asked for {radii.tolist()}")
+            raise ValueError(
+                f"the paper stepper was built for temperature radii "
+                f"{self.t_radii.tolist()}, asked for {radii.tolist()}"
+            )
         return self._temp
 
     def stats(self) -> dict:
         """Cost counters and checks (see :func:`solve_paper`)."""
         o = self.opts
-        out = dict(steps=self.steps, rings=o.rings, unknowns=o.rings + 1, dt=self.dt,
-                   extra_rings=o.extra_rings, c_T=C_T, intervals=o.intervals,
-                   xi_nodes=int(self.hist.xi.size) if self.hist is not None else 0,
-                   equilibrium_residual_max=self._extremes[0],
-                   pressure_min=self._extremes[1], gap_min=self._extremes[2],
-                   **self.counters)
+        out = dict(
+            steps=self.steps,
+            rings=o.rings,
+            unknowns=o.rings + 1,
+            dt=self.dt,
+            extra_rings=o.extra_rings,
+            c_T=C_T,
+            intervals=o.intervals,
+            xi_nodes=int(self.hist.xi.size) if self.hist is not None else 0,
+            equilibrium_residual_max=self._extremes[0],
+            pressure_min=self._extremes[1],
+            gap_min=self._extremes[2],
+            **self.counters,
+        )
         if o.check:
             out["checks"] = self.checks
         if o.thermal_snapshots:
@@ -417,9 +477,17 @@ class PaperStepper:
         return out
 
 
-def solve_paper(a0: float, t_end: float, dt: float | None = None, rings: int | None = None,
-                pressure_times=(), temperature_radii=(), thermal: bool = True,
-                progress: Callable | None = None, **options) -> Result:
+def solve_paper(
+    a0: float,
+    t_end: float,
+    dt: float | None = None,
+    rings: int | None = None,
+    pressure_times=(),
+    temperature_radii=(),
+    thermal: bool = True,
+    progress: Callable | None = None,
+    **options,
+) -> Result:
     """Solve the contact problem by the paper's piecewise-constant scheme.
 
     Parameters
@@ -464,12 +532,24 @@ def solve_paper(a0: float, t_end: float, dt: float | None = None, rings: int | N
     _check_options(options)
     steps = max(1, math.ceil(t_end / (DEFAULT_DT if dt is None else float(dt)) - 1e-9))
     if steps > MAX_STEPS:
-        raise InputError(f"dt too small for method 'paper': t_end/dt = {steps} steps > "
-                         f"{MAX_STEPS} (the history sum costs O(steps^2))")
-    stepper = PaperStepper(a0, t_end, steps, paper_options(rings, thermal, options), thermal,
-                           temperature_radii)
-    res = stepping.run(stepper, "paper", a0, steps, stepper.dt, pressure_times,
-                       temperature_radii, progress, t_end=t_end)
+        raise InputError(
+            f"dt too small for method 'paper': t_end/dt = {steps} steps > "
+            f"{MAX_STEPS} (the history sum costs O(steps^2))"
+        )
+    stepper = PaperStepper(
+        a0, t_end, steps, paper_options(rings, thermal, options), thermal, temperature_radii
+    )
+    res = stepping.run(
+        stepper,
+        "paper",
+        a0,
+        steps,
+        stepper.dt,
+        pressure_times,
+        temperature_radii,
+        progress,
+        t_end=t_end,
+    )
     res.stats["wall_s"] = time.perf_counter() - wall0
     res.stats["cpu_s"] = time.process_time() - cpu0
     return res

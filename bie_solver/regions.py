@@ -9,9 +9,10 @@ Topology events are named by :data:`EVENT_KINDS`; :func:`classify` reads them of
 consecutive regions by matching intervals that overlap.  The FE package keeps its own copy
 of this convention (the two solvers do not import each other; docs/regions.md).
 """
+
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 

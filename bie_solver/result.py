@@ -1,4 +1,5 @@
 """Result container shared by every scheme of :mod:`bie_solver`."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -18,6 +19,7 @@ class Stats(dict):
             if isinstance(v, (list, tuple, np.ndarray)) and len(v) > self.SHOWN:
                 return f"<{len(v)} values>"
             return repr(v)
+
         return "{" + ", ".join(f"{k!r}: {short(v)}" for k, v in self.items()) + "}"
 
 
@@ -71,13 +73,17 @@ class Result:
     def __post_init__(self):
         self.stats = Stats(self.stats)
         # the names both solvers share (fem_reference has the same); the former names stay
-        for common, former in (("iterations", "radius_iterations"),
-                               ("iterations_max", "radius_iterations_max")):
+        for common, former in (
+            ("iterations", "radius_iterations"),
+            ("iterations_max", "radius_iterations_max"),
+        ):
             if former in self.stats and common not in self.stats:
                 self.stats[common] = self.stats[former]
         if self.regions is None:
-            self.regions = [((0.0, float(a)),) if b <= 0 else ((float(b), float(a)),)
-                            for a, b in zip(self.a, self.b)]
+            self.regions = [
+                ((0.0, float(a)),) if b <= 0 else ((float(b), float(a)),)
+                for a, b in zip(self.a, self.b)
+            ]
 
     def to_json(self) -> dict:
         """Serialisable dict following the ``--json`` contract (docs/index.md, "Results")."""
@@ -93,10 +99,15 @@ class Result:
             "delta0": self.delta0.tolist(),
             "T_center": self.temperature[0.0].tolist() if 0.0 in self.temperature else None,
             "temperature": {repr(float(r)): v.tolist() for r, v in self.temperature.items()},
-            "pressure": {repr(float(tp)): {"r": rp[0].tolist(), "p": rp[1].tolist()}
-                         for tp, rp in self.pressure.items()},
-            "stats": {k: (v.item() if hasattr(v, "item") else
-                          [list(e) for e in v] if k == "events" else v)
-                      for k, v in self.stats.items()},
+            "pressure": {
+                repr(float(tp)): {"r": rp[0].tolist(), "p": rp[1].tolist()}
+                for tp, rp in self.pressure.items()
+            },
+            "stats": {
+                k: (
+                    v.item() if hasattr(v, "item") else [list(e) for e in v] if k == "events" else v
+                )
+                for k, v in self.stats.items()
+            },
         }
         return out

@@ -46,6 +46,7 @@ see ``tests/test_bie_steady.py``).  Measured: ``Lambda_1 = 2.0061190(3)``,
 ``beta = 1.5660051``, ``p(0) = 1.90857 P / (pi a^2)``; a collocation variant
 (:func:`eigenvalue_collocation`) converges to the same digits.
 """
+
 from __future__ import annotations
 
 import math
@@ -92,7 +93,7 @@ def _check_n(n) -> int:
 def boussinesq_psi(k: int, r) -> np.ndarray:
     """``E[psi_k](r) = ∫∫ psi_k / rho dA`` on the unit disk, ``0 <= r <= 1`` (closed form)."""
     v = np.sqrt(np.clip(1.0 - np.asarray(r, float) ** 2, 0.0, None))
-    return np.pi ** 2 * eval_legendre(2 * k, 0.0) ** 2 * eval_legendre(2 * k, v)
+    return np.pi**2 * eval_legendre(2 * k, 0.0) ** 2 * eval_legendre(2 * k, v)
 
 
 def log_potential_psi(k: int, r) -> np.ndarray:
@@ -104,8 +105,11 @@ def log_potential_psi(k: int, r) -> np.ndarray:
 def _log_potential_v(k: int, v: np.ndarray) -> np.ndarray:
     if k == 0:
         return 2.0 * np.pi * (np.log1p(v) - v)
-    return (-np.pi / (k * (2 * k + 1) * (4 * k + 1))
-            * (2 * k * eval_legendre(2 * k + 1, v) + (2 * k + 1) * eval_legendre(2 * k - 1, v)))
+    return (
+        -np.pi
+        / (k * (2 * k + 1) * (4 * k + 1))
+        * (2 * k * eval_legendre(2 * k + 1, v) + (2 * k + 1) * eval_legendre(2 * k - 1, v))
+    )
 
 
 @lru_cache(maxsize=16)
@@ -116,7 +120,7 @@ def _tables(n: int):
     v, w = 0.5 * (x + 1.0), 0.5 * w
     k = np.arange(n + 1)
     p0 = eval_legendre(2 * k, 0.0)
-    d = np.pi ** 2 * p0 ** 2 / (4 * k + 1)
+    d = np.pi**2 * p0**2 / (4 * k + 1)
     lg = np.column_stack([_log_potential_v(int(j), v) for j in k])
     test = np.vstack([eval_legendre(2 * int(j), v) for j in k])
     b = (test * w) @ lg
@@ -176,8 +180,7 @@ def critical_eigenpair(n: int | None = None) -> EigenPair:
     lam = float(ev[i].real)
     c = vec[:, i].real
     c = c / (2.0 * np.pi * c[0])  # load: ∫∫ psi_n dA = 2 pi delta_n0
-    return EigenPair(lam=lam, beta=math.pi / lam, p_center=float(np.pi * c.sum()),
-                     coefficients=c)
+    return EigenPair(lam=lam, beta=math.pi / lam, p_center=float(np.pi * c.sum()), coefficients=c)
 
 
 def critical_eigenvalue(n: int | None = None) -> float:
@@ -205,14 +208,15 @@ def eigenvalue_collocation(n: int) -> float:
     n = _check_n(n)
     k = np.arange(n + 1)
     v = np.cos((2 * k + 1) * np.pi / (4 * (n + 1)))
-    e_mat = np.column_stack([np.pi ** 2 * eval_legendre(2 * j, 0.0) ** 2
-                             * eval_legendre(2 * j, v) for j in k])
+    e_mat = np.column_stack(
+        [np.pi**2 * eval_legendre(2 * j, 0.0) ** 2 * eval_legendre(2 * j, v) for j in k]
+    )
     l_mat = np.column_stack([_log_potential_v(int(j), v) for j in k])
     a_mat = np.zeros((n + 2, n + 2))
     m_mat = np.zeros((n + 2, n + 2))
-    a_mat[:n + 1, :n + 1], a_mat[:n + 1, n + 1] = e_mat, -1.0
-    a_mat[n + 1, :n + 1] = eval_legendre(2 * k, 0.0)
-    m_mat[:n + 1, :n + 1] = l_mat
+    a_mat[: n + 1, : n + 1], a_mat[: n + 1, n + 1] = e_mat, -1.0
+    a_mat[n + 1, : n + 1] = eval_legendre(2 * k, 0.0)
+    m_mat[: n + 1, : n + 1] = l_mat
     ev = linalg.eigvals(a_mat, -m_mat)
     with np.errstate(invalid="ignore"):
         ok = np.isfinite(ev) & (np.abs(ev.imag) < 1e-9 * np.abs(ev)) & (ev.real > 0)
@@ -223,7 +227,7 @@ def _coefficients(a: float, a0: float, n: int, beta: float) -> np.ndarray:
     """``c_n`` of the unit-disk pressure for contact radius ``a`` (any edge behaviour)."""
     d, b, _, f = _tables(n)
     lam = math.pi * a / beta
-    kappa = 3.0 * math.pi * a ** 3 / (8.0 * a0 ** 3) if math.isfinite(a0) else 0.0
+    kappa = 3.0 * math.pi * a**3 / (8.0 * a0**3) if math.isfinite(a0) else 0.0
     c0 = 1.0 / (2.0 * math.pi)
     k_mat = np.diag(d[1:]) + lam * b[1:, 1:]
     rhs = -lam * b[1:, 0] * c0 - kappa * f[1:]
@@ -238,7 +242,7 @@ def _sigma(a: float, a0: float, n: int, beta: float) -> float:
 
 def _unit_pressure(c: np.ndarray, rho: np.ndarray) -> np.ndarray:
     """Smooth-edge part of ``sum c_n P_{2n}(v) / v`` at ``rho = r / a`` in [0, 1]."""
-    v = np.sqrt(np.clip(1.0 - rho ** 2, 0.0, None))
+    v = np.sqrt(np.clip(1.0 - rho**2, 0.0, None))
     series = np.zeros(2 * len(c) - 1)
     series[::2] = c
     q = npleg.legval(v, series)
@@ -301,8 +305,9 @@ def steady_radius(a0: float, n: int | None = None, beta: float = BETA_ROUNDED) -
     return _steady(x, _check_n(n), float(beta))[0]
 
 
-def steady_pressure(a0: float, n: int | None = None, points: int = 201,
-                    beta: float = BETA_ROUNDED) -> tuple[np.ndarray, np.ndarray]:
+def steady_pressure(
+    a0: float, n: int | None = None, points: int = 201, beta: float = BETA_ROUNDED
+) -> tuple[np.ndarray, np.ndarray]:
     """Steady pressure profile for ``a0``.
 
     Returns
@@ -317,4 +322,4 @@ def steady_pressure(a0: float, n: int | None = None, points: int = 201,
         raise InputError(f"points must be an integer >= 2, got {points!r}")
     a, c = _steady(x, _check_n(n), float(beta))
     rho = np.linspace(0.0, 1.0, points)
-    return a * rho, _unit_pressure(c, rho) / a ** 2
+    return a * rho, _unit_pressure(c, rho) / a**2

@@ -21,6 +21,7 @@ level when given), the output arrays, pressure snapshots (at the level nearest e
 requested time, ties to the earlier level, in ascending time), temperatures, events and
 the progress callback ``progress(step, t, a)``.
 """
+
 from __future__ import annotations
 
 import time
@@ -37,9 +38,17 @@ def _snapshot(level, n_r: int = 401):
     return rr, level.pressure(rr)
 
 
-def run(stepper, method: str, a0: float, nsteps: int, dt: float, pressure_times=(),
-        temperature_radii=(), progress: Callable | None = None,
-        t_end: float | None = None) -> Result:
+def run(
+    stepper,
+    method: str,
+    a0: float,
+    nsteps: int,
+    dt: float,
+    pressure_times=(),
+    temperature_radii=(),
+    progress: Callable | None = None,
+    t_end: float | None = None,
+) -> Result:
     """Advance ``stepper`` by ``nsteps`` levels of width ``dt`` and build the Result.
 
     Parameters
@@ -75,8 +84,9 @@ def run(stepper, method: str, a0: float, nsteps: int, dt: float, pressure_times=
     temps = {r: np.zeros(nsteps + 1) for r in radii}
     # nearest level by distance (argmin: ties to the earlier level, times past the end to
     # the last level), in ascending time so the stored dict is ordered
-    snaps_at = {tp: int(np.argmin(np.abs(t - tp)))
-                for tp in sorted({float(x) for x in pressure_times})}
+    snaps_at = {
+        tp: int(np.argmin(np.abs(t - tp))) for tp in sorted({float(x) for x in pressure_times})
+    }
     snapshot = getattr(stepper, "snapshot", None)
     pressure: dict = {}
     regions = []
@@ -104,5 +114,15 @@ def run(stepper, method: str, a0: float, nsteps: int, dt: float, pressure_times=
     stats = {"wall_s": time.perf_counter() - t0, "steps": nsteps, "dt": dt}
     stats.update(stepper.stats())
     stats["events"] = [(float(te), kind, float(r)) for te, kind, r in events]
-    return Result(method=method, a0=a0, t=t, a=a, b=b, delta0=d0, temperature=temps,
-                  pressure=pressure, stats=stats, regions=regions)
+    return Result(
+        method=method,
+        a0=a0,
+        t=t,
+        a=a,
+        b=b,
+        delta0=d0,
+        temperature=temps,
+        pressure=pressure,
+        stats=stats,
+        regions=regions,
+    )

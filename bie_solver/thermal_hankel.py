@@ -13,6 +13,7 @@ both kernels decay like ``exp(-xi^2 u1)``, so a fixed composite Gauss-Legendre r
 ``[0, sqrt(46 / dt)]`` is accurate to about 1e-12; the pressure of each past step is stored
 only through ``xi p^`` on that rule, whatever ring grid it lived on.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -31,7 +32,7 @@ def h_fun(w):
     ws = w[s]
     w2 = ws * ws
     # w erfc(w) = w - (2/sqrt(pi)) (w^2 - w^4/3 + w^6/10 - w^8/42 + ...)
-    out[s] = w2 / 2 - (2 / _SQRT_PI) * ws ** 3 * (1 / 3 - w2 / 15 + w2 * w2 / 70 - w2 ** 3 / 378)
+    out[s] = w2 / 2 - (2 / _SQRT_PI) * ws**3 * (1 / 3 - w2 / 15 + w2 * w2 / 70 - w2**3 / 378)
     wl = w[~s]
     out[~s] = wl * wl * erfc(wl) / 2 - wl * np.exp(-wl * wl) / (2 * _SQRT_PI) + erf(wl) / 4
     return out
@@ -92,14 +93,15 @@ class HankelHistory:
         time levels, as in the paper's ``t_jl^± = (l - j ± 1/2) dt``).
     """
 
-    def __init__(self, dt: float, n_steps: int, a_max: float, temperature: bool = False,
-                 offset: float = 0.0):
+    def __init__(
+        self, dt: float, n_steps: int, a_max: float, temperature: bool = False, offset: float = 0.0
+    ):
         self.dt = float(dt)
         self.a_max = float(a_max)
         self.offset = float(offset)
         # the shortest past interval starts at u = dt - offset: it sets the xi range
         self.xi, self.w = xi_rule(dt - self.offset, a_max)
-        lag = np.arange(1, n_steps + 1)[:, None] * dt - self.offset   # u1 for lags 1..n_steps
+        lag = np.arange(1, n_steps + 1)[:, None] * dt - self.offset  # u1 for lags 1..n_steps
         self._kd = kernel_disp(self.xi[None, :], lag, lag + dt) * self.w
         self._kt = (kernel_temp(self.xi[None, :], lag, lag + dt) * self.w) if temperature else None
         self._q = np.zeros((n_steps, self.xi.size))
@@ -114,17 +116,20 @@ class HankelHistory:
         """
         self._q0 = np.asarray(p, dtype=float) @ self.edge_matrix(edges)
         n_steps = self._q.shape[0]
-        t_lv = np.arange(1, n_steps + 1)[:, None] * self.dt       # levels t_1 .. t_n
+        t_lv = np.arange(1, n_steps + 1)[:, None] * self.dt  # levels t_1 .. t_n
         u1 = np.maximum(t_lv - duration, 0.0)
         self._kd0 = kernel_disp(self.xi[None, :], u1, t_lv) * self.w
-        self._kt0 = (kernel_temp(self.xi[None, :], u1, t_lv) * self.w
-                     if self._kt is not None else None)
+        self._kt0 = (
+            kernel_temp(self.xi[None, :], u1, t_lv) * self.w if self._kt is not None else None
+        )
 
     def edge_matrix(self, edges: np.ndarray) -> np.ndarray:
         """``E[i] = xi p^`` of unit pressure on ring ``[edges[i], edges[i+1]]`` (cache per grid)."""
         edges = np.asarray(edges, dtype=float)
         if edges.max() > self.a_max * (1 + 1e-12):
-            raise ValueError(f"ring radius {edges.max()} beyond the Hankel rule's a_max {self.a_max}")
+            raise ValueError(
+                f"ring radius {edges.max()} beyond the Hankel rule's a_max {self.a_max}"
+            )
         aj = edges[:, None] * j1(self.xi[None, :] * edges[:, None])
         return np.diff(aj, axis=0)
 
@@ -148,10 +153,10 @@ class HankelHistory:
         self.count += 1
 
     def _spectrum(self, kern: np.ndarray, kern0: np.ndarray | None) -> np.ndarray:
-        l = self.count            # history for the next time level t_{l+1}: lags 1..l
+        l = self.count  # history for the next time level t_{l+1}: lags 1..l
         out = np.zeros(self.xi.size)
         if l:
-            out += np.einsum("jx,jx->x", self._q[:l], kern[l - 1::-1][:l])
+            out += np.einsum("jx,jx->x", self._q[:l], kern[l - 1 :: -1][:l])
         if self._q0 is not None:
             out += self._q0 * kern0[l]
         return out
@@ -159,11 +164,11 @@ class HankelHistory:
     def displacement(self, r: np.ndarray, field: np.ndarray | None = None) -> np.ndarray:
         """``sum_j sum_i p_ij c_ij(r)`` over the stored steps at the next time level."""
         f = self.field_matrix(r) if field is None else field
-        return f @ self._spectrum(self._kd, getattr(self, '_kd0', None))
+        return f @ self._spectrum(self._kd, getattr(self, "_kd0", None))
 
     def temperature(self, r: np.ndarray, field: np.ndarray | None = None) -> np.ndarray:
         """History part of ``T(r) / T0`` at the next time level."""
         if self._kt is None:
             raise ValueError("HankelHistory built without temperature kernels")
         f = self.field_matrix(r) if field is None else field
-        return f @ self._spectrum(self._kt, getattr(self, '_kt0', None))
+        return f @ self._spectrum(self._kt, getattr(self, "_kt0", None))

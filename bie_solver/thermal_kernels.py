@@ -32,6 +32,7 @@ A disk ``|s| < a`` then gives ``∫_0^{2 pi} W(rho_exit(phi)) dphi`` for ``r <= 
 ``∫ [W(rho_far) - W(rho_near)] dphi`` for ``r > a``; a ring is the difference of two disks.
 The constant far-field value of ``W`` is subtracted analytically to avoid cancellation.
 """
+
 from __future__ import annotations
 
 from functools import lru_cache
@@ -39,16 +40,24 @@ from functools import lru_cache
 import numpy as np
 from scipy.special import erfcx, i0e, i1e
 
-__all__ = ["phi", "psi", "disp_coefficient", "temp_coefficient", "disp_disk", "temp_disk",
-           "disp_ring_matrix", "temp_ring_matrix"]
+__all__ = [
+    "phi",
+    "psi",
+    "disp_coefficient",
+    "temp_coefficient",
+    "disp_disk",
+    "temp_disk",
+    "disp_ring_matrix",
+    "temp_ring_matrix",
+]
 
 _SQRT_PI = np.sqrt(np.pi)
-_Y_SERIES = 4.0           # Psi by its power series below this argument
-_N_OCT = 30               # Chebyshev octaves [4 * 2^k, 4 * 2^(k+1)], k < _N_OCT
+_Y_SERIES = 4.0  # Psi by its power series below this argument
+_N_OCT = 30  # Chebyshev octaves [4 * 2^k, 4 * 2^(k+1)], k < _N_OCT
 _CHEB_DEG = 24
 
 
-_PHI_ASYM = np.array([1.0, 0.75, 1.40625, 4.1015625, 16.1501884])   # coefficients of x^-k
+_PHI_ASYM = np.array([1.0, 0.75, 1.40625, 4.1015625, 16.1501884])  # coefficients of x^-k
 _PHI_X_ASYM = 2000.0
 
 
@@ -66,8 +75,9 @@ def phi(x):
     out[small] = i0e(z) - i1e(z)
     xb = x[~small]
     ib = 1.0 / xb
-    out[~small] = np.polynomial.polynomial.polyval(ib, np.concatenate([[0.0], _PHI_ASYM])) \
-        / np.sqrt(np.pi * xb)
+    out[~small] = np.polynomial.polynomial.polyval(
+        ib, np.concatenate([[0.0], _PHI_ASYM])
+    ) / np.sqrt(np.pi * xb)
     return out
 
 
@@ -75,7 +85,7 @@ def _series_coeffs(nterms: int = 48) -> np.ndarray:
     """Coefficients ``e_n`` with ``E(y) = ∫_0^y (Phi(x) - 1) dx / x = sum_n e_n y^n``."""
     t, out = 1.0, np.zeros(nterms + 1)
     for n in range(1, nterms + 1):
-        t *= (0.5 + n) / ((1.0 + n) * n)          # t_n = (3/2)_n / ((2)_n n!)
+        t *= (0.5 + n) / ((1.0 + n) * n)  # t_n = (3/2)_n / ((2)_n n!)
         out[n] = t * (-1.0) ** n / n
     return out
 
@@ -99,7 +109,7 @@ def _psi_asym(y):
 def _psi_table():
     """Chebyshev coefficients of ``y^(3/2) Psi(y)`` per octave in ``ln y`` and ``C_Psi``."""
     gx, gw = np.polynomial.legendre.leggauss(40)
-    lo = np.log(_Y_SERIES) + np.log(2.0) * np.arange(_N_OCT)        # octave lower ends (ln y)
+    lo = np.log(_Y_SERIES) + np.log(2.0) * np.arange(_N_OCT)  # octave lower ends (ln y)
     hi = lo + np.log(2.0)
     y_top = np.exp(hi[-1])
 
@@ -113,11 +123,13 @@ def _psi_table():
     octave = integral(lo, hi)
     psi_hi = _psi_asym(y_top) + np.concatenate([np.cumsum(octave[::-1])[::-1][1:], [0.0]])
     k = np.arange(_CHEB_DEG)
-    xc = np.cos(np.pi * (k + 0.5) / _CHEB_DEG)                      # Chebyshev nodes
+    xc = np.cos(np.pi * (k + 0.5) / _CHEB_DEG)  # Chebyshev nodes
     s_nodes = 0.5 * (lo + hi)[:, None] + 0.5 * (hi - lo)[:, None] * xc[None, :]
     psi_nodes = psi_hi[:, None] + integral(s_nodes, np.broadcast_to(hi[:, None], s_nodes.shape))
     g = np.exp(1.5 * s_nodes) * psi_nodes
-    coef = np.array([np.polynomial.chebyshev.chebfit(xc, g[i], _CHEB_DEG - 1) for i in range(_N_OCT)])
+    coef = np.array(
+        [np.polynomial.chebyshev.chebfit(xc, g[i], _CHEB_DEG - 1) for i in range(_N_OCT)]
+    )
     psi4 = psi_hi[0] + integral(np.log(_Y_SERIES), hi[0])
     c_psi = psi4 + np.log(_Y_SERIES) + _E_series(np.array(_Y_SERIES))
     return coef, lo[0], y_top, float(c_psi)
@@ -146,9 +158,9 @@ def psi(y):
         val = np.empty(s.shape)
         order = np.argsort(idx, kind="stable")
         bounds = np.searchsorted(idx[order], np.arange(_N_OCT + 1))
-        for k in range(_N_OCT):                     # one Clenshaw sweep per octave present
+        for k in range(_N_OCT):  # one Clenshaw sweep per octave present
             if bounds[k + 1] > bounds[k]:
-                sel = order[bounds[k]:bounds[k + 1]]
+                sel = order[bounds[k] : bounds[k + 1]]
                 val[sel] = np.polynomial.chebyshev.chebval(xl[sel], coef[k])
         out[mid] = val * y[mid] ** -1.5
     return out
@@ -205,7 +217,7 @@ def _chebval_chunked(x, c, chunk: int = 16384):
     # Clenshaw on cache-sized pieces: on long arrays numpy's chebval is memory bound
     out = np.empty(x.shape)
     for i in range(0, x.size, chunk):
-        out[i:i + chunk] = np.polynomial.chebyshev.chebval(x[i:i + chunk], c)
+        out[i : i + chunk] = np.polynomial.chebyshev.chebval(x[i : i + chunk], c)
     return out
 
 
@@ -232,9 +244,9 @@ def _v_temp(rho, u):
 
 
 # ---------------------------------------------------------------- angular quadrature
-_GRADE = 0.5       # geometric ratio of the panels towards a graded end
-_GRADE_EXTRA = 2   # levels beyond the relative distance delta of the field point to the edge
-_GL_POINTS = 8     # Gauss-Legendre points per panel
+_GRADE = 0.5  # geometric ratio of the panels towards a graded end
+_GRADE_EXTRA = 2  # levels beyond the relative distance delta of the field point to the edge
+_GL_POINTS = 8  # Gauss-Legendre points per panel
 
 
 @lru_cache(maxsize=64)
@@ -270,7 +282,7 @@ def _disk(r, a, wfun):
     ins = (r <= a) & (a > 0)
     outs = (r > a) & (a > 0)
     delta = np.abs(a - r) / np.maximum(np.maximum(a, r), 1e-300)
-    cap = int(np.ceil(40.0 / np.log2(1.0 / _GRADE)))       # smallest panel ~ 1e-12
+    cap = int(np.ceil(40.0 / np.log2(1.0 / _GRADE)))  # smallest panel ~ 1e-12
     safe = np.where(delta > 0, delta, 1.0)
     lv = np.where(delta > 0, np.ceil(np.log(1.0 / safe) / np.log(1.0 / _GRADE)) + _GRADE_EXTRA, cap)
     lv = np.clip(lv, 2, cap).astype(int)
@@ -296,8 +308,8 @@ def _disk(r, a, wfun):
             x, w = _graded_rule(int(level), True, True)
             ps = 0.5 * np.pi * x[None, :]
             cps, sps = np.cos(ps), np.sin(ps)
-            rc = np.sqrt(ro * ro - (ao * sps) ** 2)      # r cos(phi), sin(phi) = (a/r) sin(psi)
-            wj = np.pi * w[None, :] * ao * cps / rc      # 2 * (pi/2) w * Jacobian
+            rc = np.sqrt(ro * ro - (ao * sps) ** 2)  # r cos(phi), sin(phi) = (a/r) sin(psi)
+            wj = np.pi * w[None, :] * ao * cps / rc  # 2 * (pi/2) w * Jacobian
             for sign, rho in ((1.0, rc + ao * cps), (-1.0, rc - ao * cps)):
                 rhos.append(rho.ravel())
                 weights.append((sign * wj).ravel())
@@ -312,19 +324,22 @@ def _disk(r, a, wfun):
 
 
 def _prep(r, a_in, a_out, u1, u2):
-    r, a_in, a_out, u1, u2 = np.broadcast_arrays(*(np.asarray(v, dtype=float)
-                                                   for v in (r, a_in, a_out, u1, u2)))
+    r, a_in, a_out, u1, u2 = np.broadcast_arrays(
+        *(np.asarray(v, dtype=float) for v in (r, a_in, a_out, u1, u2))
+    )
     return r.shape, [v.ravel() for v in (r, a_in, a_out, u1, u2)]
 
 
 def _pair(fun, u1, u2):
     """``W_{u2} - W_{u1}`` at flat nodes owned by ``entry`` (u1 = 0 terms skipped)."""
+
     def wf(rho, entry):
         out = fun(rho, u2[entry])
         v1 = u1[entry]
         if np.any(v1 > 0):
             out = out - fun(rho, v1)
         return out
+
     return wf
 
 

@@ -7,6 +7,7 @@ the inputs (times by ``a_cr^2/k``, radii by ``a_cr``), of the progress report an
 results (:func:`comparison.mapping.fem_to_dimensionless`, scales recomputed independently
 of ``fem_reference``) exists once.
 """
+
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Mapping
@@ -65,12 +66,21 @@ def fem_inputs(a0: float | None = None, si: Mapping[str, float] | None = None) -
     return dict(si) if si is not None else mapping.parameters_for_a0(a0)
 
 
-def run_fem(t_end: float, *, a0: float | None = None, si: Mapping[str, float] | None = None,
-            level: int = 2, dt: float | None = None, pressure_times: Iterable[float] = (),
-            temperature_radii: Iterable[float] = (), fields_at: Iterable[float] = (),
-            progress: Callable[[int, float, float], None] | None = None,
-            solve: Callable | None = None, parameters: Callable | None = None,
-            **options) -> FemRun:
+def run_fem(
+    t_end: float,
+    *,
+    a0: float | None = None,
+    si: Mapping[str, float] | None = None,
+    level: int = 2,
+    dt: float | None = None,
+    pressure_times: Iterable[float] = (),
+    temperature_radii: Iterable[float] = (),
+    fields_at: Iterable[float] = (),
+    progress: Callable[[int, float, float], None] | None = None,
+    solve: Callable | None = None,
+    parameters: Callable | None = None,
+    **options,
+) -> FemRun:
     """Run ``fem_reference.solve`` on dimensionless inputs and return dimensionless series.
 
     Parameters
@@ -104,14 +114,19 @@ def run_fem(t_end: float, *, a0: float | None = None, si: Mapping[str, float] | 
     prm = (parameters or fem_reference.Parameters)(**si)
     sc = mapping.scales(si)
     ts, acr = sc["time_scale"], sc["a_cr"]
-    call = {"t_end": t_end * ts, "level": level, "dt": None if dt is None else dt * ts,
-            "pressure_times": [t * ts for t in pressure_times],
-            "temperature_radii": [r * acr for r in temperature_radii],
-            "fields_at": [t * ts for t in fields_at], **options}
+    call = {
+        "t_end": t_end * ts,
+        "level": level,
+        "dt": None if dt is None else dt * ts,
+        "pressure_times": [t * ts for t in pressure_times],
+        "temperature_radii": [r * acr for r in temperature_radii],
+        "fields_at": [t * ts for t in fields_at],
+        **options,
+    }
     res = (solve or fem_reference.solve)(prm, progress=_scaled(progress, ts, acr), **call)
     data = mapping.fem_to_dimensionless(res, prm)
     data["stats"] = dict(getattr(res, "stats", None) or {})
-    if "events" in data:   # the series are dimensionless; SI events beside them would mislead
+    if "events" in data:  # the series are dimensionless; SI events beside them would mislead
         data["stats"]["events"] = data["events"]
     fem_scales = {k: float(getattr(prm, k)) for k in FEM_SCALES if hasattr(prm, k)}
     return FemRun(data, res, si, sc, fem_scales, call)
@@ -124,4 +139,5 @@ def _scaled(progress, ts: float, acr: float):
 
     def report(step: int, t: float, a: float) -> None:
         progress(step, float(t) / ts, float(a) / acr)
+
     return report

@@ -8,6 +8,7 @@ Exit status: 0 success (``run``: every tolerance met), 1 solvers disagree beyond
 tolerances, 2 bad input (one-line message naming the field), 3 a solver detected that it
 cannot deliver a trustworthy result (message names the step/cause).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -38,8 +39,10 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="crosscheck",
-                     description="Cross-check BIE and FE solvers of frictionally heated contact.")
+    parser = _Parser(
+        prog="crosscheck",
+        description="Cross-check BIE and FE solvers of frictionally heated contact.",
+    )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for modname in COMMANDS.values():
         mod = importlib.import_module(f"comparison.commands.{modname}")

@@ -15,6 +15,7 @@ caller can store each result the moment it exists). Backends, in the registry
 A task that raises does not stop the others: its outcome carries the error text, and the
 caller decides (the sweep records it and retries it on the next run).
 """
+
 from __future__ import annotations
 
 import os
@@ -73,8 +74,14 @@ def _call(fn: Callable, item: Any, index: int) -> Outcome:
     try:
         value = fn(item)
     except Exception as exc:  # noqa: BLE001 - a failing task must not kill the sweep
-        return Outcome(index, False, None, f"{type(exc).__name__}: {exc}",
-                       traceback.format_exc(), time.perf_counter() - t0)
+        return Outcome(
+            index,
+            False,
+            None,
+            f"{type(exc).__name__}: {exc}",
+            traceback.format_exc(),
+            time.perf_counter() - t0,
+        )
     return Outcome(index, True, value, "", "", time.perf_counter() - t0)
 
 
@@ -83,8 +90,14 @@ def _result_or_failure(fut, index: int) -> Outcome:
     try:
         return fut.result()
     except Exception as exc:  # noqa: BLE001 - BrokenProcessPool, KilledWorker, ...
-        return Outcome(index, False, None, f"worker lost: {type(exc).__name__}: {exc}",
-                       traceback.format_exc(), 0.0)
+        return Outcome(
+            index,
+            False,
+            None,
+            f"worker lost: {type(exc).__name__}: {exc}",
+            traceback.format_exc(),
+            0.0,
+        )
 
 
 class SerialExecutor:
@@ -165,11 +178,15 @@ class DaskExecutor:
 
     name = "dask"
 
-    def __init__(self, scheduler: str | None = None, dask_local: int | None = None,
-                 processes: bool = True, threads_per_worker: int = 1):
+    def __init__(
+        self,
+        scheduler: str | None = None,
+        dask_local: int | None = None,
+        processes: bool = True,
+        threads_per_worker: int = 1,
+    ):
         if (scheduler is None) == (dask_local is None):
-            raise ValueError("dask executor needs exactly one of scheduler=ADDRESS or "
-                             "dask_local=N")
+            raise ValueError("dask executor needs exactly one of scheduler=ADDRESS or dask_local=N")
         if dask_local is not None and dask_local < 1:
             raise ValueError(f"dask_local must be >= 1, got {dask_local}")
         self.scheduler, self.dask_local = scheduler, dask_local
@@ -180,14 +197,19 @@ class DaskExecutor:
         try:
             from distributed import Client, LocalCluster
         except ImportError as exc:  # pragma: no cover - depends on the installation
-            raise RuntimeError("the dask executor needs 'dask[distributed]' "
-                               "(pip install thermocontact-crosscheck[dask])") from exc
+            raise RuntimeError(
+                "the dask executor needs 'dask[distributed]' "
+                "(pip install thermocontact-crosscheck[dask])"
+            ) from exc
         if self.scheduler is not None:
             self._client = Client(self.scheduler)
         else:
-            self._cluster = LocalCluster(n_workers=self.dask_local,
-                                         threads_per_worker=self.threads_per_worker,
-                                         processes=self.processes, dashboard_address=None)
+            self._cluster = LocalCluster(
+                n_workers=self.dask_local,
+                threads_per_worker=self.threads_per_worker,
+                processes=self.processes,
+                dashboard_address=None,
+            )
             self._client = Client(self._cluster)
         return self
 
@@ -203,9 +225,11 @@ class DaskExecutor:
         if self._client is None:
             raise RuntimeError("DaskExecutor.run outside its 'with' block")
         from distributed import as_completed
+
         # pure=False: two equal specs are still two runs (timings, retries)
-        futures = [self._client.submit(_call, fn, item, i, pure=False)
-                   for i, item in enumerate(items)]
+        futures = [
+            self._client.submit(_call, fn, item, i, pure=False) for i, item in enumerate(items)
+        ]
         index = {fut.key: i for i, fut in enumerate(futures)}
         try:
             for fut in as_completed(futures):
@@ -227,13 +251,17 @@ class DaskExecutor:
 
 
 #: backend name -> class
-BACKENDS: dict[str, type] = {"serial": SerialExecutor, "pool": PoolExecutor,
-                             "dask": DaskExecutor}
+BACKENDS: dict[str, type] = {"serial": SerialExecutor, "pool": PoolExecutor, "dask": DaskExecutor}
 
 
-def make_executor(kind: str | None = None, *, workers: int | None = None,
-                  scheduler: str | None = None, dask_local: int | None = None,
-                  processes: bool = True):
+def make_executor(
+    kind: str | None = None,
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    dask_local: int | None = None,
+    processes: bool = True,
+):
     """Build an executor (use it as a context manager).
 
     Parameters
@@ -263,14 +291,30 @@ def make_executor(kind: str | None = None, *, workers: int | None = None,
 def add_executor_arguments(parser) -> None:
     """Add ``--jobs N``, ``--serial``, ``--scheduler ADDRESS``, ``--dask-local N``."""
     g = parser.add_argument_group("parallel execution")
-    g.add_argument("--jobs", "-j", type=int, default=None, metavar="N",
-                   help="local process pool size (default: one per core)")
-    g.add_argument("--serial", action="store_true",
-                   help="run the tasks one after the other in this process")
-    g.add_argument("--scheduler", default=None, metavar="ADDRESS",
-                   help="Dask distributed scheduler address, e.g. tcp://host:8786")
-    g.add_argument("--dask-local", type=int, default=None, metavar="N",
-                   help="start a Dask LocalCluster with N workers")
+    g.add_argument(
+        "--jobs",
+        "-j",
+        type=int,
+        default=None,
+        metavar="N",
+        help="local process pool size (default: one per core)",
+    )
+    g.add_argument(
+        "--serial", action="store_true", help="run the tasks one after the other in this process"
+    )
+    g.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="Dask distributed scheduler address, e.g. tcp://host:8786",
+    )
+    g.add_argument(
+        "--dask-local",
+        type=int,
+        default=None,
+        metavar="N",
+        help="start a Dask LocalCluster with N workers",
+    )
 
 
 def executor_from_args(args, default: str = "pool"):

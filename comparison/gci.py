@@ -14,16 +14,25 @@ computed on a ladder of resolutions ``h`` (grid size, time step, 1/rings, ...):
 
 Nothing here knows about the solvers; every function takes plain numbers.
 """
+
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass
-from typing import Sequence
 
 import numpy as np
 
-__all__ = ["GCIResult", "GCIError", "celik_gci", "richardson", "least_squares_order",
-           "LSOrder", "loglog_slope", "SAFETY_FACTOR"]
+__all__ = [
+    "GCIResult",
+    "GCIError",
+    "celik_gci",
+    "richardson",
+    "least_squares_order",
+    "LSOrder",
+    "loglog_slope",
+    "SAFETY_FACTOR",
+]
 
 #: Celik et al. (2008): safety factor of the three-grid GCI
 SAFETY_FACTOR = 1.25
@@ -109,7 +118,7 @@ def richardson(phi_fine: float, phi_coarse: float, r: float, p: float) -> float:
     p : float
         Order (> 0).
     """
-    rp = r ** p
+    rp = r**p
     return (rp * phi_fine - phi_coarse) / (rp - 1.0)
 
 
@@ -117,8 +126,9 @@ def _sorted_triplet(h: Sequence[float], phi: Sequence[float]) -> tuple[np.ndarra
     h = np.asarray(h, dtype=float)
     phi = np.asarray(phi, dtype=float)
     if h.shape != phi.shape or h.ndim != 1 or h.size != 3:
-        raise GCIError(f"celik_gci needs exactly three sizes and three values, got "
-                       f"{h.size} and {phi.size}")
+        raise GCIError(
+            f"celik_gci needs exactly three sizes and three values, got {h.size} and {phi.size}"
+        )
     if not (np.all(np.isfinite(h)) and np.all(np.isfinite(phi))) or np.any(h <= 0):
         raise GCIError("celik_gci: sizes must be finite and > 0, values finite")
     order = np.argsort(h)
@@ -134,8 +144,9 @@ def _log_rp_minus_s(r: float, p: float, s: float) -> float:
     return lr + math.log1p(-s * math.exp(-lr))
 
 
-def _apparent_order(r21: float, r32: float, eps21: float, eps32: float,
-                    tol: float, maxiter: int) -> tuple[float, float, int]:
+def _apparent_order(
+    r21: float, r32: float, eps21: float, eps32: float, tol: float, maxiter: int
+) -> tuple[float, float, int]:
     """Celik's eqs. (5a)-(5c): ``p = |ln|eps32/eps21| + q(p)| / ln r21``.
 
     Returns ``(p, signed, iterations)`` where ``signed = ln|eps32/eps21| + q(p)`` before
@@ -145,7 +156,7 @@ def _apparent_order(r21: float, r32: float, eps21: float, eps32: float,
     s = math.copysign(1.0, eps32 / eps21)
     lnratio = math.log(abs(eps32 / eps21))
     lnr21 = math.log(r21)
-    p_floor = 1e-9                    # q(p) is singular at p = 0 when s = +1
+    p_floor = 1e-9  # q(p) is singular at p = 0 when s = +1
 
     def signed(p: float) -> float:
         p = max(p, p_floor)
@@ -154,7 +165,7 @@ def _apparent_order(r21: float, r32: float, eps21: float, eps32: float,
     def g(p: float) -> float:
         return abs(signed(p)) / lnr21
 
-    p = abs(lnratio) / lnr21          # q = 0: exact for a constant ratio
+    p = abs(lnratio) / lnr21  # q = 0: exact for a constant ratio
     if abs(r21 - r32) <= 1e-14 * r21:
         return p, lnratio, 0
     for it in range(1, maxiter + 1):
@@ -162,23 +173,32 @@ def _apparent_order(r21: float, r32: float, eps21: float, eps32: float,
         if abs(pn - p) <= tol * max(1.0, abs(pn)):
             return pn, signed(pn), it
         if not math.isfinite(pn) or pn > 1e3:
-            break                     # the iteration is running away (r32 >> r21)
+            break  # the iteration is running away (r32 >> r21)
         p = pn
     # The fixed point is slow, cycling or unstable: solve p = g(p) with a bracket.
     from scipy.optimize import brentq
+
     grid = np.concatenate([np.geomspace(1e-6, 1.0, 60), np.linspace(1.0, 40.0, 400)[1:]])
     f = np.array([pp - g(pp) for pp in grid])
     idx = np.nonzero(np.sign(f[:-1]) * np.sign(f[1:]) <= 0)[0]
     if idx.size == 0:
-        raise GCIError("celik_gci: the fixed-point iteration for p did not converge and "
-                       "p = g(p) has no root in (0, 40]")
+        raise GCIError(
+            "celik_gci: the fixed-point iteration for p did not converge and "
+            "p = g(p) has no root in (0, 40]"
+        )
     i = int(idx[0])
     root = brentq(lambda pp: pp - g(pp), grid[i], grid[i + 1], xtol=1e-14, rtol=1e-15)
     return root, signed(root), maxiter
 
 
-def celik_gci(h: Sequence[float], phi: Sequence[float], *, safety: float = SAFETY_FACTOR,
-              tol: float = 1e-12, maxiter: int = 500) -> GCIResult:
+def celik_gci(
+    h: Sequence[float],
+    phi: Sequence[float],
+    *,
+    safety: float = SAFETY_FACTOR,
+    tol: float = 1e-12,
+    maxiter: int = 500,
+) -> GCIResult:
     """Grid convergence index of Celik et al. (2008) from three grids.
 
     Parameters
@@ -210,9 +230,26 @@ def celik_gci(h: Sequence[float], phi: Sequence[float], *, safety: float = SAFET
         # No order can be read off; a zero finest difference means no visible error.
         behaviour = "unchanged" if eps21 == 0.0 else "divergent"
         zero = 0.0 if eps21 == 0.0 else nan
-        return GCIResult((h1, h2, h3), (phi1, phi2, phi3), r21, r32, eps21, eps32, 0.0,
-                         behaviour, nan, phi1 if eps21 == 0.0 else nan, nan, e_a21, e_a32,
-                         zero, zero, nan, nan, 0)
+        return GCIResult(
+            (h1, h2, h3),
+            (phi1, phi2, phi3),
+            r21,
+            r32,
+            eps21,
+            eps32,
+            0.0,
+            behaviour,
+            nan,
+            phi1 if eps21 == 0.0 else nan,
+            nan,
+            e_a21,
+            e_a32,
+            zero,
+            zero,
+            nan,
+            nan,
+            0,
+        )
     s = math.copysign(1.0, eps32 / eps21)
     p, signed, iters = _apparent_order(r21, r32, eps21, eps32, tol, maxiter)
     # Celik's R = eps21/eps32 in (0, 1) is the monotone criterion for a constant ratio;
@@ -226,11 +263,29 @@ def celik_gci(h: Sequence[float], phi: Sequence[float], *, safety: float = SAFET
     phi_ext21 = richardson(phi1, phi2, r21, p)
     phi_ext32 = richardson(phi2, phi3, r32, p)
     e_ext21 = abs((phi_ext21 - phi1) / phi_ext21) if phi_ext21 != 0 else math.inf
-    gci21 = safety * e_a21 / (r21 ** p - 1.0)
-    gci32 = safety * e_a32 / (r32 ** p - 1.0)
-    asym = gci32 / (r21 ** p * gci21) if gci21 > 0 else nan
-    return GCIResult((h1, h2, h3), (phi1, phi2, phi3), r21, r32, eps21, eps32, s, behaviour,
-                     p, phi_ext21, phi_ext32, e_a21, e_a32, e_ext21, gci21, gci32, asym, iters)
+    gci21 = safety * e_a21 / (r21**p - 1.0)
+    gci32 = safety * e_a32 / (r32**p - 1.0)
+    asym = gci32 / (r21**p * gci21) if gci21 > 0 else nan
+    return GCIResult(
+        (h1, h2, h3),
+        (phi1, phi2, phi3),
+        r21,
+        r32,
+        eps21,
+        eps32,
+        s,
+        behaviour,
+        p,
+        phi_ext21,
+        phi_ext32,
+        e_a21,
+        e_a32,
+        e_ext21,
+        gci21,
+        gci32,
+        asym,
+        iters,
+    )
 
 
 @dataclass
@@ -258,8 +313,12 @@ class LSOrder:
     phi: list
 
 
-def least_squares_order(h: Sequence[float], phi: Sequence[float], n: int | None = None,
-                        p_bounds: tuple[float, float] = (0.05, 12.0)) -> LSOrder:
+def least_squares_order(
+    h: Sequence[float],
+    phi: Sequence[float],
+    n: int | None = None,
+    p_bounds: tuple[float, float] = (0.05, 12.0),
+) -> LSOrder:
     """Fit ``phi = phi_ext + C h^p`` by least squares on the ``n`` finest levels.
 
     For fixed ``p`` the model is linear in ``(phi_ext, C)``, so the fit is a one-dimensional
@@ -298,7 +357,7 @@ def least_squares_order(h: Sequence[float], phi: Sequence[float], n: int | None 
     scale = max(np.ptp(phi), abs(phi).max() * 1e-300, 1e-300)
 
     def linfit(p: float):
-        A = np.column_stack([np.ones_like(hs), hs ** p])
+        A = np.column_stack([np.ones_like(hs), hs**p])
         coef, *_ = np.linalg.lstsq(A, phi, rcond=None)
         res = phi - A @ coef
         return float(res @ res), coef
@@ -306,14 +365,19 @@ def least_squares_order(h: Sequence[float], phi: Sequence[float], n: int | None 
     if np.ptp(phi) == 0.0:
         return LSOrder(math.nan, float(phi[0]), 0.0, n, 0.0, h.tolist(), phi.tolist())
     from scipy.optimize import minimize_scalar
+
     grid = np.geomspace(p_bounds[0], p_bounds[1], 241)
     vals = np.array([linfit(p)[0] for p in grid])
     k = int(np.argmin(vals))
     lo, hi = grid[max(k - 1, 0)], grid[min(k + 1, grid.size - 1)]
     if hi > lo:
-        opt = minimize_scalar(lambda p: linfit(p)[0] / scale ** 2, bounds=(lo, hi),
-                              method="bounded", options={"xatol": 1e-10})
-        p = float(opt.x) if opt.fun * scale ** 2 <= vals[k] else float(grid[k])
+        opt = minimize_scalar(
+            lambda p: linfit(p)[0] / scale**2,
+            bounds=(lo, hi),
+            method="bounded",
+            options={"xatol": 1e-10},
+        )
+        p = float(opt.x) if opt.fun * scale**2 <= vals[k] else float(grid[k])
     else:
         p = float(grid[k])
     ss, coef = linfit(p)

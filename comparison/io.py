@@ -13,6 +13,7 @@ of output paths that run before any solve.
   written (an existing directory where a file is asked for, a regular file on the way, a
   folder the user may not write) with one line naming the option, before anything runs.
 """
+
 from __future__ import annotations
 
 import contextlib
@@ -27,8 +28,15 @@ import numpy as np
 
 from comparison.errors import SceneError
 
-__all__ = ["TEMP_SUFFIX", "atomic_write", "check_output_dir", "check_output_file",
-           "clean_temporaries", "jsonable", "write_json"]
+__all__ = [
+    "TEMP_SUFFIX",
+    "atomic_write",
+    "check_output_dir",
+    "check_output_file",
+    "clean_temporaries",
+    "jsonable",
+    "write_json",
+]
 
 #: suffix of the temporary files of :func:`atomic_write` (``.<name>.<16 hex>.tmp``)
 TEMP_SUFFIX = ".tmp"
@@ -58,7 +66,7 @@ def atomic_write(path: str | os.PathLike, data: str | bytes) -> Path:
         with os.fdopen(fd, "wb") as fh:
             fh.write(payload)
             fh.flush()
-            os.fsync(fh.fileno())   # the rename must not overtake the data after a crash
+            os.fsync(fh.fileno())  # the rename must not overtake the data after a crash
         os.replace(tmp, path)
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
@@ -112,12 +120,14 @@ def _convert(obj: Any, as_text: bool) -> Any:
     return obj
 
 
-def write_json(path: str | os.PathLike, obj: Any, *, indent: int | None = 1,
-               nonfinite: str = "keep") -> Path:
+def write_json(
+    path: str | os.PathLike, obj: Any, *, indent: int | None = 1, nonfinite: str = "keep"
+) -> Path:
     """:func:`jsonable` ``obj`` and :func:`atomic_write` it; serialised before the file
     is touched, so a value JSON cannot hold leaves an existing file as it was."""
-    text = json.dumps(jsonable(obj, nonfinite=nonfinite), indent=indent,
-                      allow_nan=nonfinite == "keep")
+    text = json.dumps(
+        jsonable(obj, nonfinite=nonfinite), indent=indent, allow_nan=nonfinite == "keep"
+    )
     return atomic_write(path, text)
 
 
@@ -162,14 +172,15 @@ def _check_parents(folder: Path, option: str) -> None:
     directory the user can create files in."""
     existing = folder
     while not existing.exists() and existing != existing.parent:
-        if existing.is_symlink():           # a dangling link: mkdir would fail on it
+        if existing.is_symlink():  # a dangling link: mkdir would fail on it
             raise SceneError(f"{option}: {existing} is a broken symbolic link")
         existing = existing.parent
     if not existing.is_dir():
         raise SceneError(f"{option}: {existing} exists and is not a directory")
     if not _can_create_in(existing):
-        raise SceneError(f"{option}: cannot write into {existing} (permission denied "
-                         "or read-only file system)")
+        raise SceneError(
+            f"{option}: cannot write into {existing} (permission denied or read-only file system)"
+        )
 
 
 def _can_create_in(folder: Path) -> bool:

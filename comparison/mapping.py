@@ -14,6 +14,7 @@ is linear, so the large temperature scale is only a unit).
 a_cr^2/k) from the SI values here, a second implementation independent of
 ``fem_reference.Parameters``, so a mistake in either shows up in the comparison.
 """
+
 from __future__ import annotations
 
 import math
@@ -52,8 +53,9 @@ def _shear(E: float, nu: float) -> float:
     return E / (2.0 * (1.0 + nu))
 
 
-def critical_radius(E: float, nu: float, alpha: float, conductivity: float,
-                    friction: float, speed: float) -> float:
+def critical_radius(
+    E: float, nu: float, alpha: float, conductivity: float, friction: float, speed: float
+) -> float:
     """a_cr = pi lambda (1-nu) / (beta alpha mu f V (1+nu)) [m]."""
     mu = _shear(E, nu)
     return math.pi * conductivity * (1.0 - nu) / (BETA * alpha * mu * friction * speed * (1.0 + nu))
@@ -64,8 +66,12 @@ def hertz_radius(E: float, nu: float, load: float, radius: float) -> float:
     return (3.0 * load * radius * (1.0 - nu) / (8.0 * _shear(E, nu))) ** (1.0 / 3.0)
 
 
-def parameters_for_a0(a0: float, material: Mapping[str, float] = STEEL,
-                      speed: float | None = None, radius: float = DEFAULT_RADIUS) -> dict:
+def parameters_for_a0(
+    a0: float,
+    material: Mapping[str, float] = STEEL,
+    speed: float | None = None,
+    radius: float = DEFAULT_RADIUS,
+) -> dict:
     """SI keyword arguments of ``fem_reference.Parameters`` giving the dimensionless load a0.
 
     The speed (``DEFAULT_SPEED`` = 0.1 m/s unless given) and the radius of curvature are
@@ -117,19 +123,22 @@ def scales(prm: Any) -> dict[str, float]:
     Returns a dict with ``a_hertz`` [m], ``delta_hertz`` [m], ``a_cr`` [m], ``T0`` [K],
     ``time_scale`` [s], ``a0`` [-] and ``pressure_scale`` = P / a_cr^2 [Pa].
     """
-    get = (lambda k: float(prm[k])) if isinstance(prm, Mapping) else \
-        (lambda k: float(getattr(prm, k)))
+    get = (
+        (lambda k: float(prm[k]))
+        if isinstance(prm, Mapping)
+        else (lambda k: float(getattr(prm, k)))
+    )
     v = {k: get(k) for k in _ALL_KEYS}
     a_h = hertz_radius(v["E"], v["nu"], v["load"], v["radius"])
     acr = critical_radius(v["E"], v["nu"], v["alpha"], v["conductivity"], v["friction"], v["speed"])
     return {
         "a_hertz": a_h,
-        "delta_hertz": a_h ** 2 / v["radius"],
+        "delta_hertz": a_h**2 / v["radius"],
         "a_cr": acr,
         "T0": 3.0 * v["friction"] * v["speed"] * v["load"] / (8.0 * v["conductivity"] * acr),
-        "time_scale": acr ** 2 / v["diffusivity"],
+        "time_scale": acr**2 / v["diffusivity"],
         "a0": a_h / acr,
-        "pressure_scale": v["load"] / acr ** 2,
+        "pressure_scale": v["load"] / acr**2,
     }
 
 
@@ -163,21 +172,28 @@ def fem_to_dimensionless(res: Any, prm: Any) -> dict:
         "a": np.asarray(res.a, float) / acr,
         "b": np.asarray(res.b, float) / acr,
         "delta0": np.asarray(res.approach, float) / s["delta_hertz"],
-        "temperature": {float(r) / acr: np.asarray(T, float) / s["T0"]
-                        for r, T in res.temperature.items()},
-        "pressure": {float(t) / s["time_scale"]: (np.asarray(r, float) / acr,
-                                                  np.asarray(p, float) / s["pressure_scale"])
-                     for t, (r, p) in res.pressure.items()},
+        "temperature": {
+            float(r) / acr: np.asarray(T, float) / s["T0"] for r, T in res.temperature.items()
+        },
+        "pressure": {
+            float(t) / s["time_scale"]: (
+                np.asarray(r, float) / acr,
+                np.asarray(p, float) / s["pressure_scale"],
+            )
+            for t, (r, p) in res.pressure.items()
+        },
         "scales": s,
     }
     regions = getattr(res, "regions", None)
     if regions is not None:
-        out["regions"] = [tuple((float(lo) / acr, float(hi) / acr) for lo, hi in reg)
-                          for reg in regions]
+        out["regions"] = [
+            tuple((float(lo) / acr, float(hi) / acr) for lo, hi in reg) for reg in regions
+        ]
     events = (getattr(res, "stats", None) or {}).get("events")
     if events is not None:
-        out["events"] = [(float(t) / s["time_scale"], kind, float(r) / acr)
-                         for t, kind, r in events]
+        out["events"] = [
+            (float(t) / s["time_scale"], kind, float(r) / acr) for t, kind, r in events
+        ]
     centre = [T for r, T in res.temperature.items() if float(r) == 0.0]
     out["T_center"] = np.asarray(centre[0], float) / s["T0"] if centre else None
     return out

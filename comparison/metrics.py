@@ -49,6 +49,7 @@ Rules (also printed in the report):
   and each series records where its regions and events came from (``provenance``), which
   the report prints.
 """
+
 from __future__ import annotations
 
 import itertools
@@ -59,15 +60,21 @@ import numpy as np
 
 from comparison.io import jsonable
 
-B_EPS = 1e-9     # b above this [a_cr] counts as an open annulus
-T_TINY = 0.05    # T counts as tiny below this fraction of the reference's peak
-N_R = 401        # points of the common radial grid
+B_EPS = 1e-9  # b above this [a_cr] counts as an open annulus
+T_TINY = 0.05  # T counts as tiny below this fraction of the reference's peak
+N_R = 401  # points of the common radial grid
 MIN_SHARED = 10  # shared time levels needed to compare on them alone
 
 #: the event kinds of the solvers' ``stats["events"]`` contract, in the order used to sort
 #: simultaneous events at the same radius
-EVENT_KINDS = ("centre-opens", "centre-closes", "ring-separates", "contact-appears",
-               "interval-vanishes", "merge")
+EVENT_KINDS = (
+    "centre-opens",
+    "centre-closes",
+    "ring-separates",
+    "contact-appears",
+    "interval-vanishes",
+    "merge",
+)
 Region = tuple[tuple[float, float], ...]
 Event = tuple[float, str, float]
 
@@ -115,16 +122,19 @@ class Series:
     def _init_regions(self) -> None:
         """The solver's regions, checked; without them the documented fallback."""
         if self.regions is None:
-            self.regions, how = regions_from_radii(self.a, self.b,
-                                                   self.stats.get("separated_ring"))
+            self.regions, how = regions_from_radii(self.a, self.b, self.stats.get("separated_ring"))
             self.provenance.setdefault("regions", how)
         else:
-            self.regions = [check_region(reg, f"{self.label}: regions[{i}]")
-                            for i, reg in enumerate(self.regions)]
+            self.regions = [
+                check_region(reg, f"{self.label}: regions[{i}]")
+                for i, reg in enumerate(self.regions)
+            ]
             self.provenance.setdefault("regions", "solver")
         if len(self.regions) != len(self.t):
-            raise ValueError(f"{self.label}: {len(self.regions)} regions for {len(self.t)} "
-                             "time levels (one region per level expected)")
+            raise ValueError(
+                f"{self.label}: {len(self.regions)} regions for {len(self.t)} "
+                "time levels (one region per level expected)"
+            )
 
     def _init_events(self) -> None:
         """Events given, else ``stats["events"]``, else read off the regions."""
@@ -134,28 +144,40 @@ class Series:
             self.events = region_events(self.t, self.regions)
             self.provenance.setdefault("events", "derived from the regions")
         else:
-            self.events = [_event(e, f"{self.label}: events[{i}]")
-                           for i, e in enumerate(self.events)]
+            self.events = [
+                _event(e, f"{self.label}: events[{i}]") for i, e in enumerate(self.events)
+            ]
             self.provenance.setdefault("events", "solver")
 
     @classmethod
     def from_result(cls, label: str, res) -> Series:
         """From a bie_solver Result, a dimensionless FE result, or a dict of the same keys."""
-        get = (lambda k, d=None: res.get(k, d)) if isinstance(res, dict) else \
-            (lambda k, d=None: getattr(res, k, d))
+        get = (
+            (lambda k, d=None: res.get(k, d))
+            if isinstance(res, dict)
+            else (lambda k, d=None: getattr(res, k, d))
+        )
 
         def arr(x):
             return None if x is None else np.asarray(x, dtype=float)
+
         pressure = {}
         for tp, rp in (get("pressure") or {}).items():
             r, p = (rp["r"], rp["p"]) if isinstance(rp, dict) else rp
             pressure[float(tp)] = (arr(r), arr(p))
-        return cls(label=label, t=arr(get("t")), a=arr(get("a")), b=arr(get("b")),
-                   delta0=arr(get("delta0")),
-                   temperature={float(r): arr(v) for r, v in (get("temperature") or {}).items()},
-                   pressure=pressure, stats=dict(get("stats") or {}),
-                   regions=get("regions"), events=get("events"),
-                   provenance=dict(get("provenance") or {}))
+        return cls(
+            label=label,
+            t=arr(get("t")),
+            a=arr(get("a")),
+            b=arr(get("b")),
+            delta0=arr(get("delta0")),
+            temperature={float(r): arr(v) for r, v in (get("temperature") or {}).items()},
+            pressure=pressure,
+            stats=dict(get("stats") or {}),
+            regions=get("regions"),
+            events=get("events"),
+            provenance=dict(get("provenance") or {}),
+        )
 
     def to_json(self) -> dict[str, Any]:
         """Plain lists; keys of the dicts as repr strings of floats.
@@ -163,17 +185,25 @@ class Series:
         ``regions``: one list per level of ``[r_in, r_out]`` pairs; ``events``: a list of
         ``[t, kind, r]``.
         """
+
         def lst(x):
             return None if x is None else np.asarray(x, dtype=float).tolist()
-        return {"label": self.label, "t": lst(self.t), "a": lst(self.a), "b": lst(self.b),
-                "delta0": lst(self.delta0),
-                "temperature": {repr(r): lst(v) for r, v in self.temperature.items()},
-                "pressure": {repr(tp): {"r": lst(r), "p": lst(p)}
-                             for tp, (r, p) in self.pressure.items()},
-                "regions": [[list(iv) for iv in reg] for reg in self.regions],
-                "events": [list(e) for e in self.events],
-                "provenance": dict(self.provenance),
-                "stats": jsonable(self.stats)}
+
+        return {
+            "label": self.label,
+            "t": lst(self.t),
+            "a": lst(self.a),
+            "b": lst(self.b),
+            "delta0": lst(self.delta0),
+            "temperature": {repr(r): lst(v) for r, v in self.temperature.items()},
+            "pressure": {
+                repr(tp): {"r": lst(r), "p": lst(p)} for tp, (r, p) in self.pressure.items()
+            },
+            "regions": [[list(iv) for iv in reg] for reg in self.regions],
+            "events": [list(e) for e in self.events],
+            "provenance": dict(self.provenance),
+            "stats": jsonable(self.stats),
+        }
 
 
 # ------------------------------------------------------------------------------ regions
@@ -201,8 +231,10 @@ def check_region(reg, where: str) -> Region:
     widths = all(lo < hi for lo, hi in out) or (len(out) == 1 and out[0][0] == out[0][1])
     disjoint = all(x[1] < y[0] for x, y in itertools.pairwise(out))
     if not (finite and out[0][0] >= 0.0 and widths and disjoint):
-        raise ValueError(f"{where}: intervals must be finite, 0 <= r_in < r_out, ascending "
-                         f"and disjoint, got {out!r}")
+        raise ValueError(
+            f"{where}: intervals must be finite, 0 <= r_in < r_out, ascending "
+            f"and disjoint, got {out!r}"
+        )
     return out
 
 
@@ -281,8 +313,11 @@ def transition(old: Region, new: Region) -> list[tuple[str, float]]:
 
 def region_events(t, regions: list[Region]) -> list[Event]:
     """Events read off a series' own levels: each at the first level that shows it."""
-    return [(float(t[i]), kind, r) for i in range(1, len(regions))
-            for kind, r in transition(regions[i - 1], regions[i])]
+    return [
+        (float(t[i]), kind, r)
+        for i in range(1, len(regions))
+        for kind, r in transition(regions[i - 1], regions[i])
+    ]
 
 
 def regions_on_grid(g: np.ndarray, t: np.ndarray, regions: list[Region]) -> list[Region]:
@@ -304,8 +339,11 @@ def regions_on_grid(g: np.ndarray, t: np.ndarray, regions: list[Region]) -> list
         if abs(t[j] - x) <= eps or abs(t[j - 1] - x) <= eps or len(r0) != len(r1):
             out.append(r1 if w >= 0.5 else r0)
         else:
-            out.append(tuple((p0 + w * (p1 - p0), q0 + w * (q1 - q0))
-                             for (p0, q0), (p1, q1) in zip(r0, r1)))
+            out.append(
+                tuple(
+                    (p0 + w * (p1 - p0), q0 + w * (q1 - q0)) for (p0, q0), (p1, q1) in zip(r0, r1)
+                )
+            )
     return out
 
 
@@ -328,11 +366,22 @@ def _count_check(g, near, rr, rt) -> dict[str, Any]:
     n_ref = np.array([len(x) for x in rr])
     n_test = np.array([len(x) for x in rt])
     bad = np.nonzero((n_ref != n_test) & ~near)[0]
-    first = None if not len(bad) else {"t": float(g[bad[0]]), "count_ref": int(n_ref[bad[0]]),
-                                       "count_test": int(n_test[bad[0]])}
-    return {"count_mismatch": len(bad), "levels_judged": int((~near).sum()),
-            "levels_near_events": int(near.sum()), "first_mismatch": first,
-            "mismatch_t": g[bad].tolist()}
+    first = (
+        None
+        if not len(bad)
+        else {
+            "t": float(g[bad[0]]),
+            "count_ref": int(n_ref[bad[0]]),
+            "count_test": int(n_test[bad[0]]),
+        }
+    )
+    return {
+        "count_mismatch": len(bad),
+        "levels_judged": int((~near).sum()),
+        "levels_near_events": int(near.sum()),
+        "first_mismatch": first,
+        "mismatch_t": g[bad].tolist(),
+    }
 
 
 def _edge_check(g, near, rr, rt) -> dict[str, Any]:
@@ -349,18 +398,28 @@ def _edge_check(g, near, rr, rt) -> dict[str, Any]:
         er = [v for iv in reg_r for v in iv]
         et = [v for iv in reg_t for v in iv]
         for k, (u, v) in enumerate(zip(er, et)):
-            e = edges.setdefault(edge_name(k), {"max_abs": -1.0, "t_at_max": None,
-                                                "near_event": False, "max_abs_away": 0.0,
-                                                "levels": 0})
+            e = edges.setdefault(
+                edge_name(k),
+                {
+                    "max_abs": -1.0,
+                    "t_at_max": None,
+                    "near_event": False,
+                    "max_abs_away": 0.0,
+                    "levels": 0,
+                },
+            )
             e["levels"] += 1
             if abs(v - u) > e["max_abs"]:
                 e.update(max_abs=abs(v - u), t_at_max=float(x), near_event=bool(close))
             if not close:
                 e["max_abs_away"] = max(e["max_abs_away"], abs(v - u))
     worst = max(edges, key=lambda k: edges[k]["max_abs"], default=None)
-    return {"edges": edges, "edge_max_abs": None if worst is None else edges[worst]["max_abs"],
-            "edge_max_abs_away": max((e["max_abs_away"] for e in edges.values()), default=None),
-            "worst_edge": worst}
+    return {
+        "edges": edges,
+        "edge_max_abs": None if worst is None else edges[worst]["max_abs"],
+        "edge_max_abs_away": max((e["max_abs_away"] for e in edges.values()), default=None),
+        "worst_edge": worst,
+    }
 
 
 def canonical_order(events: list[Event], t: np.ndarray) -> list[Event]:
@@ -386,18 +445,35 @@ def _event_check(ref: Series, test: Series, t_lo: float, t_hi: float) -> dict[st
 
     def inside(ev):
         return [e for e in ev if t_lo - eps <= e[0] <= t_hi + eps]
+
     er = canonical_order(inside(ref.events), ref.t)
     et = canonical_order(inside(test.events), test.t)
     pairs = []
     for (tr, kr, r_r), (tt, kt, r_t) in zip(er, et):
         step = max(_local_step(ref.t, tr), _local_step(test.t, tt))
-        pairs.append({"kind_ref": kr, "kind_test": kt, "t_ref": tr, "t_test": tt,
-                      "r_ref": r_r, "r_test": r_t, "dt": abs(tt - tr), "step": step,
-                      "steps": abs(tt - tr) / step})
+        pairs.append(
+            {
+                "kind_ref": kr,
+                "kind_test": kt,
+                "t_ref": tr,
+                "t_test": tt,
+                "r_ref": r_r,
+                "r_test": r_t,
+                "dt": abs(tt - tr),
+                "step": step,
+                "steps": abs(tt - tr) / step,
+            }
+        )
     same = [e[1] for e in er] == [e[1] for e in et]
     steps = max((p["steps"] for p in pairs), default=0.0) if same else float("inf")
-    return {"events_ref": er, "events_test": et, "event_pairs": pairs, "sequence_ok": same,
-            "event_max_steps": steps, "event_max_dt": max((p["dt"] for p in pairs), default=0.0)}
+    return {
+        "events_ref": er,
+        "events_test": et,
+        "event_pairs": pairs,
+        "sequence_ok": same,
+        "event_max_steps": steps,
+        "event_max_dt": max((p["dt"] for p in pairs), default=0.0),
+    }
 
 
 def region_metrics(ref: Series, test: Series) -> dict[str, Any]:
@@ -406,16 +482,24 @@ def region_metrics(ref: Series, test: Series) -> dict[str, Any]:
     rr = regions_on_grid(g, ref.t, ref.regions)
     rt = regions_on_grid(g, test.t, test.regions)
     near = _near_events(g, ref, test)
-    m = {"provenance": {ref.label: dict(ref.provenance), test.label: dict(test.provenance)},
-         **_count_check(g, near, rr, rt), **_edge_check(g, near, rr, rt),
-         **_event_check(ref, test, float(g[0]), float(g[-1]))}
+    m = {
+        "provenance": {ref.label: dict(ref.provenance), test.label: dict(test.provenance)},
+        **_count_check(g, near, rr, rt),
+        **_edge_check(g, near, rr, rt),
+        **_event_check(ref, test, float(g[0]), float(g[-1])),
+    }
     first = m["first_mismatch"]
-    names = {ref.label: [e[1] for e in m["events_ref"]], test.label: [e[1] for e in m["events_test"]]}
+    names = {
+        ref.label: [e[1] for e in m["events_ref"]],
+        test.label: [e[1] for e in m["events_test"]],
+    }
     m["where"] = {
-        "count_mismatch": "" if first is None else
-        f"first at t = {first['t']:.4g}: {first['count_ref']} vs {first['count_test']} intervals",
+        "count_mismatch": ""
+        if first is None
+        else f"first at t = {first['t']:.4g}: {first['count_ref']} vs {first['count_test']} intervals",
         "edge_max_abs": _edge_where(m),
-        "event_max_steps": _event_where(m, names)}
+        "event_max_steps": _event_where(m, names),
+    }
     return m
 
 
@@ -425,13 +509,16 @@ def _edge_where(m: dict[str, Any]) -> str:
     e = m["edges"][m["worst_edge"]]
     return f"{m['worst_edge']}, t = {e['t_at_max']:.4g}" + (
         f" (within one step of an event; away from events {m['edge_max_abs_away']:.3g})"
-        if e["near_event"] else "")
+        if e["near_event"]
+        else ""
+    )
 
 
 def _event_where(m: dict[str, Any], names: dict[str, list[str]]) -> str:
     if not m["sequence_ok"]:
         return "event sequences differ: " + "; ".join(
-            f"{lab}: {', '.join(k) or 'none'}" for lab, k in names.items())
+            f"{lab}: {', '.join(k) or 'none'}" for lab, k in names.items()
+        )
     if not m["event_pairs"]:
         return ""
     p = max(m["event_pairs"], key=lambda q: q["steps"])
@@ -471,6 +558,7 @@ def on_grid(g: np.ndarray, t: np.ndarray, y: np.ndarray, smooth: bool = True) ->
     if not smooth or len(t) < 3:
         return np.interp(g, t, y)
     from scipy.interpolate import PchipInterpolator
+
     out = PchipInterpolator(t, y, extrapolate=False)(g)
     # snap exactly onto the data at shared levels (PCHIP reproduces them to round-off)
     j = np.clip(np.searchsorted(t, g), 0, len(t) - 1)
@@ -486,10 +574,15 @@ def radius_metrics(ref: Series, test: Series) -> dict[str, Any]:
     at = on_grid(g, test.t, test.a)
     rel = np.abs(at - ar) / np.abs(ar)
     k = int(np.argmax(rel))
-    return {"max_rel": float(rel[k]), "t_at_max": float(g[k]),
-            "rms_rel": float(np.sqrt(np.mean(rel ** 2))), "grid_points": len(g),
-            "grid_t": g.tolist(), "rel_diff": rel.tolist(),
-            "signed_rel_diff": ((at - ar) / np.abs(ar)).tolist()}
+    return {
+        "max_rel": float(rel[k]),
+        "t_at_max": float(g[k]),
+        "rms_rel": float(np.sqrt(np.mean(rel**2))),
+        "grid_points": len(g),
+        "grid_t": g.tolist(),
+        "rel_diff": rel.tolist(),
+        "signed_rel_diff": ((at - ar) / np.abs(ar)).tolist(),
+    }
 
 
 def annulus_events(t: np.ndarray, b: np.ndarray) -> list[tuple[str, float]]:
@@ -524,16 +617,24 @@ def inner_radius_metrics(ref: Series, test: Series) -> dict[str, Any]:
         ok = kr == kt and abs(tt - tr) <= step * (1 + 1e-9)
         timing_ok &= ok
         pairs.append({"kind": kr, "t_ref": tr, "t_test": tt, "dt_allowed": step, "ok": bool(ok)})
-    return {"max_abs": float(diff.max()), "t_at_max": float(g[int(np.argmax(diff))]),
-            "b_max_ref": float(br.max()), "b_max_test": float(bt.max()),
-            "events_ref": ev_r, "events_test": ev_t, "event_pairs": pairs,
-            "timing_ok": bool(timing_ok)}
+    return {
+        "max_abs": float(diff.max()),
+        "t_at_max": float(g[int(np.argmax(diff))]),
+        "b_max_ref": float(br.max()),
+        "b_max_test": float(bt.max()),
+        "events_ref": ev_r,
+        "events_test": ev_t,
+        "event_pairs": pairs,
+        "timing_ok": bool(timing_ok),
+    }
 
 
 def temperature_metrics(ref: Series, test: Series) -> dict[str, Any]:
     """T(r,t) relative difference where the reference is not tiny, per radius and worst."""
-    out: dict[str, Any] = {"rule": f"relative difference where |T_ref| >= {T_TINY:g} max|T_ref|",
-                           "radii": {}}
+    out: dict[str, Any] = {
+        "rule": f"relative difference where |T_ref| >= {T_TINY:g} max|T_ref|",
+        "radii": {},
+    }
     worst = 0.0
     for r in sorted(set(ref.temperature) & set(test.temperature)):
         g = common_grid(ref.t, test.t)
@@ -543,11 +644,17 @@ def temperature_metrics(ref: Series, test: Series) -> dict[str, Any]:
         mask = np.abs(tr) >= T_TINY * peak if peak > 0 else np.zeros_like(tr, bool)
         rel = np.abs(tt[mask] - tr[mask]) / np.abs(tr[mask]) if mask.any() else np.array([0.0])
         t_max = float(g[mask][int(np.argmax(rel))]) if mask.any() else None
-        entry = {"max_rel": float(rel.max()), "t_at_max": t_max, "points_judged": int(mask.sum()),
-                 "max_abs_over_peak": float(np.max(np.abs(tt - tr)) / peak) if peak > 0 else 0.0,
-                 "peak_ref": peak, "final_ref": float(tr[-1]), "final_test": float(tt[-1]),
-                 "judged_t": g[mask].tolist(),
-                 "judged_signed_rel": ((tt[mask] - tr[mask]) / np.abs(tr[mask])).tolist()}
+        entry = {
+            "max_rel": float(rel.max()),
+            "t_at_max": t_max,
+            "points_judged": int(mask.sum()),
+            "max_abs_over_peak": float(np.max(np.abs(tt - tr)) / peak) if peak > 0 else 0.0,
+            "peak_ref": peak,
+            "final_ref": float(tr[-1]),
+            "final_test": float(tt[-1]),
+            "judged_t": g[mask].tolist(),
+            "judged_signed_rel": ((tt[mask] - tr[mask]) / np.abs(tr[mask])).tolist(),
+        }
         out["radii"][repr(r)] = entry
         worst = max(worst, entry["max_rel"])
     if out["radii"]:
@@ -560,8 +667,11 @@ def approach_metrics(ref: Series, test: Series) -> dict[str, Any]:
     g = common_grid(ref.t, test.t)
     dr = on_grid(g, ref.t, ref.delta0) - ref.delta0[0]
     dt_ = on_grid(g, test.t, test.delta0) - test.delta0[0]
-    return {"max_abs_increment": float(np.max(np.abs(dt_ - dr))),
-            "final_increment_ref": float(dr[-1]), "final_increment_test": float(dt_[-1])}
+    return {
+        "max_abs_increment": float(np.max(np.abs(dt_ - dr))),
+        "final_increment_ref": float(dr[-1]),
+        "final_increment_test": float(dt_[-1]),
+    }
 
 
 def _nearest(d: dict, t: float):
@@ -573,23 +683,29 @@ def _nearest(d: dict, t: float):
 
 def pressure_pair(r1, p1, r2, p2, n: int = N_R) -> dict[str, float]:
     """Relative L2 (area weight ``r dr``) and peak difference of two radial profiles."""
+
     def support(r, p):
         nz = np.nonzero(np.asarray(p) > 0)[0]
         return float(r[nz[-1]]) if len(nz) else float(r[-1])
+
     rmax = max(support(r1, p1), support(r2, p2))
     # a profile that stops at its last contact node is zero beyond its grid
     rr = np.linspace(0.0, rmax * (1 + 1e-9), n)
     q1 = np.interp(rr, r1, p1, right=0.0)
     q2 = np.interp(rr, r2, p2, right=0.0)
     num = np.trapezoid((q2 - q1) ** 2 * rr, rr)
-    den = np.trapezoid(q1 ** 2 * rr, rr)
+    den = np.trapezoid(q1**2 * rr, rr)
     peak1, peak2 = float(q1.max()), float(q2.max())
-    return {"rel_l2": float(np.sqrt(num / den)), "peak_ref": float(np.max(p1)),
-            "peak_test": float(np.max(p2)),
-            "peak_rel": (float(np.max(p2)) - float(np.max(p1))) / float(np.max(p1)),
-            "r_peak_ref": float(np.asarray(r1)[int(np.argmax(p1))]),
-            "r_peak_test": float(np.asarray(r2)[int(np.argmax(p2))]),
-            "grid_peak_ref": peak1, "grid_peak_test": peak2}
+    return {
+        "rel_l2": float(np.sqrt(num / den)),
+        "peak_ref": float(np.max(p1)),
+        "peak_test": float(np.max(p2)),
+        "peak_rel": (float(np.max(p2)) - float(np.max(p1))) / float(np.max(p1)),
+        "r_peak_ref": float(np.asarray(r1)[int(np.argmax(p1))]),
+        "r_peak_test": float(np.asarray(r2)[int(np.argmax(p2))]),
+        "grid_peak_ref": peak1,
+        "grid_peak_test": peak2,
+    }
 
 
 def pressure_metrics(ref: Series, test: Series, times) -> dict[str, Any]:
@@ -609,8 +725,14 @@ def pressure_metrics(ref: Series, test: Series, times) -> dict[str, Any]:
 
 
 # ------------------------------------------------------------------------------ compare
-def compare(ref: Series, test: Series, tolerances: dict[str, float], *,
-            pressure_times=(), want_radius: bool = True) -> dict[str, Any]:
+def compare(
+    ref: Series,
+    test: Series,
+    tolerances: dict[str, float],
+    *,
+    pressure_times=(),
+    want_radius: bool = True,
+) -> dict[str, Any]:
     """All metrics the two series support, and the verdict against ``tolerances``.
 
     Returns
@@ -643,25 +765,40 @@ def verdict(metrics: dict[str, Any], tolerances: dict[str, float]) -> dict[str, 
         group, name = CHECKS[key]
         value = metrics.get(group, {}).get(name)
         if value is None:
-            checks[key] = {"value": None, "tolerance": tol, "pass": None,
-                           "note": f"not measured (no {group} output from both solvers)"}
+            checks[key] = {
+                "value": None,
+                "tolerance": tol,
+                "pass": None,
+                "note": f"not measured (no {group} output from both solvers)",
+            }
             continue
         ok = bool(value <= tol)
-        checks[key] = {"value": value, "tolerance": tol, "pass": ok,
-                       "excess": _excess(value, tol, ok), "where": _where(metrics[group], name)}
-        if checks[key]["excess"] is None:   # no ratio to print: say what was measured
-            checks[key]["note"] = f"{value:g} where at most {tol:g} is allowed" + \
-                (f" ({checks[key]['where']})" if checks[key]["where"] else "")
+        checks[key] = {
+            "value": value,
+            "tolerance": tol,
+            "pass": ok,
+            "excess": _excess(value, tol, ok),
+            "where": _where(metrics[group], name),
+        }
+        if checks[key]["excess"] is None:  # no ratio to print: say what was measured
+            checks[key]["note"] = f"{value:g} where at most {tol:g} is allowed" + (
+                f" ({checks[key]['where']})" if checks[key]["where"] else ""
+            )
     ir = metrics.get("inner_radius")
     if ir and (ir["events_ref"] or ir["events_test"]):
         checks["annulus_timing"] = {
             "value": f"{len(ir['events_ref'])} vs {len(ir['events_test'])} events",
             "tolerance": "same events, each within one time step",
-            "pass": ir["timing_ok"], "excess": 0.0 if ir["timing_ok"] else None}
+            "pass": ir["timing_ok"],
+            "excess": 0.0 if ir["timing_ok"] else None,
+        }
     judged = [c["pass"] for c in checks.values() if c["pass"] is not None]
     overall = "not judged" if not judged else ("pass" if all(judged) else "fail")
-    return {"checks": checks, "overall": overall,
-            "failed": [k for k, c in checks.items() if c["pass"] is False]}
+    return {
+        "checks": checks,
+        "overall": overall,
+        "failed": [k for k, c in checks.items() if c["pass"] is False],
+    }
 
 
 def _excess(value: float, tol: float, ok: bool) -> float | None:
@@ -699,7 +836,7 @@ def linear_slope(t, a, a_inf: float | None = None) -> dict[str, float] | None:
     a_inf = float(a[-1]) if a_inf is None else float(a_inf)
     below = np.nonzero(a < a[0] - 0.5 * (a[0] - a_inf))[0]
     sel = np.zeros(len(a), bool)
-    sel[: below[0] if len(below) else len(a)] = True   # the contiguous initial stretch
+    sel[: below[0] if len(below) else len(a)] = True  # the contiguous initial stretch
     if sel.sum() < 3:
         return None
     c = np.polyfit(t[sel], a[sel], 1)

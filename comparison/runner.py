@@ -15,6 +15,7 @@ What the scene does not need is not computed, and each omission is recorded in
 * no field snapshots (``fields_at``), VTK or renderings unless ``outputs.vtk``;
 * no figures, report or claims (steady-radius solve) when ``outputs.report = false``.
 """
+
 from __future__ import annotations
 
 import math
@@ -44,15 +45,35 @@ from comparison.scenes import Scene
 from fem_reference.render import render_views
 
 FORMAT = "crosscheck-results/1"
-UNITS = {"time": "k t / a_cr^2", "length": "a_cr", "pressure": "P / a_cr^2",
-         "temperature": "T0", "approach": "Delta(0)"}
+UNITS = {
+    "time": "k t / a_cr^2",
+    "length": "a_cr",
+    "pressure": "P / a_cr^2",
+    "temperature": "T0",
+    "approach": "Delta(0)",
+}
 #: the paper's quoted numbers (its section 3; docs/errata.md, erratum 5 for the time unit)
-PAPER = {"linear_slope_paper_unit": -0.425, "linear_slope": -0.425 * 4.0,
-         "limit_radius": 1.0, "hertz_shape_limit": 0.783, "active_set_iterations": 5}
-_STALE = ("results.json", "report.html", "report.md", "figures/radius.png",
-          "figures/pressure.png", "figures/temperature.png", "figures/radius_error.png",
-          "figures/contact_map.png",
-          "figures/T_t*.png", "figures/von_mises_t*.png", "vtk/fields*.vtu", "vtk/fields*.pvd")
+PAPER = {
+    "linear_slope_paper_unit": -0.425,
+    "linear_slope": -0.425 * 4.0,
+    "limit_radius": 1.0,
+    "hertz_shape_limit": 0.783,
+    "active_set_iterations": 5,
+}
+_STALE = (
+    "results.json",
+    "report.html",
+    "report.md",
+    "figures/radius.png",
+    "figures/pressure.png",
+    "figures/temperature.png",
+    "figures/radius_error.png",
+    "figures/contact_map.png",
+    "figures/T_t*.png",
+    "figures/von_mises_t*.png",
+    "vtk/fields*.vtu",
+    "vtk/fields*.pvd",
+)
 #: (columns, lines) assumed for a terminal that reports no size
 FALLBACK_SIZE = (80, 24)
 #: the FE package's own a0 must equal the scene's (mapping and FE derive the scales apart)
@@ -73,11 +94,15 @@ class Backends:
 
     @classmethod
     def real(cls) -> Backends:
-        return cls(bie=bie_solver.solve, hertz_shape=hertz_shape_model,
-                   steady_radius=bie_solver.steady_radius,
-                   hertz_shape_steady=steady_radius_hertz_shape,
-                   fem_parameters=fem_reference.Parameters, fem_solve=fem_reference.solve,
-                   render=render_views)
+        return cls(
+            bie=bie_solver.solve,
+            hertz_shape=hertz_shape_model,
+            steady_radius=bie_solver.steady_radius,
+            hertz_shape_steady=steady_radius_hertz_shape,
+            fem_parameters=fem_reference.Parameters,
+            fem_solve=fem_reference.solve,
+            render=render_views,
+        )
 
 
 @dataclass
@@ -123,22 +148,39 @@ def progress_bar(label: str, total: float, quiet: bool):
     if quiet or not stream.isatty():
         return None, lambda: None
     cols, lines = terminal_size(stream)
-    bar = tqdm(total=round(total, 6), desc=f"{label:>11}", unit="t", leave=True,
-               file=stream, ncols=cols, nrows=lines, dynamic_ncols=False,
-               bar_format="{desc}: {percentage:3.0f}%|{bar}| t={n:.3f}/{total:.3f} "
-                          "[{elapsed}<{remaining}{postfix}]")
+    bar = tqdm(
+        total=round(total, 6),
+        desc=f"{label:>11}",
+        unit="t",
+        leave=True,
+        file=stream,
+        ncols=cols,
+        nrows=lines,
+        dynamic_ncols=False,
+        bar_format="{desc}: {percentage:3.0f}%|{bar}| t={n:.3f}/{total:.3f} "
+        "[{elapsed}<{remaining}{postfix}]",
+    )
 
     def cb(step: int, t: float, a: float) -> None:
         bar.n = round(float(t), 6)
         bar.set_postfix_str(f"step={int(step)} a={float(a):.4f}", refresh=False)
         bar.refresh()
+
     return cb, bar.close
 
 
 def versions() -> dict[str, str]:
     out = {"python": platform.python_version(), "platform": platform.platform()}
-    for dist in ("thermocontact-crosscheck", "numpy", "scipy", "matplotlib", "scikit-fem",
-                 "meshio", "tqdm", "pyvista"):
+    for dist in (
+        "thermocontact-crosscheck",
+        "numpy",
+        "scipy",
+        "matplotlib",
+        "scikit-fem",
+        "meshio",
+        "tqdm",
+        "pyvista",
+    ):
         try:
             out[dist] = metadata.version(dist)
         except metadata.PackageNotFoundError:
@@ -163,11 +205,21 @@ def plan(scene: Scene) -> tuple[dict[str, Any], list[dict[str, str]]]:
     o, s = scene.outputs, scene.solvers
     skipped = []
     if not o.temperature_radii:
-        skipped.append({"what": "temperature", "why": "no [outputs].temperature_radii: "
-                        "solvers called with temperature_radii=() (T not evaluated)"})
+        skipped.append(
+            {
+                "what": "temperature",
+                "why": "no [outputs].temperature_radii: "
+                "solvers called with temperature_radii=() (T not evaluated)",
+            }
+        )
     if not o.pressure_times:
-        skipped.append({"what": "pressure snapshots", "why": "no [outputs].pressure_times: "
-                        "solvers called with pressure_times=() (no p(r) kept)"})
+        skipped.append(
+            {
+                "what": "pressure snapshots",
+                "why": "no [outputs].pressure_times: "
+                "solvers called with pressure_times=() (no p(r) kept)",
+            }
+        )
     if s.bie is None:
         skipped.append({"what": "bie", "why": "no [solvers].bie in the scene"})
     if s.fem is None:
@@ -175,25 +227,45 @@ def plan(scene: Scene) -> tuple[dict[str, Any], list[dict[str, str]]]:
     if not s.hertz_shape:
         skipped.append({"what": "hertz_shape", "why": "[solvers].hertz_shape = false"})
     if s.fem is not None and not o.vtk:
-        skipped.append({"what": "fields/vtk", "why": "[outputs].vtk = false: no field "
-                        "snapshots (fields_at=()), no VTK, no renderings"})
+        skipped.append(
+            {
+                "what": "fields/vtk",
+                "why": "[outputs].vtk = false: no field "
+                "snapshots (fields_at=()), no VTK, no renderings",
+            }
+        )
     if not o.report:
-        skipped.append({"what": "report", "why": "[outputs].report = false: no figures, "
-                        "no report, no claims (steady-radius solve)"})
+        skipped.append(
+            {
+                "what": "report",
+                "why": "[outputs].report = false: no figures, "
+                "no report, no claims (steady-radius solve)",
+            }
+        )
     if not o.radius:
         skipped.append({"what": "radius metrics", "why": "[outputs].radius = false"})
     if s.bie is None or s.fem is None:
         skipped.append({"what": "comparison", "why": "only one of bie/fem runs: no metrics"})
     vtk_times = (o.vtk_times or (scene.t_end,)) if o.vtk else ()
-    return {"pressure_times": o.pressure_times, "temperature_radii": o.temperature_radii,
-            "fields_at": vtk_times, "figures": o.report}, skipped
+    return {
+        "pressure_times": o.pressure_times,
+        "temperature_radii": o.temperature_radii,
+        "fields_at": vtk_times,
+        "figures": o.report,
+    }, skipped
 
 
 def _run_bie(scene, be, p, quiet, calls):
     st = scene.solvers.bie
-    kw = {"a0": scene.physics.a0, "t_end": scene.t_end, "method": st.method, "dt": st.dt,
-          "rings": st.rings, "pressure_times": p["pressure_times"],
-          "temperature_radii": p["temperature_radii"]}
+    kw = {
+        "a0": scene.physics.a0,
+        "t_end": scene.t_end,
+        "method": st.method,
+        "dt": st.dt,
+        "rings": st.rings,
+        "pressure_times": p["pressure_times"],
+        "temperature_radii": p["temperature_radii"],
+    }
     calls["bie"] = dict(kw)
     cb, close = progress_bar(f"bie:{st.method}", scene.t_end, quiet)
     try:
@@ -210,11 +282,19 @@ def _run_fem(scene, be, p, quiet, calls, out_dir, skipped):
     st = scene.solvers.fem
     cb, close = progress_bar(f"fem:L{st.level}", scene.t_end, quiet)
     try:
-        run = run_fem(scene.t_end, a0=None if scene.physics.si else scene.physics.a0,
-                      si=scene.physics.si, level=st.level, dt=st.dt,
-                      pressure_times=p["pressure_times"],
-                      temperature_radii=p["temperature_radii"], fields_at=p["fields_at"],
-                      progress=cb, solve=be.fem_solve, parameters=be.fem_parameters)
+        run = run_fem(
+            scene.t_end,
+            a0=None if scene.physics.si else scene.physics.a0,
+            si=scene.physics.si,
+            level=st.level,
+            dt=st.dt,
+            pressure_times=p["pressure_times"],
+            temperature_radii=p["temperature_radii"],
+            fields_at=p["fields_at"],
+            progress=cb,
+            solve=be.fem_solve,
+            parameters=be.fem_parameters,
+        )
     finally:
         close()
     calls["fem"] = dict(run.call, parameters=run.si)
@@ -234,20 +314,28 @@ def _fem_fields(run, s, p, out_dir, be, skipped) -> list[Path]:
     run.result.write_vtk(vtk_dir)
     files = [vtk_dir]
     if be.render is None or not p["figures"]:
-        skipped.append({"what": "renderings", "why": "no renderer (Backends.render is None)"
-                        if be.render is None else "[outputs].report = false"})
+        skipped.append(
+            {
+                "what": "renderings",
+                "why": "no renderer (Backends.render is None)"
+                if be.render is None
+                else "[outputs].report = false",
+            }
+        )
         return files
     try:
         # near the contact: a few contact radii or diffusion lengths, whichever is larger
         t_last = max(p["fields_at"])
         a_last = float(np.interp(t_last, s.t, s.a))
         window = 3.0 * max(a_last, math.sqrt(t_last)) * run.scales["a_cr"]
-        pngs = be.render(run.result, t_last * run.scales["time_scale"], out_dir / "figures",
-                         window=window)
+        pngs = be.render(
+            run.result, t_last * run.scales["time_scale"], out_dir / "figures", window=window
+        )
         files.extend(Path(x) for x in pngs)
     except Exception as exc:  # noqa: BLE001 - a missing picture is reported, not fatal
-        skipped.append({"what": "renderings",
-                        "why": f"rendering failed: {type(exc).__name__}: {exc}"})
+        skipped.append(
+            {"what": "renderings", "why": f"rendering failed: {type(exc).__name__}: {exc}"}
+        )
     return files
 
 
@@ -258,53 +346,90 @@ def claims(scene: Scene, series: dict[str, Series], be: Backends) -> list[dict[s
     rows = []
 
     def row(claim, paper, measured, source, note=""):
-        rows.append({"claim": claim, "paper": paper, "measured": measured, "source": source,
-                     "note": note})
+        rows.append(
+            {"claim": claim, "paper": paper, "measured": measured, "source": source, "note": note}
+        )
+
     for lab in ("bie", "fem", "hertz_shape"):
         if lab in series:
             s = series[lab]
             fit = linear_slope(s.t, s.a, a_inf if lab != "hertz_shape" else None)
-            row("linear law slope da/dt", PAPER["linear_slope"],
-                None if fit is None else fit["slope"], lab,
+            row(
+                "linear law slope da/dt",
+                PAPER["linear_slope"],
+                None if fit is None else fit["slope"],
+                lab,
                 "paper: a0 - 0.425 t in 4kt/a_cr^2 (erratum 5); fit over the first half of "
-                "the drop" + ("" if fit is None else f", t <= {fit['t_window']:.3g}"))
+                "the drop" + ("" if fit is None else f", t <= {fit['t_window']:.3g}"),
+            )
     if a_inf is not None:
-        row("limit radius (t -> inf)", PAPER["limit_radius"], a_inf, "bie_solver.steady_radius",
-            "paper: tends to a_cr; finite-a0 steady radius")
+        row(
+            "limit radius (t -> inf)",
+            PAPER["limit_radius"],
+            a_inf,
+            "bie_solver.steady_radius",
+            "paper: tends to a_cr; finite-a0 steady radius",
+        )
     for lab in ("bie", "fem"):
         if lab in series:
-            row(f"radius at t_end = {scene.t_end:g}", PAPER["limit_radius"],
-                float(series[lab].a[-1]), lab,
-                "paper: settles near a_cr" + ("" if a_inf is None else
-                                              f"; steady radius for this a0: {a_inf:.4g}"))
+            row(
+                f"radius at t_end = {scene.t_end:g}",
+                PAPER["limit_radius"],
+                float(series[lab].a[-1]),
+                lab,
+                "paper: settles near a_cr"
+                + ("" if a_inf is None else f"; steady radius for this a0: {a_inf:.4g}"),
+            )
     if "hertz_shape" in series:
         if be.hertz_shape_steady is not None:
-            row("Hertz-shape steady radius", PAPER["hertz_shape_limit"],
-                float(be.hertz_shape_steady(a0)), "hertz_shape",
+            row(
+                "Hertz-shape steady radius",
+                PAPER["hertz_shape_limit"],
+                float(be.hertz_shape_steady(a0)),
+                "hertz_shape",
                 "the model's t -> inf root for this a0; paper: -> 0.783 as a0 -> inf "
-                "(its '22% error' against a_cr)")
-        row(f"Hertz-shape radius at t_end = {scene.t_end:g}", PAPER["hertz_shape_limit"],
-            float(series["hertz_shape"].a[-1]), "hertz_shape",
-            "still shrinking unless t_end is long")
+                "(its '22% error' against a_cr)",
+            )
+        row(
+            f"Hertz-shape radius at t_end = {scene.t_end:g}",
+            PAPER["hertz_shape_limit"],
+            float(series["hertz_shape"].a[-1]),
+            "hertz_shape",
+            "still shrinking unless t_end is long",
+        )
     if "bie" in series:
         st = series["bie"].stats
         it = st.get("iterations", st.get("radius_iterations"))
         mx = st.get("iterations_max", st.get("radius_iterations_max"))
         steps = st.get("steps")
         mean = (it / steps) if isinstance(it, (int, float)) and steps else None
-        row("active-set iterations per step (max)", PAPER["active_set_iterations"], mx, "bie",
-            "paper: five suffice for < 1% in a" + ("" if mean is None else f"; mean {mean:.2f}"))
+        row(
+            "active-set iterations per step (max)",
+            PAPER["active_set_iterations"],
+            mx,
+            "bie",
+            "paper: five suffice for < 1% in a" + ("" if mean is None else f"; mean {mean:.2f}"),
+        )
     if "fem" in series:
         st = series["fem"].stats
         its, steps = st.get("iterations"), st.get("steps")
-        row("active-set iterations per step (FE, mean)", PAPER["active_set_iterations"],
-            its / steps if isinstance(its, (int, float)) and steps else None, "fem",
-            f"{its} iterations in {steps} steps")
+        row(
+            "active-set iterations per step (FE, mean)",
+            PAPER["active_set_iterations"],
+            its / steps if isinstance(its, (int, float)) and steps else None,
+            "fem",
+            f"{its} iterations in {steps} steps",
+        )
     return rows
 
 
-def run_scene(scene: Scene, out_dir: str | os.PathLike, *, quiet: bool = False,
-              backends: Backends | None = None) -> RunOutcome:
+def run_scene(
+    scene: Scene,
+    out_dir: str | os.PathLike,
+    *,
+    quiet: bool = False,
+    backends: Backends | None = None,
+) -> RunOutcome:
     """Run ``scene`` into ``out_dir``; see the module notes for what is (not) computed.
 
     Returns
@@ -316,7 +441,7 @@ def run_scene(scene: Scene, out_dir: str | os.PathLike, *, quiet: bool = False,
     be = backends or Backends.real()
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    for pattern in _STALE:   # an old complete-looking result must not survive a crash
+    for pattern in _STALE:  # an old complete-looking result must not survive a crash
         for old in out_dir.glob(pattern):
             old.unlink(missing_ok=True)
     p, skipped = plan(scene)
@@ -329,13 +454,19 @@ def run_scene(scene: Scene, out_dir: str | os.PathLike, *, quiet: bool = False,
     if scene.solvers.hertz_shape:
         calls["hertz_shape"] = {"a0": scene.physics.a0, "t_end": scene.t_end}
         series["hertz_shape"] = Series.from_result(
-            "hertz_shape", be.hertz_shape(scene.physics.a0, scene.t_end))
+            "hertz_shape", be.hertz_shape(scene.physics.a0, scene.t_end)
+        )
     if scene.solvers.fem is not None:
         series["fem"], params, fem_files = _run_fem(scene, be, p, quiet, calls, out_dir, skipped)
         files += fem_files
     if "bie" in series and "fem" in series:
-        cmp = compare(series["bie"], series["fem"], dict(scene.tolerances.values),
-                      pressure_times=p["pressure_times"], want_radius=scene.outputs.radius)
+        cmp = compare(
+            series["bie"],
+            series["fem"],
+            dict(scene.tolerances.values),
+            pressure_times=p["pressure_times"],
+            want_radius=scene.outputs.radius,
+        )
         metrics, verdict = cmp["metrics"], cmp["verdict"]
     else:
         metrics, verdict = {}, {"checks": {}, "overall": "no comparison", "failed": []}
@@ -343,31 +474,39 @@ def run_scene(scene: Scene, out_dir: str | os.PathLike, *, quiet: bool = False,
     if a0_fem is not None:
         rel = abs(a0_fem / scene.physics.a0 - 1.0)
         ok = rel <= A0_CONSISTENCY
-        verdict["checks"]["a0_consistency"] = {"value": rel, "tolerance": A0_CONSISTENCY,
-                                               "pass": ok, "excess": 0.0 if ok else rel / A0_CONSISTENCY - 1}
+        verdict["checks"]["a0_consistency"] = {
+            "value": rel,
+            "tolerance": A0_CONSISTENCY,
+            "pass": ok,
+            "excess": 0.0 if ok else rel / A0_CONSISTENCY - 1,
+        }
         if not ok:
             verdict["failed"].append("a0_consistency")
             verdict["overall"] = "fail"
     results: dict[str, Any] = {
-        "format": FORMAT, "complete": True,
+        "format": FORMAT,
+        "complete": True,
         "scene": {**scene.to_dict(), "text": scene.text},
         "units": UNITS,
         "parameters": {"a0": scene.physics.a0, "t_end": scene.t_end, **params},
         "plan": {k: list(v) if isinstance(v, tuple) else v for k, v in p.items()},
-        "calls": calls, "skipped": skipped,
+        "calls": calls,
+        "skipped": skipped,
         "series": {k: s.to_json() for k, s in series.items()},
         "stats": {k: jsonable(s.stats) for k, s in series.items()},
-        "metrics": metrics, "tolerances": dict(scene.tolerances.values), "verdict": verdict,
+        "metrics": metrics,
+        "tolerances": dict(scene.tolerances.values),
+        "verdict": verdict,
         "claims": claims(scene, series, be) if scene.outputs.report else [],
         "versions": versions(),
     }
     if scene.outputs.report:
         results["timing"] = {"solvers_wall_s": time.perf_counter() - t_start}
-        files += write_report(results, out_dir, extra_images=[f for f in files
-                                                              if str(f).endswith(".png")])
+        files += write_report(
+            results, out_dir, extra_images=[f for f in files if str(f).endswith(".png")]
+        )
     results["files"] = sorted({str(Path(f).relative_to(out_dir)) for f in files})
-    results["timing"] = {**results.get("timing", {}),
-                         "total_wall_s": time.perf_counter() - t_start}
+    results["timing"] = {**results.get("timing", {}), "total_wall_s": time.perf_counter() - t_start}
     write_json(out_dir / "results.json", results)
     code = 1 if verdict["overall"] == "fail" else 0
     return RunOutcome(scene, out_dir, results, code, files)

@@ -16,6 +16,7 @@ complete records (plus at most a stray temporary file that is ignored and cleane
 runs only what is missing or failed, and loses nothing. Because results travel back to the
 caller, remote Dask workers need no shared file system.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -54,12 +55,12 @@ def _canon(obj: Any) -> Any:
     if isinstance(obj, bool) or obj is None or isinstance(obj, str):
         return obj
     if hasattr(obj, "item") and callable(obj.item) and getattr(obj, "ndim", 0) == 0:
-        return _canon(obj.item())                      # numpy scalar
+        return _canon(obj.item())  # numpy scalar
     if isinstance(obj, (int, float)):
         x = float(obj)
         if not math.isfinite(x):
             return repr(x)
-        return 0.0 if x == 0.0 else x                  # -0.0 and 0.0 are one run
+        return 0.0 if x == 0.0 else x  # -0.0 and 0.0 are one run
     if isinstance(obj, dict):
         return {str(k): _canon(v) for k, v in sorted(obj.items(), key=lambda kv: str(kv[0]))}
     if isinstance(obj, (list, tuple)) or (hasattr(obj, "tolist") and hasattr(obj, "ndim")):
@@ -87,8 +88,9 @@ def _package_files_in(root: Path) -> list[Path]:
     return sorted(p for p in root.rglob("*.py") if "__pycache__" not in p.parts)
 
 
-def code_version(packages: Sequence[str] = SOLVER_PACKAGES,
-                 extra_files: Sequence[os.PathLike | str] = ()) -> str:
+def code_version(
+    packages: Sequence[str] = SOLVER_PACKAGES, extra_files: Sequence[os.PathLike | str] = ()
+) -> str:
     """Version string of the code a run depends on.
 
     ``"<distribution version>+<12 hex digits>"``, the digits a SHA-256 over the relative
@@ -187,8 +189,7 @@ class Store:
         return sorted(newest, key=lambda c: newest[c], reverse=True)
 
     def save_failure(self, key: str, record: dict) -> None:
-        write_json(self.failed / f"{key}.json", _record(record, key), indent=None,
-                   nonfinite="text")
+        write_json(self.failed / f"{key}.json", _record(record, key), indent=None, nonfinite="text")
 
     def failures(self) -> list[dict]:
         out = []
@@ -231,18 +232,27 @@ class SweepReport:
         return not self.failed and all(r is not None for r in self.records)
 
     def summary(self) -> str:
-        return (f"{len(self.keys)} runs: {len(self.skipped)} already done, "
-                f"{len(self.ran)} run now, {len(self.failed)} failed")
+        return (
+            f"{len(self.keys)} runs: {len(self.skipped)} already done, "
+            f"{len(self.ran)} run now, {len(self.failed)} failed"
+        )
 
 
 def task_name(fn: Callable) -> str:
     return f"{fn.__module__}:{fn.__qualname__}"
 
 
-def run_sweep(fn: Callable[[Any], Any], params: Iterable[Any], store: Store | os.PathLike | str,
-              executor=None, *, code: str | None = None, task: str | None = None,
-              progress: Callable[[int, int, str], None] | None = None,
-              retry_failed: bool = True) -> SweepReport:
+def run_sweep(
+    fn: Callable[[Any], Any],
+    params: Iterable[Any],
+    store: Store | os.PathLike | str,
+    executor=None,
+    *,
+    code: str | None = None,
+    task: str | None = None,
+    progress: Callable[[int, int, str], None] | None = None,
+    retry_failed: bool = True,
+) -> SweepReport:
     """Run ``fn(p)`` for every ``p`` in ``params`` that is not already stored.
 
     Parameters
@@ -284,7 +294,7 @@ def run_sweep(fn: Callable[[Any], Any], params: Iterable[Any], store: Store | os
         if rec is not None:
             report.skipped.append(i)
         elif k in seen:
-            continue                    # the same run twice in one sweep: compute once
+            continue  # the same run twice in one sweep: compute once
         elif not retry_failed and k in failed_before:
             report.failed.append(i)
             report.errors[i] = "failed in an earlier sweep (retry_failed=False)"
@@ -302,17 +312,22 @@ def run_sweep(fn: Callable[[Any], Any], params: Iterable[Any], store: Store | os
         if todo:
             for out in executor.run(fn, [params[i] for i in todo]):
                 i = todo[out.index]
-                base = {"task": task, "params": _canon(params[i]), "code": code,
-                        "wall_s": out.wall_s,
-                        "finished": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
+                base = {
+                    "task": task,
+                    "params": _canon(params[i]),
+                    "code": code,
+                    "wall_s": out.wall_s,
+                    "finished": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+                }
                 if out.ok:
                     rec = dict(base, result=out.value)
                     store.save(keys[i], rec)
                     records[i] = store.load(keys[i])
                     report.ran.append(i)
                 else:
-                    store.save_failure(keys[i], dict(base, error=out.error,
-                                                     traceback=out.traceback))
+                    store.save_failure(
+                        keys[i], dict(base, error=out.error, traceback=out.traceback)
+                    )
                     report.failed.append(i)
                     report.errors[i] = out.error
                 done += 1

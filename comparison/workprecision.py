@@ -17,6 +17,7 @@ Ratios: fast vs paper at equal error (log-log interpolation on each lower envelo
 FE at 1% vs BIE fast at 1%. Scaling: wall time of BIE against steps (rings fixed) and
 rings (dt fixed), FE against unknowns, fitted log-log exponents.
 """
+
 from __future__ import annotations
 
 import csv
@@ -68,7 +69,7 @@ class WPPlan:
     fem: list = field(default_factory=list)
     steps_scan: tuple | None = None
     rings_scan: tuple | None = None
-    solver_prefix: str = "bie"          # "synthetic" in tests
+    solver_prefix: str = "bie"  # "synthetic" in tests
 
 
 #: the shipped study (crosscheck bench), from measured costs: the fast scheme costs about
@@ -78,18 +79,42 @@ _FAST = [(0.5, 4), (0.25, 5), (0.2, 6), (0.1, 8), (0.05, 11), (0.025, 14), (0.01
 _PAPER = [(0.2, 10), (0.1, 20), (0.05, 40), (0.025, 60)]
 _FEM = [(0, 0.05), (1, 0.025), (2, 0.025), (2, 0.0125)]
 PLANS: dict[str, WPPlan] = {
-    "a0=5": WPPlan(5.0, 3.0, ref=(0.0125, 28), ref_rings_check=20, fast=_FAST, paper=_PAPER,
-                   fem=_FEM, steps_scan=(14, [0.1, 0.05, 0.025, 0.0125]),
-                   rings_scan=(0.05, [8, 11, 16, 22])),
-    "a0=2": WPPlan(2.0, 2.0, ref=(0.0125, 28), ref_rings_check=20, fast=_FAST, paper=_PAPER,
-                   fem=_FEM),
+    "a0=5": WPPlan(
+        5.0,
+        3.0,
+        ref=(0.0125, 28),
+        ref_rings_check=20,
+        fast=_FAST,
+        paper=_PAPER,
+        fem=_FEM,
+        steps_scan=(14, [0.1, 0.05, 0.025, 0.0125]),
+        rings_scan=(0.05, [8, 11, 16, 22]),
+    ),
+    "a0=2": WPPlan(
+        2.0, 2.0, ref=(0.0125, 28), ref_rings_check=20, fast=_FAST, paper=_PAPER, fem=_FEM
+    ),
 }
 QUICK_PLANS: dict[str, WPPlan] = {
-    "a0=5": WPPlan(5.0, 3.0, ref=(0.05, 14), ref_rings_check=10, fast=_FAST[:5],
-                   paper=_PAPER[:2], fem=[(0, 0.05)], steps_scan=(8, [0.2, 0.1, 0.05]),
-                   rings_scan=(0.1, [6, 8, 11])),
-    "a0=2": WPPlan(2.0, 2.0, ref=(0.05, 14), ref_rings_check=10, fast=_FAST[:5],
-                   paper=_PAPER[:2], fem=[(0, 0.05)]),
+    "a0=5": WPPlan(
+        5.0,
+        3.0,
+        ref=(0.05, 14),
+        ref_rings_check=10,
+        fast=_FAST[:5],
+        paper=_PAPER[:2],
+        fem=[(0, 0.05)],
+        steps_scan=(8, [0.2, 0.1, 0.05]),
+        rings_scan=(0.1, [6, 8, 11]),
+    ),
+    "a0=2": WPPlan(
+        2.0,
+        2.0,
+        ref=(0.05, 14),
+        ref_rings_check=10,
+        fast=_FAST[:5],
+        paper=_PAPER[:2],
+        fem=[(0, 0.05)],
+    ),
 }
 
 
@@ -113,7 +138,7 @@ def reference(results: Sequence[dict]) -> dict:
         p = math.log(d32 / d21, 2.0)
         if not p > 0.3:
             raise ValueError(f"reference ladder does not converge (observed order {p:.3g})")
-        a_ref = a[2] + (a[2] - a[1]) / (2.0 ** p - 1.0)
+        a_ref = a[2] + (a[2] - a[1]) / (2.0**p - 1.0)
     est = float(np.max(np.abs(a_ref - a[2])) / np.min(np.abs(a_ref)))
     return {"t": t, "a": a_ref, "p": p, "est_rel_error": est}
 
@@ -175,40 +200,74 @@ def ratio_at_equal_error(slow: tuple, fast: tuple, target: float | None = None) 
             if ef.max() < es.min():
                 # the fast curve is better everywhere: at the slow curve's best error the
                 # fast one needs at most its cheapest run
-                return {"target": float(es.min()), "ratio": None,
-                        "ratio_lower_bound": float(ts[-1] / tf[0]),
-                        "why": "error ranges do not overlap (fast better everywhere)"}
+                return {
+                    "target": float(es.min()),
+                    "ratio": None,
+                    "ratio_lower_bound": float(ts[-1] / tf[0]),
+                    "why": "error ranges do not overlap (fast better everywhere)",
+                }
             return {"target": None, "ratio": None, "why": "error ranges do not overlap"}
         target = math.sqrt(lo * hi)
     a, b = time_at_error(ts, es, target), time_at_error(tf, ef, target)
     inside = lo <= target <= hi
     if a is None or b is None:
         return {"target": target, "ratio": None, "why": "target not reached by both"}
-    return {"target": target, "ratio": a / b, "t_slow": a, "t_fast": b, "interpolated": bool(inside)}
+    return {
+        "target": target,
+        "ratio": a / b,
+        "t_slow": a,
+        "t_fast": b,
+        "interpolated": bool(inside),
+    }
 
 
 # ----------------------------------------------------------------------------- running
 def _bie_spec(plan: WPPlan, method: str, dt: float, rings: int) -> dict:
-    spec = {"solver": f"bie-{method}", "a0": plan.a0, "t_end": plan.t_end, "dt": dt,
-            "rings": rings, "times": [], "pressure_times": [], "temperature": False}
+    spec = {
+        "solver": f"bie-{method}",
+        "a0": plan.a0,
+        "t_end": plan.t_end,
+        "dt": dt,
+        "rings": rings,
+        "times": [],
+        "pressure_times": [],
+        "temperature": False,
+    }
     if plan.solver_prefix != "bie":
         spec.update(solver=plan.solver_prefix, variant=method)
     return spec
 
 
 def _fem_spec(plan: WPPlan, level: int, dt: float) -> dict:
-    return {"solver": "fem", "a0": plan.a0, "t_end": plan.t_end, "dt": dt, "level": level,
-            "times": [], "pressure_times": [], "temperature": False}
+    return {
+        "solver": "fem",
+        "a0": plan.a0,
+        "t_end": plan.t_end,
+        "dt": dt,
+        "level": level,
+        "times": [],
+        "pressure_times": [],
+        "temperature": False,
+    }
 
 
-def run_workprecision(plan: WPPlan, store, executor=None, *, code: str | None = None,
-                      progress=None, with_fem: bool = True) -> dict:
+def run_workprecision(
+    plan: WPPlan,
+    store,
+    executor=None,
+    *,
+    code: str | None = None,
+    progress=None,
+    with_fem: bool = True,
+) -> dict:
     """Run one case (serially by default: timings must not share the cores)."""
 
     groups: dict[str, list[dict]] = {}
     dt0, r0 = plan.ref
-    groups["ref"] = [_bie_spec(plan, "fast", dt0 / 2 ** k,
-                               int(round(r0 * plan.ref_rings_factor ** k))) for k in range(3)]
+    groups["ref"] = [
+        _bie_spec(plan, "fast", dt0 / 2**k, int(round(r0 * plan.ref_rings_factor**k)))
+        for k in range(3)
+    ]
     if plan.ref_rings_check:
         groups["ref_check"] = [_bie_spec(plan, "fast", dt0, plan.ref_rings_check)]
     groups["fast"] = [_bie_spec(plan, "fast", dt, nr) for dt, nr in plan.fast]
@@ -222,47 +281,78 @@ def run_workprecision(plan: WPPlan, store, executor=None, *, code: str | None = 
         dt, rings = plan.rings_scan
         groups["rings_scan"] = [_bie_spec(plan, "fast", dt, nr) for nr in rings]
     flat = [(g, s) for g, specs in groups.items() for s in specs]
-    rep = run_sweep(run_case, [s for _, s in flat], store, executor,
-                    code=case_code_version() if code is None else code,
-                    task="workprecision:run_case", progress=progress)
+    rep = run_sweep(
+        run_case,
+        [s for _, s in flat],
+        store,
+        executor,
+        code=case_code_version() if code is None else code,
+        task="workprecision:run_case",
+        progress=progress,
+    )
     res: dict[str, list] = {g: [] for g in groups}
     for (g, s), r in zip(flat, rep.results):
         res[g].append((s, r))
-    out: dict = {"a0": plan.a0, "t_end": plan.t_end, "summary": rep.summary(),
-                 "failures": [rep.errors[i] for i in rep.failed]}
+    out: dict = {
+        "a0": plan.a0,
+        "t_end": plan.t_end,
+        "summary": rep.summary(),
+        "failures": [rep.errors[i] for i in rep.failed],
+    }
     if any(r is None for _, r in res["ref"]):
         raise RuntimeError(f"reference runs failed: {out['failures']}")
     ref = reference([r for _, r in res["ref"]])
     spatial = None
     if res.get("ref_check") and res["ref_check"][0][1] is not None:
         first = res["ref"][0][1]
-        spatial = max_rel_error(res["ref_check"][0][1], {"t": np.asarray(first["t"], float),
-                                                         "a": np.asarray(first["a"], float)})
-    out["reference"] = {"p": ref["p"], "est_rel_error": ref["est_rel_error"],
-                        "t": ref["t"].tolist(), "a": ref["a"].tolist(),
-                        "rings_check": plan.ref_rings_check, "rings_check_diff": spatial,
-                        "levels": [{"dt": s["dt"], "rings": s["rings"]} for s, _ in res["ref"]],
-                        "wall_s": [r["stats"].get("wall_s") for _, r in res["ref"]]}
+        spatial = max_rel_error(
+            res["ref_check"][0][1],
+            {"t": np.asarray(first["t"], float), "a": np.asarray(first["a"], float)},
+        )
+    out["reference"] = {
+        "p": ref["p"],
+        "est_rel_error": ref["est_rel_error"],
+        "t": ref["t"].tolist(),
+        "a": ref["a"].tolist(),
+        "rings_check": plan.ref_rings_check,
+        "rings_check_diff": spatial,
+        "levels": [{"dt": s["dt"], "rings": s["rings"]} for s, _ in res["ref"]],
+        "wall_s": [r["stats"].get("wall_s") for _, r in res["ref"]],
+    }
     rows = []
     for g in ("paper", "fast", "fem"):
         for s, r in res.get(g, []):
             if r is None:
                 continue
             st = r["stats"]
-            rows.append({"a0": plan.a0, "solver": "fem" if g == "fem" else f"bie-{g}",
-                         "dt": s["dt"], "rings": s.get("rings"), "level": s.get("level"),
-                         "steps": st.get("steps"), "unknowns": st.get("unknowns"),
-                         "wall_s": float(st.get("wall_s", math.nan)),
-                         "error": max_rel_error(r, ref)})
+            rows.append(
+                {
+                    "a0": plan.a0,
+                    "solver": "fem" if g == "fem" else f"bie-{g}",
+                    "dt": s["dt"],
+                    "rings": s.get("rings"),
+                    "level": s.get("level"),
+                    "steps": st.get("steps"),
+                    "unknowns": st.get("unknowns"),
+                    "wall_s": float(st.get("wall_s", math.nan)),
+                    "error": max_rel_error(r, ref),
+                }
+            )
     out["rows"] = rows
-    curve = {k: ([r["wall_s"] for r in rows if r["solver"] == k],
-                 [r["error"] for r in rows if r["solver"] == k])
-             for k in ("bie-paper", "bie-fast", "fem")}
+    curve = {
+        k: (
+            [r["wall_s"] for r in rows if r["solver"] == k],
+            [r["error"] for r in rows if r["solver"] == k],
+        )
+        for k in ("bie-paper", "bie-fast", "fem")
+    }
     out["curves"] = curve
     out["ratios"] = {
         "paper_over_fast_equal_error": ratio_at_equal_error(curve["bie-paper"], curve["bie-fast"]),
         "fem_over_fast_at_1pct": ratio_at_equal_error(curve["fem"], curve["bie-fast"], 1e-2),
-        "paper_over_fast_at_1pct": ratio_at_equal_error(curve["bie-paper"], curve["bie-fast"], 1e-2),
+        "paper_over_fast_at_1pct": ratio_at_equal_error(
+            curve["bie-paper"], curve["bie-fast"], 1e-2
+        ),
     }
     out["targets"] = {
         "fast_1e-3_s": time_at_error(*curve["bie-fast"], 1e-3),
@@ -273,8 +363,11 @@ def run_workprecision(plan: WPPlan, store, executor=None, *, code: str | None = 
     }
     scal = {}
     for g, xkey in (("steps_scan", "steps"), ("rings_scan", "rings")):
-        pts = [(r["stats"].get(xkey, s.get(xkey)), r["stats"].get("wall_s")) for s, r in res.get(g, [])
-               if r is not None]
+        pts = [
+            (r["stats"].get(xkey, s.get(xkey)), r["stats"].get("wall_s"))
+            for s, r in res.get(g, [])
+            if r is not None
+        ]
         pts = [(x, y) for x, y in pts if x and y and y > 0]
         if len(pts) >= 3:
             # the coarsest point carries fixed overheads: fit the finest three
@@ -283,8 +376,11 @@ def run_workprecision(plan: WPPlan, store, executor=None, *, code: str | None = 
             scal[f"bie_fast_wall_vs_{xkey}_points"] = pts
     # FE levels run with different dt: compare the cost per step (the setup and the
     # contact-node precompute are per run, but they scale with the unknowns as well)
-    fem_pts = [(r["unknowns"], r["wall_s"] / r["steps"]) for r in rows
-               if r["solver"] == "fem" and r["unknowns"] and r["steps"]]
+    fem_pts = [
+        (r["unknowns"], r["wall_s"] / r["steps"])
+        for r in rows
+        if r["solver"] == "fem" and r["unknowns"] and r["steps"]
+    ]
     if len({x for x, _ in fem_pts}) >= 2:
         xs, ys = zip(*fem_pts)
         scal["fem_wall_per_step_vs_unknowns"] = loglog_slope(xs, ys)[0]
@@ -303,41 +399,58 @@ def _f(v, fmt=".3g"):
 
 
 def bench_markdown(cases: list[dict]) -> str:
-    lines = ["# Work-precision study", "",
-             "Error: max over the run's time levels t_i in [0, t_end] of |a(t_i) - a_ref(t_i)| "
-             "/ a_ref(t_i) (every dt is a multiple of the reference's). Reference: BIE "
-             "fast on three levels (dt halved per level, as listed), Richardson-extrapolated "
-             "pointwise in t with the observed sup-norm order. Times: the solver's own wall "
-             "seconds (stats.wall_s), runs one after the other in one process; ratios come "
-             "from one invocation.", ""]
+    lines = [
+        "# Work-precision study",
+        "",
+        "Error: max over the run's time levels t_i in [0, t_end] of |a(t_i) - a_ref(t_i)| "
+        "/ a_ref(t_i) (every dt is a multiple of the reference's). Reference: BIE "
+        "fast on three levels (dt halved per level, as listed), Richardson-extrapolated "
+        "pointwise in t with the observed sup-norm order. Times: the solver's own wall "
+        "seconds (stats.wall_s), runs one after the other in one process; ratios come "
+        "from one invocation.",
+        "",
+    ]
     for c in cases:
         ref = c["reference"]
-        lines += [f"## a0 = {c['a0']:g}, t_end = {c['t_end']:g}", "",
-                  f"Reference levels {ref['levels']}, observed order p = {_f(ref['p'])}, "
-                  f"estimated reference error (time) {_f(ref['est_rel_error'])}; "
-                  f"rings {ref['rings_check']} vs {ref['levels'][0]['rings']} at the "
-                  f"coarsest reference dt differ by {_f(ref['rings_check_diff'])} "
-                  "(bound of the spatial error left)."
-                  + (f" Independent check: max rel diff {ref['independent_check']['max_rel_diff']:.2g}"
-                     f" to {ref['independent_check']['file']} on "
-                     f"{ref['independent_check']['nodes']} common time levels."
-                     if ref.get("independent_check") else ""), "",
-                  "| solver | dt | rings | level | steps | unknowns | wall_s | max rel error |",
-                  "|---|---|---|---|---|---|---|---|"]
+        lines += [
+            f"## a0 = {c['a0']:g}, t_end = {c['t_end']:g}",
+            "",
+            f"Reference levels {ref['levels']}, observed order p = {_f(ref['p'])}, "
+            f"estimated reference error (time) {_f(ref['est_rel_error'])}; "
+            f"rings {ref['rings_check']} vs {ref['levels'][0]['rings']} at the "
+            f"coarsest reference dt differ by {_f(ref['rings_check_diff'])} "
+            "(bound of the spatial error left)."
+            + (
+                f" Independent check: max rel diff {ref['independent_check']['max_rel_diff']:.2g}"
+                f" to {ref['independent_check']['file']} on "
+                f"{ref['independent_check']['nodes']} common time levels."
+                if ref.get("independent_check")
+                else ""
+            ),
+            "",
+            "| solver | dt | rings | level | steps | unknowns | wall_s | max rel error |",
+            "|---|---|---|---|---|---|---|---|",
+        ]
         for r in c["rows"]:
-            lines.append(f"| {r['solver']} | {_f(r['dt'], '.4g')} | {_f(r['rings'])} | "
-                         f"{_f(r['level'])} | {_f(r['steps'])} | {_f(r['unknowns'])} | "
-                         f"{_f(r['wall_s'])} | {_f(r['error'])} |")
+            lines.append(
+                f"| {r['solver']} | {_f(r['dt'], '.4g')} | {_f(r['rings'])} | "
+                f"{_f(r['level'])} | {_f(r['steps'])} | {_f(r['unknowns'])} | "
+                f"{_f(r['wall_s'])} | {_f(r['error'])} |"
+            )
         lines += ["", "Ratios (interpolated on the lower envelopes):"]
         for k, v in c["ratios"].items():
             if v.get("ratio") is None and v.get("ratio_lower_bound") is not None:
-                lines.append(f"- {k}: >= {v['ratio_lower_bound']:.3g} at error "
-                             f"{v['target']:.3g} ({v['why']})")
+                lines.append(
+                    f"- {k}: >= {v['ratio_lower_bound']:.3g} at error "
+                    f"{v['target']:.3g} ({v['why']})"
+                )
             elif v.get("ratio") is None:
                 lines.append(f"- {k}: not available ({v.get('why')}; target {_f(v.get('target'))})")
             else:
-                lines.append(f"- {k}: {v['ratio']:.3g} at error {v['target']:.3g} "
-                             f"({v['t_slow']:.3g} s vs {v['t_fast']:.3g} s)")
+                lines.append(
+                    f"- {k}: {v['ratio']:.3g} at error {v['target']:.3g} "
+                    f"({v['t_slow']:.3g} s vs {v['t_fast']:.3g} s)"
+                )
         lines += ["", "Targets (time to reach the error; '-' = not reached):"]
         for k, v in c["targets"].items():
             lines.append(f"- {k}: {_f(v)}")
@@ -352,8 +465,10 @@ def bench_markdown(cases: list[dict]) -> str:
 
 def plot_bench(cases: list[dict], path: Path) -> Path:
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
     fig, axes = plt.subplots(1, len(cases), figsize=(5.5 * len(cases), 4.5), squeeze=False)
     for ax, c in zip(axes[0], cases):
         for k, style in (("bie-paper", "s-"), ("bie-fast", "o-"), ("fem", "^-")):

@@ -32,6 +32,7 @@ Method (details in the module docstrings):
   of a(t), estimated from companion runs at 2 dt and 4 dt by Richardson at the observed
   order (``dterror``), as in ``bie_solver``.
 """
+
 from .errors import InputError, SolverError
 from .heat import TIME_SCHEMES
 from .inputs import MAX_STEPS
@@ -40,5 +41,18 @@ from .result import Result, Stats
 from .solver import solve
 from .stepper import CoupledStepper, Setup, State, StepRecord
 
-__all__ = ["BETA", "MAX_STEPS", "TIME_SCHEMES", "CoupledStepper", "InputError", "Parameters",
-           "Result", "Setup", "SolverError", "State", "Stats", "StepRecord", "solve"]
+__all__ = [
+    "BETA",
+    "MAX_STEPS",
+    "TIME_SCHEMES",
+    "CoupledStepper",
+    "InputError",
+    "Parameters",
+    "Result",
+    "Setup",
+    "SolverError",
+    "State",
+    "Stats",
+    "StepRecord",
+    "solve",
+]

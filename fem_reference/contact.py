@@ -7,6 +7,7 @@ Per step the contact unknowns are the nodal forces ``lambda_j`` [N] and the appr
 response), so the gap is ``g = o - Delta + S lambda`` with ``o = r^2/(2R) + u_hist``.
 Conditions: ``g >= 0``, ``lambda >= 0``, ``lambda g = 0``, ``sum lambda = P``.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -75,8 +76,15 @@ def _one_node_change(S, lam, gap, act, new) -> np.ndarray:
     return cand if cand.any() else new
 
 
-def active_set(S: np.ndarray, o: np.ndarray, P: float, start: np.ndarray, step: int,
-               r: np.ndarray, max_iter: int = 50):
+def active_set(
+    S: np.ndarray,
+    o: np.ndarray,
+    P: float,
+    start: np.ndarray,
+    step: int,
+    r: np.ndarray,
+    max_iter: int = 50,
+):
     """Primal-dual active-set solution of the contact problem of one step.
 
     The full primal-dual update (every violated node switches) converges in a few
@@ -138,23 +146,25 @@ def active_set(S: np.ndarray, o: np.ndarray, P: float, start: np.ndarray, step: 
         for prev in seen:
             if np.array_equal(prev, new):
                 if not single:
-                    single = True      # retry from here, one node at a time
+                    single = True  # retry from here, one node at a time
                     seen = [act.copy()]
                     break
                 flip = np.nonzero(prev != act)[0]
                 raise SolverError(
                     f"active set chatters at step {step}: nodes {flip.tolist()} "
-                    f"(r = {', '.join(f'{x:.4g}' for x in r[flip])} m) switch back and forth")
+                    f"(r = {', '.join(f'{x:.4g}' for x in r[flip])} m) switch back and forth"
+                )
         else:
             seen.append(new.copy())
             act = new
     flip = np.nonzero(seen[-1] != seen[-2])[0] if len(seen) > 1 else np.nonzero(act)[0][:0]
-    raise SolverError(f"active set did not settle in {max_iter} iterations at step {step}; "
-                      f"last changing nodes {flip.tolist()}")
+    raise SolverError(
+        f"active set did not settle in {max_iter} iterations at step {step}; "
+        f"last changing nodes {flip.tolist()}"
+    )
 
 
-def _edge_between(r_in: float, r_out: float, p_in: float, g_out: float,
-                  stiffness: float) -> float:
+def _edge_between(r_in: float, r_out: float, p_in: float, g_out: float, stiffness: float) -> float:
     """Edge position between an active node (pressure p_in) and an inactive one (gap g_out).
 
     Near a smooth contact edge the local (plane) solution is ``p = A sqrt(s)`` inside and
@@ -186,8 +196,14 @@ def nodal_pressure(r: np.ndarray, lam: np.ndarray, weights: np.ndarray) -> np.nd
     return p
 
 
-def region(r: np.ndarray, lam: np.ndarray, gap: np.ndarray, weights: np.ndarray,
-           active: np.ndarray, stiffness: float) -> Region:
+def region(
+    r: np.ndarray,
+    lam: np.ndarray,
+    gap: np.ndarray,
+    weights: np.ndarray,
+    active: np.ndarray,
+    stiffness: float,
+) -> Region:
     """Contact region: one interval per run of consecutive active nodes [m].
 
     Each edge is the sub-element estimate of :func:`_edge_between` between the last active
@@ -226,8 +242,14 @@ def region(r: np.ndarray, lam: np.ndarray, gap: np.ndarray, weights: np.ndarray,
     return normalise(out)
 
 
-def edges(r: np.ndarray, lam: np.ndarray, gap: np.ndarray, weights: np.ndarray,
-          active: np.ndarray, stiffness: float) -> tuple[float, float]:
+def edges(
+    r: np.ndarray,
+    lam: np.ndarray,
+    gap: np.ndarray,
+    weights: np.ndarray,
+    active: np.ndarray,
+    stiffness: float,
+) -> tuple[float, float]:
     """Outer radius a and inner radius b (0 unless the centre has separated) [m]: the
     outermost edge and the innermost edge of :func:`region` (same arguments)."""
     reg = region(r, lam, gap, weights, active, stiffness)

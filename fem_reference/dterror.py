@@ -7,6 +7,7 @@ at the observed order.  The companions reuse the main run's :class:`~.stepper.Se
 elasticity factorisation, unit responses), so they cost their heat factorisations and their
 steps only.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -38,12 +39,15 @@ def check_steps(n_steps: int, dt: float) -> None:
         Fewer than :data:`MIN_STEPS` steps (names dt).
     """
     if n_steps < MIN_STEPS:
-        raise SolverError(f"dt = {dt:.4g} s gives {n_steps} step(s); rtol needs at least "
-                          f"{MIN_STEPS} for its companion runs at 2 dt and 4 dt")
+        raise SolverError(
+            f"dt = {dt:.4g} s gives {n_steps} step(s); rtol needs at least "
+            f"{MIN_STEPS} for its companion runs at 2 dt and 4 dt"
+        )
 
 
-def companion(setup: Setup, scheme: str, n_steps: int, dt: float, factor: int,
-              max_iterations: int) -> tuple[np.ndarray, CoupledStepper]:
+def companion(
+    setup: Setup, scheme: str, n_steps: int, dt: float, factor: int, max_iterations: int
+) -> tuple[np.ndarray, CoupledStepper]:
     """a(t) [m] of the run at ``factor dt`` over ``n_steps // factor`` steps, and its stepper.
 
     Raises
@@ -57,18 +61,18 @@ def companion(setup: Setup, scheme: str, n_steps: int, dt: float, factor: int,
         while st.status == "running":
             a.append(st.step().state.a)
     except SolverError as exc:
-        raise SolverError(f"dt = {dt:.4g} s: the rtol companion run at {factor} dt "
-                          f"failed: {exc}") from None
+        raise SolverError(
+            f"dt = {dt:.4g} s: the rtol companion run at {factor} dt failed: {exc}"
+        ) from None
     return np.asarray(a), st
 
 
 def _max_difference(fine: np.ndarray, coarse: np.ndarray) -> float:
     """max |fine - coarse| on the coarse levels (every second fine level)."""
-    return float(np.max(np.abs(fine[0:2 * (coarse.size - 1) + 1:2] - coarse)))
+    return float(np.max(np.abs(fine[0 : 2 * (coarse.size - 1) + 1 : 2] - coarse)))
 
 
-def estimate(a: np.ndarray, a2: np.ndarray, a4: np.ndarray, order: int
-             ) -> tuple[float, float]:
+def estimate(a: np.ndarray, a2: np.ndarray, a4: np.ndarray, order: int) -> tuple[float, float]:
     """Estimated max relative error of ``a`` from the companions at 2 dt and 4 dt.
 
     Richardson with the observed order: ``p = log2(max|a_2dt - a_4dt| / max|a_dt - a_2dt|)``
@@ -93,4 +97,4 @@ def estimate(a: np.ndarray, a2: np.ndarray, a4: np.ndarray, order: int
         p = float(np.clip(np.log2(m24 / m12) - 0.5, 1.0, order))
     else:
         p = 1.0
-    return float(SAFETY * m12 / (2.0 ** p - 1.0) / np.max(np.abs(a))), p
+    return float(SAFETY * m12 / (2.0**p - 1.0) / np.max(np.abs(a))), p

@@ -6,6 +6,7 @@ Biquadratic displacement, thermal strain ``alpha T`` in the three normal compone
 nearly uniform amount, which the unknown approach absorbs; the residual truncation error is
 checked by the Hertz test on a doubled domain.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -16,16 +17,18 @@ from .forms import elasticity, thermal_load
 from .mesh import Discretisation
 
 
-def assemble(disc: Discretisation, lame: float, mu: float, alpha: float
-             ) -> tuple[sp.csr_matrix, sp.csr_matrix]:
+def assemble(
+    disc: Discretisation, lame: float, mu: float, alpha: float
+) -> tuple[sp.csr_matrix, sp.csr_matrix]:
     """Stiffness K [N/m] and thermal-load operator Th [N/K] (K u = f + Th T)."""
     K = asm(elasticity(lame, mu), disc.ubasis)
     Th = asm(thermal_load(lame, mu, alpha), disc.tbasis, disc.ubasis)
     return K.tocsr(), Th.tocsr()
 
 
-def vertex_fields(disc: Discretisation, u: np.ndarray, T: np.ndarray, lame: float,
-                  mu: float, alpha: float) -> dict[str, np.ndarray]:
+def vertex_fields(
+    disc: Discretisation, u: np.ndarray, T: np.ndarray, lame: float, mu: float, alpha: float
+) -> dict[str, np.ndarray]:
     """Nodal fields on the mesh vertices: T [K], u_r, u_z [m], stresses [Pa].
 
     Stresses are evaluated at the quadrature points and L2-projected onto the biquadratic
@@ -52,8 +55,13 @@ def vertex_fields(disc: Discretisation, u: np.ndarray, T: np.ndarray, lame: floa
     for name, q in comps.items():
         out[name] = tb.project(q)[vert]
     s = out
-    out["von_mises"] = np.sqrt(0.5 * ((s["sigma_rr"] - s["sigma_theta"]) ** 2
-                                      + (s["sigma_theta"] - s["sigma_zz"]) ** 2
-                                      + (s["sigma_zz"] - s["sigma_rr"]) ** 2)
-                               + 3.0 * s["sigma_rz"] ** 2)
+    out["von_mises"] = np.sqrt(
+        0.5
+        * (
+            (s["sigma_rr"] - s["sigma_theta"]) ** 2
+            + (s["sigma_theta"] - s["sigma_zz"]) ** 2
+            + (s["sigma_zz"] - s["sigma_rr"]) ** 2
+        )
+        + 3.0 * s["sigma_rz"] ** 2
+    )
     return out

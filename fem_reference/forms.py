@@ -3,6 +3,7 @@
 Coordinates: ``x[0] = r``, ``x[1] = z``.  Vector fields: ``u[0] = u_r``, ``u[1] = u_z``.
 Material constants enter through closures, as in scikit-fem's ``models``.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -46,9 +47,15 @@ def elasticity(lame: float, mu: float) -> BilinearForm:
         eu, ev = _strain(u, r), _strain(v, r)
         tr_u = eu[0] + eu[1] + eu[2]
         tr_v = ev[0] + ev[1] + ev[2]
-        return (lame * tr_u * tr_v
-                + 2.0 * mu * (eu[0] * ev[0] + eu[1] * ev[1] + eu[2] * ev[2]
-                              + 2.0 * eu[3] * ev[3])) * 2.0 * np.pi * r
+        return (
+            (
+                lame * tr_u * tr_v
+                + 2.0 * mu * (eu[0] * ev[0] + eu[1] * ev[1] + eu[2] * ev[2] + 2.0 * eu[3] * ev[3])
+            )
+            * 2.0
+            * np.pi
+            * r
+        )
 
     return form
 

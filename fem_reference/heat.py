@@ -20,6 +20,7 @@ contact responses) buys, on the 1-D flux problem, centre-temperature errors of -
 -0.02%, -0.01%, +0.15%, +0.20% at the first five output steps (measured with a fine mesh;
 the errors are functions of t/dt only, since sqrt(t) has no time scale).
 """
+
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
@@ -81,8 +82,13 @@ TIME_SCHEMES: dict[str, Callable[[int, float], StepRule]] = {
 }
 
 
-def step_plan(scheme: str, n_steps: int, dt: float, start_steps: int = START_STEPS,
-              substeps: int = START_SUBSTEPS) -> list[PlannedStep]:
+def step_plan(
+    scheme: str,
+    n_steps: int,
+    dt: float,
+    start_steps: int = START_STEPS,
+    substeps: int = START_SUBSTEPS,
+) -> list[PlannedStep]:
     """The solves of a run of ``n_steps`` output steps of size ``dt`` [s] (see module doc).
 
     ``substeps = 1`` or ``start_steps = 0`` gives the plain scheme at ``dt``.
@@ -94,8 +100,9 @@ def step_plan(scheme: str, n_steps: int, dt: float, start_steps: int = START_STE
     h = dt / m
     for j in range(1, k * m + 1):
         hist = tuple(j - 1 - q for q in range(len(rule_of(j, h).history)))
-        plan.append(PlannedStep(j, rule_of(j, h), hist, j // m if j % m == 0 else None,
-                                -(-j // m), h))
+        plan.append(
+            PlannedStep(j, rule_of(j, h), hist, j // m if j % m == 0 else None, -(-j // m), h)
+        )
     # continue at dt with the scheme's own step count: with k >= 2 two accurate levels at
     # spacing dt exist (the count goes on); with k = 1 the run at dt restarts from T(dt)
     # with its Euler step (T(0) does not belong in a BDF2 stencil on a sqrt(t) solution)
@@ -106,8 +113,9 @@ def step_plan(scheme: str, n_steps: int, dt: float, start_steps: int = START_STE
     return plan
 
 
-def assemble(disc: Discretisation, conductivity: float, diffusivity: float
-             ) -> tuple[sp.csr_matrix, sp.csr_matrix]:
+def assemble(
+    disc: Discretisation, conductivity: float, diffusivity: float
+) -> tuple[sp.csr_matrix, sp.csr_matrix]:
     """Capacity M [J/K] and conduction K [W/K] matrices on the temperature basis."""
     M = asm(heat_capacity(conductivity, diffusivity), disc.tbasis)
     K = asm(heat_conduction(conductivity), disc.tbasis)

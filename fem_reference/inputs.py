@@ -5,6 +5,7 @@ Kept apart from the solve loop so that everything the loop sees has been checked
 :func:`validate` returns the normalised arguments, :func:`time_step` the step [s] and the
 step count.
 """
+
 from __future__ import annotations
 
 import math
@@ -66,8 +67,9 @@ def _radii(values: Iterable) -> tuple[float, ...]:
     return tuple(dict.fromkeys(out))
 
 
-def validate(prm, t_end, level, dt, scheme, rtol, pressure_times, fields_at,
-             temperature_radii, progress=None) -> Inputs:
+def validate(
+    prm, t_end, level, dt, scheme, rtol, pressure_times, fields_at, temperature_radii, progress=None
+) -> Inputs:
     """Check the arguments of :func:`fem_reference.solve` (see there for their meaning).
 
     Raises
@@ -94,12 +96,19 @@ def validate(prm, t_end, level, dt, scheme, rtol, pressure_times, fields_at,
             raise InputError(f"rtol must be a number in (0, 1), got {rtol!r}")
     if not (progress is None or isinstance(progress, bool) or callable(progress)):
         raise InputError(f"progress must be a callable, True or None, got {progress!r}")
-    return Inputs(t_end, int(level), dt, scheme, rtol, _times("pressure_times", pressure_times,
-                  t_end), _times("fields_at", fields_at, t_end), _radii(temperature_radii))
+    return Inputs(
+        t_end,
+        int(level),
+        dt,
+        scheme,
+        rtol,
+        _times("pressure_times", pressure_times, t_end),
+        _times("fields_at", fields_at, t_end),
+        _radii(temperature_radii),
+    )
 
 
-def time_step(prm: Parameters, t_end: float, level: int, dt: float | None
-              ) -> tuple[float, int]:
+def time_step(prm: Parameters, t_end: float, level: int, dt: float | None) -> tuple[float, int]:
     """The step [s] and the number of steps of a run.
 
     The default is ``DT_LEVEL2 a_cr^2/k`` at level 2, halved per further level (one step
@@ -116,8 +125,10 @@ def time_step(prm: Parameters, t_end: float, level: int, dt: float | None
         dt = DT_LEVEL2 * prm.time_scale / 2 ** (level - 2) if heated else max(t_end, 1.0)
     n_steps = 0 if t_end == 0 else max(1, math.ceil(t_end / dt - 1e-9))
     if n_steps > MAX_STEPS:
-        raise InputError(f"dt gives {n_steps} steps, more than MAX_STEPS = {MAX_STEPS}; "
-                         f"choose dt >= {t_end / MAX_STEPS:g} s")
+        raise InputError(
+            f"dt gives {n_steps} steps, more than MAX_STEPS = {MAX_STEPS}; "
+            f"choose dt >= {t_end / MAX_STEPS:g} s"
+        )
     return (t_end / n_steps if n_steps else dt), n_steps
 
 

@@ -1,5 +1,6 @@
 """Factorised operators with homogeneous Dirichlet dofs removed, solve counters and
 condition estimates."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -43,8 +44,9 @@ class Factorised:
             raise SolverError(f"factorisation failed: {exc}") from None
         counters["factorisations"] = counters.get("factorisations", 0) + 1
         self.condition = self._condition(A[self.free][:, self.free])
-        counters["condition_factorised_max"] = max(counters.get("condition_factorised_max", 1.0),
-                                                   self.condition)
+        counters["condition_factorised_max"] = max(
+            counters.get("condition_factorised_max", 1.0), self.condition
+        )
 
     def _condition(self, Af: sp.spmatrix) -> float:
         m = Af.shape[0]
@@ -64,8 +66,14 @@ class Factorised:
             sc = s if x.ndim == 1 else s[:, None]
             return self.lu.solve(np.ascontiguousarray(x / sc), trans=trans) / sc
 
-        op = LinearOperator((m, m), dtype=float, matvec=inv, rmatvec=lambda x: inv(x, "T"),
-                            matmat=inv, rmatmat=lambda x: inv(x, "T"))
+        op = LinearOperator(
+            (m, m),
+            dtype=float,
+            matvec=inv,
+            rmatvec=lambda x: inv(x, "T"),
+            matmat=inv,
+            rmatmat=lambda x: inv(x, "T"),
+        )
         if m > 4:
             est = float(onenormest(op))
         else:

@@ -6,6 +6,7 @@ that holds the contact and the early thermal layer, then grow geometrically (rat
 ``growth``) to the far boundaries.  ``level`` bisects every interval ``level`` times, so it
 halves the element size everywhere and keeps the grading.
 """
+
 from __future__ import annotations
 
 import math
@@ -112,9 +113,17 @@ def _unit_pressure(v, w):
 MAX_VERTICES = 2_000_000
 
 
-def build(h_contact: float, r_fine: float, z_fine: float, r_out: float, z_out: float,
-          r_contact: float, level: int, growth: float = 1.5,
-          r_extra: int = 0) -> Discretisation:
+def build(
+    h_contact: float,
+    r_fine: float,
+    z_fine: float,
+    r_out: float,
+    z_out: float,
+    r_contact: float,
+    level: int,
+    growth: float = 1.5,
+    r_extra: int = 0,
+) -> Discretisation:
     """Build the graded mesh and the dof sets.
 
     Parameters
@@ -137,17 +146,21 @@ def build(h_contact: float, r_fine: float, z_fine: float, r_out: float, z_out: f
         resolved by the radial node spacing; the depth needs less).
     """
     if not (0 < r_fine < r_out and 0 < z_fine < z_out):
-        raise InputError(f"domain must exceed the fine zone: r_out={r_out:g} m > {r_fine:g} m, "
-                         f"z_out={z_out:g} m > {z_fine:g} m")
-    h0 = h_contact * 2 ** level
+        raise InputError(
+            f"domain must exceed the fine zone: r_out={r_out:g} m > {r_fine:g} m, "
+            f"z_out={z_out:g} m > {z_fine:g} m"
+        )
+    h0 = h_contact * 2**level
     rx = bisect(graded_nodes(r_fine, h0, r_out, growth), level)
     for _ in range(r_extra):  # extra radial bisections of the fine zone only
         inner = rx[rx <= r_fine * (1 + 1e-12)]
         rx = np.unique(np.concatenate([rx, 0.5 * (inner[:-1] + inner[1:])]))
     zx = bisect(graded_nodes(z_fine, h0, z_out, growth), level)
     if rx.size * zx.size > MAX_VERTICES:
-        raise InputError(f"h_contact = {h_contact:.3g} m gives a {rx.size} x {zx.size} vertex mesh "
-                         f"(limit {MAX_VERTICES:.0e}); choose a larger h_contact or a lower level")
+        raise InputError(
+            f"h_contact = {h_contact:.3g} m gives a {rx.size} x {zx.size} vertex mesh "
+            f"(limit {MAX_VERTICES:.0e}); choose a larger h_contact or a lower level"
+        )
     mesh = MeshQuad.init_tensor(rx, zx)
     tb = Basis(mesh, ElementQuad2())
     ub = Basis(mesh, ElementVector(ElementQuad2()))
@@ -162,9 +175,19 @@ def build(h_contact: float, r_fine: float, z_fine: float, r_out: float, z_out: f
     far = np.nonzero((np.abs(loc[0] - r_out) < tol) | (np.abs(loc[1] - z_out) < tol))[0]
     axis = np.nonzero(np.abs(loc[0]) < tol)[0]
     u_fixed = np.unique(np.concatenate([2 * axis, 2 * far, 2 * far + 1]))
-    return Discretisation(mesh=mesh, tbasis=tb, ubasis=ub, surface=cand,
-                          surface_r=loc[0, cand].copy(), weights=wvec[cand].copy(),
-                          surface_all=on_top, surface_all_r=loc[0, on_top].copy(),
-                          weights_all=wvec[on_top].copy(),
-                          t_dirichlet=far, u_fixed=u_fixed, r_out=float(rx[-1]),
-                          z_out=float(zx[-1]), h_contact=h_contact)
+    return Discretisation(
+        mesh=mesh,
+        tbasis=tb,
+        ubasis=ub,
+        surface=cand,
+        surface_r=loc[0, cand].copy(),
+        weights=wvec[cand].copy(),
+        surface_all=on_top,
+        surface_all_r=loc[0, on_top].copy(),
+        weights_all=wvec[on_top].copy(),
+        t_dirichlet=far,
+        u_fixed=u_fixed,
+        r_out=float(rx[-1]),
+        z_out=float(zx[-1]),
+        h_contact=h_contact,
+    )

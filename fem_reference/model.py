@@ -1,4 +1,5 @@
 """Discretised model: geometry defaults, assembled operators and their factorisations."""
+
 from __future__ import annotations
 
 import math
@@ -36,10 +37,16 @@ def reference_length(prm: Parameters) -> float:
     return min(prm.a_cr, prm.hertz_radius / 5.0)
 
 
-def default_geometry(prm: Parameters, t_end: float, level: int,
-                     h_contact: float | None = None, r_out: float | None = None,
-                     z_out: float | None = None, r_contact: float | None = None,
-                     r_extra: int | None = None) -> dict:
+def default_geometry(
+    prm: Parameters,
+    t_end: float,
+    level: int,
+    h_contact: float | None = None,
+    r_out: float | None = None,
+    z_out: float | None = None,
+    r_contact: float | None = None,
+    r_extra: int | None = None,
+) -> dict:
     """Mesh arguments sized from the Hertz radius, a_cr and the diffusion length.
 
     The far boundaries sit at ``max(FAR a_hertz, 10 sqrt(k t_end))`` (many contact radii and
@@ -49,12 +56,12 @@ def default_geometry(prm: Parameters, t_end: float, level: int,
     a_h = prm.hertz_radius
     L = reference_length(prm)
     diff = math.sqrt(prm.diffusivity * t_end)
-    h = H0_FACTOR * L / 2 ** level if h_contact is None else float(h_contact)
+    h = H0_FACTOR * L / 2**level if h_contact is None else float(h_contact)
     rc = CANDIDATES * a_h if r_contact is None else float(r_contact)
     far = max(FAR * a_h, 10.0 * diff)
     geo = {
         "h_contact": h,
-        "r_fine": rc + 2 * h * 2 ** level,
+        "r_fine": rc + 2 * h * 2**level,
         "z_fine": min(a_h, max(L, 0.5 * diff)),
         "r_out": far if r_out is None else float(r_out),
         "z_out": far if z_out is None else float(z_out),
@@ -90,8 +97,9 @@ class Model:
         self.M, self.K = heat.assemble(self.disc, prm.conductivity, prm.diffusivity)
         t0 = time.perf_counter()
         self.elastic = Factorised(self.Ku, self.disc.u_fixed, counters)
-        counters["wall_factorise_s"] = counters.get("wall_factorise_s", 0.0) + \
-            time.perf_counter() - t0
+        counters["wall_factorise_s"] = (
+            counters.get("wall_factorise_s", 0.0) + time.perf_counter() - t0
+        )
         self._heat: dict[float, Factorised] = {}
 
     def heat_solver(self, c: float) -> Factorised:
@@ -99,10 +107,10 @@ class Model:
         key = float(c)
         if key not in self._heat:
             t0 = time.perf_counter()
-            self._heat[key] = Factorised(c * self.M + self.K, self.disc.t_dirichlet,
-                                         self.counters)
-            self.counters["wall_factorise_s"] = self.counters.get("wall_factorise_s", 0.0) \
-                + time.perf_counter() - t0
+            self._heat[key] = Factorised(c * self.M + self.K, self.disc.t_dirichlet, self.counters)
+            self.counters["wall_factorise_s"] = (
+                self.counters.get("wall_factorise_s", 0.0) + time.perf_counter() - t0
+            )
         return self._heat[key]
 
     def drop_heat_solver(self, c: float) -> None:
@@ -117,5 +125,4 @@ class Model:
     def fields(self, u: np.ndarray, T: np.ndarray) -> dict:
         """Vertex fields (see :func:`fem_reference.elasticity.vertex_fields`)."""
         p = self.prm
-        return elasticity.vertex_fields(self.disc, u, T, p.lame_lambda, p.shear_modulus,
-                                        p.alpha)
+        return elasticity.vertex_fields(self.disc, u, T, p.lame_lambda, p.shear_modulus, p.alpha)

@@ -5,6 +5,7 @@ solver (docs/formulation.md, "Scales"): Hertz radius, Hertz approach, critical r
 temperature scale ``T0``, dimensionless load ``a0 = a(0)/a_cr`` and the time scale
 ``a_cr^2 / k``.
 """
+
 from __future__ import annotations
 
 import math
@@ -80,10 +81,14 @@ class Parameters:
             try:
                 v = float(value)
             except (TypeError, ValueError):
-                raise InputError(f"{f.name} must be a number in {rng} {unit}, "
-                                 f"got {value!r}") from None
-            ok = math.isfinite(v) and (v >= lo if lo_inc else v > lo) and \
-                (v <= hi if hi_inc else v < hi)
+                raise InputError(
+                    f"{f.name} must be a number in {rng} {unit}, got {value!r}"
+                ) from None
+            ok = (
+                math.isfinite(v)
+                and (v >= lo if lo_inc else v > lo)
+                and (v <= hi if hi_inc else v < hi)
+            )
             if isinstance(value, bool) or not ok:
                 raise InputError(f"{f.name} must be in {rng} {unit}, got {value!r}")
             object.__setattr__(self, f.name, v)
@@ -102,19 +107,20 @@ class Parameters:
     @property
     def plane_modulus(self) -> float:
         """E* = E / (1 - nu^2) = 2 mu / (1 - nu) [Pa] (rigid indenter)."""
-        return self.E / (1.0 - self.nu ** 2)
+        return self.E / (1.0 - self.nu**2)
 
     # --- derived scales (docs/formulation.md) ------------------------------------------
     @property
     def hertz_radius(self) -> float:
         """a(0) = [3 P R (1 - nu) / (8 mu)]^(1/3) [m]."""
-        return (3.0 * self.load * self.radius * (1.0 - self.nu)
-                / (8.0 * self.shear_modulus)) ** (1.0 / 3.0)
+        return (3.0 * self.load * self.radius * (1.0 - self.nu) / (8.0 * self.shear_modulus)) ** (
+            1.0 / 3.0
+        )
 
     @property
     def hertz_approach(self) -> float:
         """Delta(0) = a(0)^2 / R [m]."""
-        return self.hertz_radius ** 2 / self.radius
+        return self.hertz_radius**2 / self.radius
 
     @property
     def heating(self) -> float:
@@ -142,7 +148,7 @@ class Parameters:
     @property
     def time_scale(self) -> float:
         """a_cr^2 / k [s] (inf without heating)."""
-        return self.a_cr ** 2 / self.diffusivity
+        return self.a_cr**2 / self.diffusivity
 
     @property
     def distortivity(self) -> float:

@@ -4,6 +4,7 @@ A uniform flux ``q`` [W/m^2] enters the body on the disk ``r <= disk_radius`` of
 (insulated elsewhere, no contact): the same heat and elasticity operators, mesh and time
 integrators as :func:`fem_reference.solve`, without the contact problem.
 """
+
 from __future__ import annotations
 
 import itertools
@@ -24,7 +25,7 @@ def _quadratic_shapes(nodes: np.ndarray, x: np.ndarray) -> np.ndarray:
     """Quadratic surface shape functions (vertices at even, midpoints at odd indices)."""
     n = nodes.size
     nel = (n - 1) // 2
-    e = np.clip(np.searchsorted(nodes[0:2 * nel + 1:2], x, side="right") - 1, 0, nel - 1)
+    e = np.clip(np.searchsorted(nodes[0 : 2 * nel + 1 : 2], x, side="right") - 1, 0, nel - 1)
     i0 = 2 * e
     x0, x1, x2 = nodes[i0], nodes[i0 + 1], nodes[i0 + 2]
     out = np.zeros((n, x.size))
@@ -44,10 +45,19 @@ def disk_load(nodes: np.ndarray, radius: float) -> np.ndarray:
     return _quadratic_shapes(nodes, x) @ (w * 2.0 * np.pi * x)
 
 
-def prescribed_flux(prm: Parameters, flux: float, disk_radius: float, t_end: float,
-                    dt: float, level: int = 2, radii: Iterable[float] = (0.0,),
-                    times: Iterable[float] = (), scheme: str = "bdf2",
-                    start_steps: int = START_STEPS, **geometry) -> dict:
+def prescribed_flux(
+    prm: Parameters,
+    flux: float,
+    disk_radius: float,
+    t_end: float,
+    dt: float,
+    level: int = 2,
+    radii: Iterable[float] = (0.0,),
+    times: Iterable[float] = (),
+    scheme: str = "bdf2",
+    start_steps: int = START_STEPS,
+    **geometry,
+) -> dict:
     """Temperature and surface displacement under a uniform flux on a disk.
 
     Parameters
@@ -96,9 +106,10 @@ def prescribed_flux(prm: Parameters, flux: float, disk_radius: float, t_end: flo
     ts, temps, surface = [0.0], {r: [0.0] for r in radii}, {}
     for idx, ps in enumerate(plan):
         T = model.heat_solver(ps.rule.c).solve(
-            history_vector(model.M, ps.rule, history.past(ps)) + Q)
+            history_vector(model.M, ps.rule, history.past(ps)) + Q
+        )
         history.add(idx, ps, T)
-        if ps.output is None:       # inner start sub-step (heat.step_plan)
+        if ps.output is None:  # inner start sub-step (heat.step_plan)
             continue
         t = ps.output * dt
         ts.append(t)
@@ -110,5 +121,9 @@ def prescribed_flux(prm: Parameters, flux: float, disk_radius: float, t_end: flo
             surface[keep.pop(0)] = (d.surface_all_r.copy(), u[2 * d.surface_all + 1])
     counters["wall_s"] = time.perf_counter() - wall0
     counters["dofs"] = d.n_displacement + d.n_temperature
-    return {"t": np.asarray(ts), "temperature": {r: np.asarray(v) for r, v in temps.items()},
-            "surface": surface, "stats": counters}
+    return {
+        "t": np.asarray(ts),
+        "temperature": {r: np.asarray(v) for r, v in temps.items()},
+        "surface": surface,
+        "stats": counters,
+    }

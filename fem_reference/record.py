@@ -6,6 +6,7 @@ The snapshots are linear in time between the two output levels that bracket the 
 time, as the solution of a step is: a snapshot costs nothing unless fields are asked for
 (one elastic back-substitution each).
 """
+
 from __future__ import annotations
 
 import time
@@ -36,8 +37,14 @@ class Recorder:
         Wall time of the field snapshots [s] (not a cost of the time stepping).
     """
 
-    def __init__(self, setup: Setup, dt: float, pressure_times: tuple, fields_at: tuple,
-                 temperature_radii: tuple) -> None:
+    def __init__(
+        self,
+        setup: Setup,
+        dt: float,
+        pressure_times: tuple,
+        fields_at: tuple,
+        temperature_radii: tuple,
+    ) -> None:
         self.setup, self.dt = setup, dt
         self.p_times, self.f_times = set(pressure_times), set(fields_at)
         self.radii = tuple(temperature_radii)
@@ -100,15 +107,20 @@ class Recorder:
     def result(self, stats: dict) -> Result:
         """The :class:`Result` of the levels kept so far."""
         disc = self.setup.model.disc
-        res = Result(t=np.asarray(self.t), a=np.asarray(self.a), b=np.asarray(self.b),
-                     approach=np.asarray(self.approach),
-                     temperature={r: np.asarray(v) for r, v in self.temps.items()},
-                     pressure={tq: self.pressure[tq] for tq in sorted(self.pressure)},
-                     force=np.asarray(self.force),
-                     multiplier_min=np.asarray(self.multiplier_min), stats=stats,
-                     params=self.setup.prm,
-                     fields={tq: self.fields[tq] for tq in sorted(self.fields)},
-                     regions=self.regions)
+        res = Result(
+            t=np.asarray(self.t),
+            a=np.asarray(self.a),
+            b=np.asarray(self.b),
+            approach=np.asarray(self.approach),
+            temperature={r: np.asarray(v) for r, v in self.temps.items()},
+            pressure={tq: self.pressure[tq] for tq in sorted(self.pressure)},
+            force=np.asarray(self.force),
+            multiplier_min=np.asarray(self.multiplier_min),
+            stats=stats,
+            params=self.setup.prm,
+            fields={tq: self.fields[tq] for tq in sorted(self.fields)},
+            regions=self.regions,
+        )
         if self.fields:
             res.mesh_points = disc.mesh.p.T.copy()
             res.mesh_cells = disc.mesh.t.T.copy()

@@ -27,6 +27,7 @@ Event times (:func:`event_time`) are located inside the step, as ``solve_ivp`` l
 events, by linear interpolation in time of a margin that changes sign: the nodal
 complementarity margin of :func:`margin` at the nodes that switched.
 """
+
 from __future__ import annotations
 
 import itertools
@@ -169,8 +170,9 @@ def _component_changes(old: Region, new: Region, io: list[int], ik: list[int]) -
         return [Change("interval-vanishes", _mid(old[i]), old[i]) for i in io]
     if not io:
         return [Change("contact-appears", _mid(new[k]), new[k]) for k in ik]
-    return ([Change("merge", _mid(g), g) for g in _gaps(old, io)]
-            + [Change("ring-separates", _mid(h), h) for h in _gaps(new, ik)])
+    return [Change("merge", _mid(g), g) for g in _gaps(old, io)] + [
+        Change("ring-separates", _mid(h), h) for h in _gaps(new, ik)
+    ]
 
 
 def classify(old: Region, new: Region) -> list[Change]:
@@ -199,8 +201,13 @@ def classify(old: Region, new: Region) -> list[Change]:
     return sorted(out, key=lambda c: (c.r, KINDS.index(c.kind)))
 
 
-def margin(lam: np.ndarray, gap: np.ndarray, active: np.ndarray, compliance: np.ndarray,
-           weights: np.ndarray) -> np.ndarray:
+def margin(
+    lam: np.ndarray,
+    gap: np.ndarray,
+    active: np.ndarray,
+    compliance: np.ndarray,
+    weights: np.ndarray,
+) -> np.ndarray:
     """Signed complementarity margin of every candidate node [N].
 
     ``lambda_j`` at an active node, ``-g_j / S_jj`` at an inactive one (``S_jj`` the
@@ -228,8 +235,16 @@ def margin(lam: np.ndarray, gap: np.ndarray, active: np.ndarray, compliance: np.
     return np.where(np.asarray(weights) > 0, mu, np.nan)
 
 
-def event_time(change: Change, r: np.ndarray, t0: float, t1: float,
-               act0: np.ndarray, act1: np.ndarray, mu0: np.ndarray, mu1: np.ndarray) -> float:
+def event_time(
+    change: Change,
+    r: np.ndarray,
+    t0: float,
+    t1: float,
+    act0: np.ndarray,
+    act1: np.ndarray,
+    mu0: np.ndarray,
+    mu1: np.ndarray,
+) -> float:
     """Time of an event inside the step ``[t0, t1]`` [s].
 
     The witnesses are the nodes inside ``change.span`` that switched in the event's
@@ -287,15 +302,18 @@ class EventLog:
         self.events: list[tuple[float, str, float]] = []
         self._last: tuple | None = None
 
-    def add(self, t: float, region: Region, active: np.ndarray, mu: np.ndarray
-            ) -> list[tuple[float, str, float]]:
+    def add(
+        self, t: float, region: Region, active: np.ndarray, mu: np.ndarray
+    ) -> list[tuple[float, str, float]]:
         """Record the level at time ``t`` [s]; returns the events since the previous level
         (also appended to ``events``)."""
         step: list[tuple[float, str, float]] = []
         if self._last is not None:
             t0, region0, act0, mu0 = self._last
-            step = [(event_time(ch, self.r, t0, t, act0, active, mu0, mu), ch.kind, ch.r)
-                    for ch in classify(region0, region)]
+            step = [
+                (event_time(ch, self.r, t0, t, act0, active, mu0, mu), ch.kind, ch.r)
+                for ch in classify(region0, region)
+            ]
             # in time; simultaneous ones by radius, then kind (the classifier's order)
             step.sort(key=lambda e: (e[0], e[2], KINDS.index(e[1])))
             self.events += step
@@ -309,7 +327,13 @@ def is_region(region) -> bool:
     ``r_in < r_out`` (or a lone zero-width interval), ascending and disjoint."""
     if not isinstance(region, tuple) or not region:
         return False
-    ok = all(isinstance(iv, tuple) and len(iv) == 2 and all(type(x) is float for x in iv)
-             and all(math.isfinite(x) for x in iv) and 0.0 <= iv[0] <= iv[1] for iv in region)
+    ok = all(
+        isinstance(iv, tuple)
+        and len(iv) == 2
+        and all(type(x) is float for x in iv)
+        and all(math.isfinite(x) for x in iv)
+        and 0.0 <= iv[0] <= iv[1]
+        for iv in region
+    )
     ok = ok and all(x[1] < y[0] for x, y in itertools.pairwise(region))
     return ok and (len(region) == 1 or all(iv[0] < iv[1] for iv in region))

@@ -4,6 +4,7 @@ The title gives the time in seconds (this package's unit) and, when the result k
 parameters, in ``k t / a_cr^2`` too (the unit of the harness's reports): a reader of a
 report sees the picture's time in the report's unit.
 """
+
 from __future__ import annotations
 
 import os
@@ -28,8 +29,14 @@ def time_label(t: float, time_scale: float | None) -> str:
     return text
 
 
-def render_views(res, t: float, folder: str | os.PathLike, window: float | None = None,
-                 names=("T", "von_mises"), size=(900, 560)) -> list[Path]:
+def render_views(
+    res,
+    t: float,
+    folder: str | os.PathLike,
+    window: float | None = None,
+    names=("T", "von_mises"),
+    size=(900, 560),
+) -> list[Path]:
     """Render PNG views of ``T`` and von Mises stress near the contact.
 
     Parameters
@@ -80,10 +87,20 @@ def render_views(res, t: float, folder: str | os.PathLike, window: float | None 
         clip = both.clip_box([-window, window, -window, 0.0, -1.0, 1.0], invert=False)
         p = pv.Plotter(off_screen=True, window_size=size)
         p.set_background("white")
-        p.add_mesh(clip, scalars=name, cmap="inferno" if name == "T" else "viridis",
-                   scalar_bar_args={"title": f"{title} [{unit}]", "vertical": False,
-                                    "color": "black", "fmt": "%.3g",
-                                    "position_x": 0.2, "position_y": 0.03, "width": 0.6})
+        p.add_mesh(
+            clip,
+            scalars=name,
+            cmap="inferno" if name == "T" else "viridis",
+            scalar_bar_args={
+                "title": f"{title} [{unit}]",
+                "vertical": False,
+                "color": "black",
+                "fmt": "%.3g",
+                "position_x": 0.2,
+                "position_y": 0.03,
+                "width": 0.6,
+            },
+        )
         p.view_xy()
         p.camera.tight(padding=0.08)
         # Lift the section above the colour bar so the labels sit on white.
@@ -93,8 +110,11 @@ def render_views(res, t: float, folder: str | os.PathLike, window: float | None 
         p.camera.focal_point = (fx, fy - shift, fz)
         p.camera.position = (px, py - shift, pz)
         p.camera.zoom(0.72)
-        p.add_text(f"{title}, {time_label(tk, time_scale)} (section r-z, depth down)",
-                   font_size=10, color="black")
+        p.add_text(
+            f"{title}, {time_label(tk, time_scale)} (section r-z, depth down)",
+            font_size=10,
+            color="black",
+        )
         path = folder / f"{name}_t{tk:.4g}.png"
         p.screenshot(str(path))
         p.close()

@@ -1,4 +1,5 @@
 """Result of a finite-element run (SI units)."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -22,6 +23,7 @@ class Stats(dict):
             if isinstance(v, (list, tuple, np.ndarray)) and len(v) > self.SHOWN:
                 return f"<{len(v)} values>"
             return repr(v)
+
         return "{" + ", ".join(f"{k!r}: {short(v)}" for k, v in self.items()) + "}"
 
 
@@ -106,6 +108,7 @@ class Result:
     def write_vtk(self, folder):
         """Write the requested fields as a ``.pvd`` + ``.vtu`` series into ``folder``."""
         from .vtk import write_series
+
         return write_series(self, folder)
 
     def to_json(self) -> dict:
@@ -128,12 +131,12 @@ class Result:
             "b": _floats(self.b),
             "approach": _floats(self.approach),
             "regions": [[[r_in, r_out] for r_in, r_out in reg] for reg in self.regions],
-            "events": [[float(t), kind, float(r)] for t, kind, r in
-                       self.stats.get("events", [])],
-            "temperature": [{"r": float(r), "T": _floats(T)}
-                            for r, T in self.temperature.items()],
-            "pressure": [{"t": float(t), "r": _floats(r), "p": _floats(p)}
-                         for t, (r, p) in self.pressure.items()],
+            "events": [[float(t), kind, float(r)] for t, kind, r in self.stats.get("events", [])],
+            "temperature": [{"r": float(r), "T": _floats(T)} for r, T in self.temperature.items()],
+            "pressure": [
+                {"t": float(t), "r": _floats(r), "p": _floats(p)}
+                for t, (r, p) in self.pressure.items()
+            ],
             "parameters": self.params.as_dict(),
             "stats": {k: _plain(v) for k, v in self.stats.items()},
         }

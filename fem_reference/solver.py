@@ -8,6 +8,7 @@ keeps what was asked for (``record``); it owns the progress report, the stats, t
 condition warnings and the ``rtol`` check (``dterror``, companion steppers on the same
 setup).
 """
+
 from __future__ import annotations
 
 import time
@@ -32,13 +33,23 @@ CONDITION_BOUND = 1e12
 STATS_ALIASES = {"dofs": "unknowns", "active_set_iterations": "iterations"}
 
 
-def solve(prm: Parameters, t_end: float, level: int = 2, dt: float | None = None,
-          pressure_times: Iterable[float] = (), temperature_radii: Iterable[float] = (),
-          fields_at: Iterable[float] = (), scheme: str = "bdf2",
-          progress: Callable[[int, float, float], None] | bool | None = None,
-          h_contact: float | None = None, r_out: float | None = None,
-          z_out: float | None = None, r_extra: int | None = None,
-          max_active_set_iterations: int = 50, rtol: float | None = None) -> Result:
+def solve(
+    prm: Parameters,
+    t_end: float,
+    level: int = 2,
+    dt: float | None = None,
+    pressure_times: Iterable[float] = (),
+    temperature_radii: Iterable[float] = (),
+    fields_at: Iterable[float] = (),
+    scheme: str = "bdf2",
+    progress: Callable[[int, float, float], None] | bool | None = None,
+    h_contact: float | None = None,
+    r_out: float | None = None,
+    z_out: float | None = None,
+    r_extra: int | None = None,
+    max_active_set_iterations: int = 50,
+    rtol: float | None = None,
+) -> Result:
     """Solve the coupled problem from the Hertz state at t = 0 to ``t_end``.
 
     Parameters
@@ -92,14 +103,14 @@ def solve(prm: Parameters, t_end: float, level: int = 2, dt: float | None = None
         A condition estimate exceeds :data:`CONDITION_BOUND` (once per run).
     """
     wall0 = time.perf_counter()
-    inp = inputs.validate(prm, t_end, level, dt, scheme, rtol, pressure_times, fields_at,
-                          temperature_radii, progress)
+    inp = inputs.validate(
+        prm, t_end, level, dt, scheme, rtol, pressure_times, fields_at, temperature_radii, progress
+    )
     dt, n_steps = inputs.time_step(prm, inp.t_end, inp.level, inp.dt)
     if inp.rtol is not None:
         dterror.check_steps(n_steps, dt)
-    warned = {"done": False}   # warn at once (a later failure may follow), and once only
-    setup = _setup(prm, inp, warned, h_contact=h_contact, r_out=r_out, z_out=z_out,
-                   r_extra=r_extra)
+    warned = {"done": False}  # warn at once (a later failure may follow), and once only
+    setup = _setup(prm, inp, warned, h_contact=h_contact, r_out=r_out, z_out=z_out, r_extra=r_extra)
     t_steps = time.perf_counter()
     stepper = CoupledStepper(setup, inp.scheme, n_steps, dt, max_active_set_iterations)
     rec = Recorder(setup, dt, inp.pressure_times, inp.fields_at, inp.temperature_radii)
@@ -118,8 +129,7 @@ def _setup(prm: Parameters, inp: inputs.Inputs, warned: dict, **overrides) -> Se
     geo = default_geometry(prm, inp.t_end, inp.level, **overrides)
     inputs.check_radii_inside(inp.temperature_radii, geo["r_out"])
     setup = Setup.build(prm, geo)
-    _warn_condition(setup.counters["condition_factorised_max"], "elasticity factorisation",
-                    warned)
+    _warn_condition(setup.counters["condition_factorised_max"], "elasticity factorisation", warned)
     return setup
 
 
@@ -130,6 +140,7 @@ def _march(stepper: CoupledStepper, rec: Recorder, progress) -> list[int]:
     bar = None
     if progress is True:
         from tqdm import tqdm
+
         bar = tqdm(total=stepper.n_steps, desc="fem", leave=False)
     try:
         while stepper.status == "running":
@@ -146,45 +157,48 @@ def _march(stepper: CoupledStepper, rec: Recorder, progress) -> list[int]:
     return per_step
 
 
-def _stats(stepper: CoupledStepper, rec: Recorder, per_step: list[int], wall_steps: float,
-           wall: float) -> Stats:
+def _stats(
+    stepper: CoupledStepper, rec: Recorder, per_step: list[int], wall_steps: float, wall: float
+) -> Stats:
     """The stats of a finished run (names: :class:`~fem_reference.result.Result`)."""
     su = stepper.setup
     cnt, disc, geo = su.counters, su.model.disc, su.geometry
     cond_f = cnt.get("condition_factorised_max", 1.0)
     plan = stepper.plan
-    st = Stats({
-        "wall_s": wall,
-        "steps": stepper.n_steps,
-        "unknowns": disc.n_displacement + disc.n_temperature,
-        "solves": cnt["back_substitutions"],
-        "iterations": stepper.iterations,
-        "per_step_iterations": per_step,
-        "condition_max": max(stepper.condition_contact_max, cond_f),
-        "events": rec.events,
-        "dt_s": stepper.dt,
-        "wall_setup_s": su.wall_setup_s,
-        "wall_factorise_s": cnt.get("wall_factorise_s", 0.0),
-        "wall_precompute_s": su.wall_precompute_s,
-        "wall_steps_s": wall_steps,
-        "wall_fields_s": rec.wall_fields_s,
-        "displacement_dofs": disc.n_displacement,
-        "temperature_dofs": disc.n_temperature,
-        "contact_nodes": su.r.size,
-        "factorisations": cnt["factorisations"],
-        "contact_problems": stepper.contact_problems,
-        "start_substeps": sum(ps.output is None for ps in plan),
-        "step_coefficients": len({ps.rule.c for ps in plan}) if su.heated else 0,
-        "condition_contact_max": stepper.condition_contact_max,
-        "condition_factorised_max": cond_f,
-        "condition_bound": CONDITION_BOUND,
-        "level": geo["level"],
-        "scheme": stepper.scheme,
-        "h_contact_m": geo["h_contact"],
-        "r_out_m": disc.r_out,
-        "z_out_m": disc.z_out,
-        "r_extra": geo["r_extra"],
-    })
+    st = Stats(
+        {
+            "wall_s": wall,
+            "steps": stepper.n_steps,
+            "unknowns": disc.n_displacement + disc.n_temperature,
+            "solves": cnt["back_substitutions"],
+            "iterations": stepper.iterations,
+            "per_step_iterations": per_step,
+            "condition_max": max(stepper.condition_contact_max, cond_f),
+            "events": rec.events,
+            "dt_s": stepper.dt,
+            "wall_setup_s": su.wall_setup_s,
+            "wall_factorise_s": cnt.get("wall_factorise_s", 0.0),
+            "wall_precompute_s": su.wall_precompute_s,
+            "wall_steps_s": wall_steps,
+            "wall_fields_s": rec.wall_fields_s,
+            "displacement_dofs": disc.n_displacement,
+            "temperature_dofs": disc.n_temperature,
+            "contact_nodes": su.r.size,
+            "factorisations": cnt["factorisations"],
+            "contact_problems": stepper.contact_problems,
+            "start_substeps": sum(ps.output is None for ps in plan),
+            "step_coefficients": len({ps.rule.c for ps in plan}) if su.heated else 0,
+            "condition_contact_max": stepper.condition_contact_max,
+            "condition_factorised_max": cond_f,
+            "condition_bound": CONDITION_BOUND,
+            "level": geo["level"],
+            "scheme": stepper.scheme,
+            "h_contact_m": geo["h_contact"],
+            "r_out_m": disc.r_out,
+            "z_out_m": disc.z_out,
+            "r_extra": geo["r_extra"],
+        }
+    )
     st.update({old: st[new] for old, new in STATS_ALIASES.items()})
     return st
 
@@ -193,10 +207,13 @@ def _warn_condition(value: float, what: str, warned: dict) -> None:
     # CONDITION_BOUND is read here at call time: tests lower it to provoke the warning
     if value > CONDITION_BOUND and not warned["done"]:
         warned["done"] = True
-        warnings.warn(f"fem_reference: condition estimate {value:.3g} of the {what} exceeds "
-                      f"CONDITION_BOUND = {CONDITION_BOUND:.0e}; the results may have lost "
-                      f"accuracy (mesh sizes or scales too disparate)", RuntimeWarning,
-                      stacklevel=3)
+        warnings.warn(
+            f"fem_reference: condition estimate {value:.3g} of the {what} exceeds "
+            f"CONDITION_BOUND = {CONDITION_BOUND:.0e}; the results may have lost "
+            f"accuracy (mesh sizes or scales too disparate)",
+            RuntimeWarning,
+            stacklevel=3,
+        )
 
 
 def _check_dt(res: Result, stepper: CoupledStepper, rtol: float, warned: dict) -> None:
@@ -213,7 +230,9 @@ def _check_dt(res: Result, stepper: CoupledStepper, rtol: float, warned: dict) -
     res.stats["dt_error_order"] = p
     res.stats["wall_s_error_estimate"] = time.perf_counter() - t0
     if est > rtol:
-        raise SolverError(f"dt = {dt:.4g} s is too large for rtol = {rtol:g}: the time-step "
-                          f"error estimate of a(t) is {est:.3g} (companion runs at 2 dt and "
-                          f"4 dt, observed order {p:.2f}); try dt <= "
-                          f"{dt * (rtol / est) ** (1.0 / p):.3g} s")
+        raise SolverError(
+            f"dt = {dt:.4g} s is too large for rtol = {rtol:g}: the time-step "
+            f"error estimate of a(t) is {est:.3g} (companion runs at 2 dt and "
+            f"4 dt, observed order {p:.2f}); try dt <= "
+            f"{dt * (rtol / est) ** (1.0 / p):.3g} s"
+        )

@@ -14,6 +14,7 @@ loop on ``S = C + R G_c``; then ``T^n = T_hist + G_c lambda``.
 built from a setup and a step, ``step()`` advances one output level and returns what it
 found, ``state`` is the solution at the last level.
 """
+
 from __future__ import annotations
 
 import time
@@ -90,9 +91,20 @@ class Setup:
         disc = model.disc
         heated = prm.heating > 0 and prm.alpha > 0
         C, RT = _unit_responses(model, disc.surface, heated)
-        return cls(prm, geometry, model, counters, disc.surface_r, disc.weights, disc.surface,
-                   disc.surface_r ** 2 / (2.0 * prm.radius), C, RT, t1 - t0,
-                   time.perf_counter() - t1)
+        return cls(
+            prm,
+            geometry,
+            model,
+            counters,
+            disc.surface_r,
+            disc.weights,
+            disc.surface,
+            disc.surface_r**2 / (2.0 * prm.radius),
+            C,
+            RT,
+            t1 - t0,
+            time.perf_counter() - t1,
+        )
 
     @property
     def heated(self) -> bool:
@@ -130,7 +142,7 @@ def _unit_responses(model: Model, nodes: np.ndarray, heated: bool):
         C[:, cols] = Xc[uz]
         if heated:
             RT[:, cols] = model.Th.T @ Xc
-    return 0.5 * (C + C.T), RT   # C is symmetric up to round-off
+    return 0.5 * (C + C.T), RT  # C is symmetric up to round-off
 
 
 class State(NamedTuple):
@@ -236,23 +248,30 @@ class CoupledStepper:
         active set, contact reaching the last candidate, failed solve.
     """
 
-    def __init__(self, setup: Setup, scheme: str, n_steps: int, dt: float,
-                 max_iterations: int = 50) -> None:
+    def __init__(
+        self, setup: Setup, scheme: str, n_steps: int, dt: float, max_iterations: int = 50
+    ) -> None:
         self.setup, self.scheme = setup, scheme
         self.n_steps, self.dt, self.max_iterations = int(n_steps), float(dt), max_iterations
         start = {} if setup.heated else {"start_steps": 0}
         self.plan: list[PlannedStep] = step_plan(scheme, self.n_steps, self.dt, **start)
         self._last_use = {ps.rule.c: i for i, ps in enumerate(self.plan)}
-        self._G: dict[float, np.ndarray] = {}     # G_c and S_c of the coefficients in use
+        self._G: dict[float, np.ndarray] = {}  # G_c and S_c of the coefficients in use
         self._S: dict[float, np.ndarray] = {}
-        self._next = 0                            # index of the next planned solve
+        self._next = 0  # index of the next planned solve
         self._T = np.zeros(setup.model.disc.n_temperature)
         self._history = History(self.plan, self._T)
         self._log = EventLog(setup.r)
-        self._seen: set = set()                   # (c, active set) pairs whose condition is known
+        self._seen: set = set()  # (c, active set) pairs whose condition is known
         lam, delta, act, gap, its = contact.active_set(
-            setup.C, setup.shape, setup.prm.load, np.zeros(setup.r.size, bool), 0, setup.r,
-            max_iterations)
+            setup.C,
+            setup.shape,
+            setup.prm.load,
+            np.zeros(setup.r.size, bool),
+            0,
+            setup.r,
+            max_iterations,
+        )
         self._act = act
         self.iterations, self.contact_problems = its, 1
         self.condition_contact_max = contact.condition(setup.C, act)
@@ -284,8 +303,9 @@ class CoupledStepper:
                 its, problems = its + n_its, problems + 1
                 if ps.output is not None:
                     break
-            state, events = self._level(ps.step, ps.step * self.dt, lam, delta, act, gap,
-                                        self._T, S)
+            state, events = self._level(
+                ps.step, ps.step * self.dt, lam, delta, act, gap, self._T, S
+            )
         except SolverError:
             self.status = "failed"
             raise
@@ -308,19 +328,19 @@ class CoupledStepper:
             S = self._S[c]
         else:
             T_hist, o, S = self._T, su.shape, su.C
-        lam, delta, act, gap, its = contact.active_set(S, o, su.prm.load, self._act, ps.step,
-                                                       su.r, self.max_iterations)
+        lam, delta, act, gap, its = contact.active_set(
+            S, o, su.prm.load, self._act, ps.step, su.r, self.max_iterations
+        )
         self.iterations += its
         self.contact_problems += 1
         key = (c, act.tobytes())
-        if key not in self._seen:   # the active set changes every few steps only
+        if key not in self._seen:  # the active set changes every few steps only
             self._seen.add(key)
-            self.condition_contact_max = max(self.condition_contact_max,
-                                             contact.condition(S, act))
+            self.condition_contact_max = max(self.condition_contact_max, contact.condition(S, act))
         if su.heated:
             self._T = T_hist + self._G[c] @ lam
             self._history.add(idx, ps, self._T)
-            if self._last_use[c] == idx:   # a start coefficient is not needed again
+            if self._last_use[c] == idx:  # a start coefficient is not needed again
                 del self._G[c], self._S[c]
                 su.model.drop_heat_solver(c)
         self._act = act

@@ -13,6 +13,7 @@ header comment gives the time scale ``a_cr^2 / k`` [s]; each ``.vtu`` carries fi
 ``TimeValue`` and ``time_s`` [s] (ParaView reads ``TimeValue``), and, when the result
 knows its parameters, ``time_k_t_per_a_cr2`` and ``time_scale_s``.
 """
+
 from __future__ import annotations
 
 import os
@@ -21,8 +22,7 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
-FIELD_NAMES = ("T", "u_r", "u_z", "sigma_rr", "sigma_zz", "sigma_theta", "sigma_rz",
-               "von_mises")
+FIELD_NAMES = ("T", "u_r", "u_z", "sigma_rr", "sigma_zz", "sigma_theta", "sigma_rz", "von_mises")
 
 
 def _points3(points_rz: np.ndarray) -> np.ndarray:
@@ -65,8 +65,10 @@ def write_series(res, folder: str | os.PathLike, stem: str = "fields") -> Path:
             if name in snap:
                 arr = np.asarray(snap[name], dtype=float)
                 if arr.shape != (len(pts),):
-                    raise ValueError(f"field {name!r} at t={t} has shape {arr.shape}, "
-                                     f"expected ({len(pts)},) nodal values")
+                    raise ValueError(
+                        f"field {name!r} at t={t} has shape {arr.shape}, "
+                        f"expected ({len(pts)},) nodal values"
+                    )
                 data[name] = arr
         if "u_r" in data and "u_z" in data:
             data["u"] = np.column_stack([data["u_r"], -data["u_z"], np.zeros(len(pts))])
@@ -77,12 +79,15 @@ def write_series(res, folder: str | os.PathLike, stem: str = "fields") -> Path:
         os.replace(tmp, folder / fname)
         entries.append((float(t), fname))
     pvd = folder / f"{stem}.pvd"
-    lines = ['<?xml version="1.0"?>',
-             f"<!-- {_time_note(time_scale)} -->",
-             '<VTKFile type="Collection" version="0.1" byte_order="LittleEndian">',
-             "  <Collection>"]
-    lines += [f'    <DataSet timestep="{t!r}" group="" part="0" file={quoteattr(f)}/>'
-              for t, f in entries]
+    lines = [
+        '<?xml version="1.0"?>',
+        f"<!-- {_time_note(time_scale)} -->",
+        '<VTKFile type="Collection" version="0.1" byte_order="LittleEndian">',
+        "  <Collection>",
+    ]
+    lines += [
+        f'    <DataSet timestep="{t!r}" group="" part="0" file={quoteattr(f)}/>' for t, f in entries
+    ]
     lines += ["  </Collection>", "</VTKFile>", ""]
     tmp = folder / (pvd.name + ".tmp")
     tmp.write_text("\n".join(lines))
@@ -100,8 +105,10 @@ def _time_note(time_scale: float | None) -> str:
     note = "timestep: time t in s (SI); lengths in m, x = r, y = -z (depth down)"
     if time_scale is None:
         return note
-    return (f"{note}; dimensionless time k t / a_cr^2 = t / {time_scale:.6g} s "
-            "(a_cr^2 / k, fem_reference.Parameters.time_scale)")
+    return (
+        f"{note}; dimensionless time k t / a_cr^2 = t / {time_scale:.6g} s "
+        "(a_cr^2 / k, fem_reference.Parameters.time_scale)"
+    )
 
 
 def _add_time_fields(vtu: Path, t: float, time_scale: float | None) -> None:
@@ -111,8 +118,11 @@ def _add_time_fields(vtu: Path, t: float, time_scale: float | None) -> None:
     values = {"TimeValue": t, "time_s": t}
     if time_scale is not None:
         values.update(time_k_t_per_a_cr2=t / time_scale, time_scale_s=time_scale)
-    arrays = "".join(f'<DataArray type="Float64" Name="{name}" NumberOfTuples="1" '
-                     f'format="ascii">{v!r}</DataArray>\n' for name, v in values.items())
+    arrays = "".join(
+        f'<DataArray type="Float64" Name="{name}" NumberOfTuples="1" '
+        f'format="ascii">{v!r}</DataArray>\n'
+        for name, v in values.items()
+    )
     text = vtu.read_text(encoding="ascii")
     head, sep, rest = text.partition("<UnstructuredGrid>\n")
     if not sep:
@@ -126,5 +136,4 @@ def read_pvd(pvd: str | os.PathLike) -> list[tuple[float, Path]]:
 
     pvd = Path(pvd)
     root = ET.parse(pvd).getroot()
-    return [(float(ds.get("timestep")), pvd.parent / ds.get("file"))
-            for ds in root.iter("DataSet")]
+    return [(float(ds.get("timestep")), pvd.parent / ds.get("file")) for ds in root.iter("DataSet")]

@@ -4,6 +4,7 @@
   per session): the converged contact radius ``a(t)`` of ``a0 = 5`` on ``t in [0, 3]``.
 - ``hertz_pressure``: the Hertz pressure of unit load, the isothermal limit of every scheme.
 """
+
 from __future__ import annotations
 
 import json
@@ -37,7 +38,9 @@ def bie_reference_a0_5() -> dict:
 def hertz_pressure():
     """``p(r, a) = 3 / (2 pi a^2) sqrt(1 - r^2 / a^2)`` [P / a_cr^2] for ``r`` [a_cr] (zero
     outside the contact radius ``a`` [a_cr]): the Hertz pressure of unit load."""
+
     def p(r, a):
         r = np.asarray(r, dtype=float)
-        return 3.0 / (2.0 * np.pi * a ** 2) * np.sqrt(np.clip(1.0 - (r / a) ** 2, 0.0, None))
+        return 3.0 / (2.0 * np.pi * a**2) * np.sqrt(np.clip(1.0 - (r / a) ** 2, 0.0, None))
+
     return p

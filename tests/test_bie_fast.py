@@ -3,6 +3,7 @@
 Every test compares against something computed independently (adaptive quadrature of a
 defining integral, the Hertz closed form, a refinement ladder) and can fail.
 """
+
 from __future__ import annotations
 
 import math
@@ -14,7 +15,9 @@ from scipy import integrate
 from scipy import special as sp
 
 import bie_solver
-from bie_solver import fast_disk as fd, fast_steps as fs, hankel as hk
+from bie_solver import fast_disk as fd
+from bie_solver import fast_steps as fs
+from bie_solver import hankel as hk
 from bie_solver.errors import SolverError
 
 C_T = 1.0 / (4.0 * 1.566)
@@ -31,6 +34,7 @@ def _observed_order(h, q, n_fit=3):
 
 # ---------------------------------------------------------------- building blocks
 
+
 @pytest.mark.parametrize("L", [0, 1, 3])
 def test_lag_weights_match_adaptive_quadrature(L):
     dt = 0.03
@@ -41,11 +45,26 @@ def test_lag_weights_match_adaptive_quadrature(L):
         ker = lambda v: math.erfc(x * math.sqrt(v))
         kt = lambda v: x * math.exp(-x * x * v) / math.sqrt(math.pi * v)
         for kern, tab in ((ker, C), (kt, Ce)):
-            right = integrate.quad(lambda v: kern(v) * ((L + 1) * dt - v) / dt, L * dt,
-                                   (L + 1) * dt, epsabs=0, epsrel=1e-12, limit=200)[0]
-            left = 0.0 if L == 0 else integrate.quad(
-                lambda v: kern(v) * (v - (L - 1) * dt) / dt, (L - 1) * dt, L * dt,
-                epsabs=0, epsrel=1e-12, limit=200)[0]
+            right = integrate.quad(
+                lambda v: kern(v) * ((L + 1) * dt - v) / dt,
+                L * dt,
+                (L + 1) * dt,
+                epsabs=0,
+                epsrel=1e-12,
+                limit=200,
+            )[0]
+            left = (
+                0.0
+                if L == 0
+                else integrate.quad(
+                    lambda v: kern(v) * (v - (L - 1) * dt) / dt,
+                    (L - 1) * dt,
+                    L * dt,
+                    epsabs=0,
+                    epsrel=1e-12,
+                    limit=200,
+                )[0]
+            )
             ref = right + left
             assert tab[L, j] == pytest.approx(ref, rel=1e-9, abs=1e-14 * dt), (L, x)
 
@@ -59,11 +78,16 @@ def _L(r, s):
 def test_disk_basis_closed_forms_match_quadrature(k):
     """Boussinesq inside/outside and the Hankel transform of P_2k(w)/w on the unit disk."""
     M = k + 1
-    for r in (0.15, 0.6, 0.97):     # inside: s = sin(th), phi ds = P_2k(cos th) dth
+    for r in (0.15, 0.6, 0.97):  # inside: s = sin(th), phi ds = P_2k(cos th) dth
         f = lambda th: sp.eval_legendre(2 * k, math.cos(th)) * _L(r, math.sin(th))
-        th = math.asin(r)           # log singularity: integrate each side separately
-        v = sum(integrate.quad(f, lo, hi, limit=400, epsabs=1e-14, epsrel=1e-13)[0]
-                for lo, hi in ((0, th), (th, math.pi / 2))) / math.pi
+        th = math.asin(r)  # log singularity: integrate each side separately
+        v = (
+            sum(
+                integrate.quad(f, lo, hi, limit=400, epsabs=1e-14, epsrel=1e-13)[0]
+                for lo, hi in ((0, th), (th, math.pi / 2))
+            )
+            / math.pi
+        )
         w = math.sqrt(1 - r * r)
         assert fd.elastic_inside(M, np.array([w]))[0, k] == pytest.approx(v, abs=1e-9)
     for rho in (1.02, 1.7):
@@ -71,8 +95,9 @@ def test_disk_basis_closed_forms_match_quadrature(k):
         v = integrate.quad(f, 0, math.pi / 2, limit=400, epsabs=1e-13)[0] / math.pi
         assert fd.elastic_outside(M, np.array([rho]))[0, k] == pytest.approx(v, abs=1e-9)
     for x in (0.5, 4.0, 40.0):
-        f = lambda th: (sp.eval_legendre(2 * k, math.cos(th)) * sp.j0(x * math.sin(th))
-                        * math.sin(th))
+        f = lambda th: (
+            sp.eval_legendre(2 * k, math.cos(th)) * sp.j0(x * math.sin(th)) * math.sin(th)
+        )
         v = integrate.quad(f, 0, math.pi / 2, limit=400, epsabs=1e-14)[0]
         assert fd.transform(M, np.array([x]))[0, k] == pytest.approx(v, abs=1e-12)
 
@@ -87,39 +112,56 @@ def test_spherical_bessel_recurrences_match_scipy():
 
 # ---------------------------------------------------------------- isothermal limit
 
+
 def test_isothermal_limit_is_hertz():
     a0 = 4.0
-    res = bie_solver.solve(a0=a0, t_end=1.0, method="fast", dt=0.25, rings=8,
-                           thermal=False, pressure_times=(1.0,))
+    res = bie_solver.solve(
+        a0=a0, t_end=1.0, method="fast", dt=0.25, rings=8, thermal=False, pressure_times=(1.0,)
+    )
     assert np.max(np.abs(res.a / a0 - 1)) < 1e-3
     assert np.max(np.abs(res.delta0 - 1)) < 1e-3
     r, p = res.pressure[1.0]
-    ph = 3 / (2 * math.pi * a0 ** 2) * np.sqrt(np.clip(1 - r ** 2 / a0 ** 2, 0, None))
-    assert np.sqrt(np.trapezoid((p - ph) ** 2 * r, r) / np.trapezoid(ph ** 2 * r, r)) < 1e-2
+    ph = 3 / (2 * math.pi * a0**2) * np.sqrt(np.clip(1 - r**2 / a0**2, 0, None))
+    assert np.sqrt(np.trapezoid((p - ph) ** 2 * r, r) / np.trapezoid(ph**2 * r, r)) < 1e-2
     assert np.all(res.b == 0)
 
 
 def _hertz_temperature(a0, r, t):
     """T(r, t) under the fixed Hertz pressure by adaptive quadrature of the defining
     integral (docs/formulation.md), ``u = t - tau = v^2`` removing the square-root singularity."""
-    p0 = 3 / (2 * math.pi * a0 ** 2)
+    p0 = 3 / (2 * math.pi * a0**2)
 
     def inner(u):
-        f = lambda s: (p0 * math.sqrt(1 - (s / a0) ** 2) * s * 2 * math.pi
-                       * math.exp(-(r - s) ** 2 / (4 * u)) * sp.i0e(r * s / (2 * u)))
+        f = lambda s: (
+            p0
+            * math.sqrt(1 - (s / a0) ** 2)
+            * s
+            * 2
+            * math.pi
+            * math.exp(-((r - s) ** 2) / (4 * u))
+            * sp.i0e(r * s / (2 * u))
+        )
         return integrate.quad(f, 0, a0, limit=200, epsabs=0, epsrel=1e-12)[0]
 
-    val = integrate.quad(lambda v: inner(v * v) * 2 / (v * v), 0, math.sqrt(t), limit=200,
-                         epsabs=0, epsrel=1e-10)[0]
-    return 2 / (3 * math.pi ** 1.5) * val
+    val = integrate.quad(
+        lambda v: inner(v * v) * 2 / (v * v), 0, math.sqrt(t), limit=200, epsabs=0, epsrel=1e-10
+    )[0]
+    return 2 / (3 * math.pi**1.5) * val
 
 
 def test_temperature_under_fixed_hertz_pressure_matches_quadrature():
     """thermal=False keeps p Hertzian and constant: the hat rule in time is then exact and
     T(r, t) tests the Hankel temperature path (near and far xi grids, lag weights)."""
     a0 = 2.0
-    res = bie_solver.solve(a0=a0, t_end=1.0, method="fast", dt=0.1, rings=6, thermal=False,
-                           temperature_radii=(0.0, 1.0, 2.5))
+    res = bie_solver.solve(
+        a0=a0,
+        t_end=1.0,
+        method="fast",
+        dt=0.1,
+        rings=6,
+        thermal=False,
+        temperature_radii=(0.0, 1.0, 2.5),
+    )
     assert sorted(res.temperature) == [0.0, 1.0, 2.5]
     for r in (0.0, 1.0, 2.5):
         for k in (1, 4, 10):
@@ -131,10 +173,18 @@ def test_temperature_under_fixed_hertz_pressure_matches_quadrature():
 
 # ---------------------------------------------------------------- a0 = 5 transient
 
+
 @pytest.fixture(scope="module")
 def run5():
-    return bie_solver.solve(a0=5.0, t_end=3.0, method="fast", dt=0.1, rings=10,
-                            pressure_times=(1.0,), temperature_radii=(0.0,))
+    return bie_solver.solve(
+        a0=5.0,
+        t_end=3.0,
+        method="fast",
+        dt=0.1,
+        rings=10,
+        pressure_times=(1.0,),
+        temperature_radii=(0.0,),
+    )
 
 
 def test_equilibrium_and_complementarity_every_step(run5):
@@ -151,8 +201,15 @@ def test_equilibrium_and_complementarity_every_step(run5):
     res = np.array(st["per_step_residual"])
     assert np.all(gap >= -res), (gap.min(), res.max())
     assert res.max() < 1e-5 * 3 / (8 * run5.a0)
-    for key in ("wall_s", "steps", "rings", "unknowns", "solves", "radius_iterations",
-                "radius_iterations_max"):
+    for key in (
+        "wall_s",
+        "steps",
+        "rings",
+        "unknowns",
+        "solves",
+        "radius_iterations",
+        "radius_iterations_max",
+    ):
         assert key in st
     assert st["radius_iterations_max"] <= 8
     assert 1 <= st["condition_max"] < 1e8
@@ -161,7 +218,7 @@ def test_equilibrium_and_complementarity_every_step(run5):
 def test_radius_shrinks_monotonically_towards_steady(run5):
     a = run5.a
     assert np.all(np.diff(a) < 0)
-    assert 1.0 < a[-1] < 1.25          # settles near a_inf(5) = 0.9927 later (docs/verification.md)
+    assert 1.0 < a[-1] < 1.25  # settles near a_inf(5) = 0.9927 later (docs/verification.md)
     T = run5.temperature[0.0]
     assert T[0] == 0 and np.all(np.diff(T) > 0) and T[-1] < 1.0
 
@@ -177,6 +234,7 @@ def test_a0_5_peak_off_axis_near_t1_centre_in_contact(run5):
 
 
 # ---------------------------------------------------------------- convergence
+
 
 def test_convergence_in_dt_second_order():
     dts = [0.2, 0.1, 0.05, 0.025]
@@ -207,9 +265,10 @@ def test_against_gold_reference_a0_5():
     benchmarks/bie_reference.py (tests/data/bie_reference_a0_5.json); measured 6.6e-4."""
     import json
     from pathlib import Path
+
     ref = json.loads((Path(__file__).parent / "data" / "bie_reference_a0_5.json").read_text())
     ta, aa = np.array(ref["t"]), np.array(ref["a"])
-    assert np.max(np.array(ref["error_estimate"]) / aa) < 1e-4     # reference is converged
+    assert np.max(np.array(ref["error_estimate"]) / aa) < 1e-4  # reference is converged
     res = bie_solver.solve(a0=5.0, t_end=3.0, method="fast", dt=0.05, rings=10)
     ia = np.rint(ta[::2] / 0.05).astype(int)
     err = np.abs(res.a[ia] - aa[::2]) / aa[::2]
@@ -222,9 +281,11 @@ def test_gold_reference_is_reproducible():
     import importlib.util
     import json
     from pathlib import Path
+
     root = Path(__file__).resolve().parent.parent
-    spec = importlib.util.spec_from_file_location("bie_reference",
-                                                  root / "benchmarks" / "bie_reference.py")
+    spec = importlib.util.spec_from_file_location(
+        "bie_reference", root / "benchmarks" / "bie_reference.py"
+    )
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     new = mod.reference()
@@ -234,19 +295,26 @@ def test_gold_reference_is_reproducible():
 
 # ---------------------------------------------------------------- annulus
 
+
 def test_annulus_basis_elastic_matches_quadrature():
     from bie_solver import fast_annulus as fa
-    a, b = 3.3, 0.05                   # a hole that has just opened: graded towards b
+
+    a, b = 3.3, 0.05  # a hole that has just opened: graded towards b
     mp = fa.Map(a, b)
-    Gf = lambda x: (1 - x * x) * (1 + 0.3 * x) + 0.2 * x ** 3
+    Gf = lambda x: (1 - x * x) * (1 + 0.3 * x) + 0.2 * x**3
     Q = 32
     G = Gf(fa.cheb_nodes(Q))
     for y in (-0.999, -0.3, 0.5, 0.9999):
         r = float(mp.s(y))
         f = lambda th: Gf(math.cos(th)) * _L(r, float(mp.s(math.cos(th))))
         th = math.acos(y)
-        ref = sum(integrate.quad(f, lo, hi, limit=400, epsabs=1e-14, epsrel=1e-13)[0]
-                  for lo, hi in ((0, th), (th, math.pi))) / math.pi
+        ref = (
+            sum(
+                integrate.quad(f, lo, hi, limit=400, epsabs=1e-14, epsrel=1e-13)[0]
+                for lo, hi in ((0, th), (th, math.pi))
+            )
+            / math.pi
+        )
         assert (fa.elastic_inside(Q, a, b, np.array([r])) @ G)[0] == pytest.approx(ref, abs=1e-11)
     for r in (0.02, 3.4):
         f = lambda th: Gf(math.cos(th)) * _L(r, float(mp.s(math.cos(th))))
@@ -256,8 +324,9 @@ def test_annulus_basis_elastic_matches_quadrature():
 
 def test_a0_10_centre_separates_into_an_annulus():
     """docs/verification.md: a0 = 10, the centre separates from ~3.7 to ~4.5, b up to ~0.64 near 4."""
-    res = bie_solver.solve(a0=10.0, t_end=5.0, method="fast", dt=0.1, rings=10,
-                           pressure_times=(4.0,))
+    res = bie_solver.solve(
+        a0=10.0, t_end=5.0, method="fast", dt=0.1, rings=10, pressure_times=(4.0,)
+    )
     on = res.b > 0
     t_on = res.t[on]
     assert on.sum() >= 5
@@ -269,10 +338,12 @@ def test_a0_10_centre_separates_into_an_annulus():
     st = res.stats
     assert st["annulus_steps"] == on.sum()
     assert [e[1] for e in st["events"]] == ["centre-opens", "centre-closes"]
-    assert all(reg == ((b, a),) if b > 0 else reg == ((0.0, a),)
-               for reg, a, b in zip(res.regions, res.a, res.b))
+    assert all(
+        reg == ((b, a),) if b > 0 else reg == ((0.0, a),)
+        for reg, a, b in zip(res.regions, res.a, res.b)
+    )
     assert min(st["per_step_min_pressure"]) >= 0.0
-    gap = np.array(st["per_step_min_gap"])                 # hole and outside
+    gap = np.array(st["per_step_min_gap"])  # hole and outside
     resid = np.array(st["per_step_residual"])
     assert np.all(gap >= -2 * resid), (gap.min(), resid.max())  # 2: sampled, not the max
     assert resid.max() < 1e-4 * 3 / (8 * 10.0)
@@ -283,13 +354,15 @@ def test_a0_10_centre_separates_into_an_annulus():
 
 # ---------------------------------------------------------------- early time
 
+
 def test_early_time_thermal_term_is_8_pi_cT_t_p():
     """a0 = 10, t << 1: u_T = 8 pi c_T t p(r) (1 + O(sqrt t)) inside the contact."""
     a0 = 10.0
     errs = []
     for t_end in (4e-3, 1e-3):
-        res = bie_solver.solve(a0=a0, t_end=t_end, method="fast", dt=t_end / 4, rings=8,
-                               pressure_times=(t_end,))
+        res = bie_solver.solve(
+            a0=a0, t_end=t_end, method="fast", dt=t_end / 4, rings=8, pressure_times=(t_end,)
+        )
         r, p = res.pressure[t_end]
         inner = r < 0.5 * a0
         # the thermal term recovered from the solution: elastic - rhs, on the inner region
@@ -302,14 +375,15 @@ def test_early_time_thermal_term_is_8_pi_cT_t_p():
         Pw = fd.legendre_even(M, np.sqrt(1 - (r[1:-1] / a) ** 2))
         c = np.linalg.lstsq(Pw, p[1:-1] * np.sqrt(1 - (r[1:-1] / a) ** 2), rcond=None)[0]
         ue = a * fd.elastic_inside(M, w) @ c
-        uT = ue - 3 / (8 * a0) * (d0 - rr ** 2 / (2 * a0 ** 2))
+        uT = ue - 3 / (8 * a0) * (d0 - rr**2 / (2 * a0**2))
         pred = 8 * math.pi * C_T * t_end * p[inner]
         errs.append(np.max(np.abs(uT - pred)) / np.max(np.abs(pred)))
     assert errs[0] < 0.05 and errs[1] < 0.025
-    assert errs[1] < 0.7 * errs[0]                  # the error shrinks like sqrt(t)
+    assert errs[1] < 0.7 * errs[0]  # the error shrinks like sqrt(t)
 
 
 # ---------------------------------------------------------------- failures and inputs
+
 
 class _Step:
     """A stand-in collocation step with a prescribed edge coefficient f(a)."""
@@ -322,13 +396,13 @@ class _Step:
 
 
 def test_edge_search_failures_are_solver_errors():
-    with pytest.raises(SolverError, match="left"):          # root outside the grid
+    with pytest.raises(SolverError, match="left"):  # root outside the grid
         fs.find_radius(_Step(lambda a: a - 100.0), None, 5.0, None, 7.5, 1e-10)
-    with pytest.raises(SolverError, match="broke down"):    # no root at all
+    with pytest.raises(SolverError, match="broke down"):  # no root at all
         fs.find_radius(_Step(lambda a: 1.0), None, 5.0, None, 7.5, 1e-10)
-    with pytest.raises(SolverError):                        # non-finite coefficient
+    with pytest.raises(SolverError):  # non-finite coefficient
         fs.find_radius(_Step(lambda a: float("nan")), None, 5.0, None, 7.5, 1e-10)
-    lev, its, _ = fs.find_radius(_Step(lambda a: a ** 2 - 9.0), None, 5.0, None, 7.5, 1e-12)
+    lev, its, _ = fs.find_radius(_Step(lambda a: a**2 - 9.0), None, 5.0, None, 7.5, 1e-12)
     assert lev.a == pytest.approx(3.0, rel=1e-12) and its < 12
 
 
@@ -337,8 +411,9 @@ def test_a0_15_separated_ring_then_annulus():
     while the centre presses (t ~ 5.3): contact = disk + ring; the inner disk shrinks and
     vanishes (t ~ 6.7): an annulus.  Every level keeps p >= 0, gap >= 0 to the equation's
     residual in the separated ring and outside, and the load."""
-    res = bie_solver.solve(a0=15.0, t_end=7.0, method="fast", dt=0.1, rings=12,
-                           pressure_times=(6.0,))
+    res = bie_solver.solve(
+        a0=15.0, t_end=7.0, method="fast", dt=0.1, rings=12, pressure_times=(6.0,)
+    )
     st = res.stats
     two = np.array([len(reg) == 2 and reg[0][0] == 0.0 for reg in res.regions])
     assert st["ring_steps"] == two.sum() >= 5
@@ -347,7 +422,7 @@ def test_a0_15_separated_ring_then_annulus():
     # the central disk vanishing also opens the centre (one rule with the FE)
     assert kinds[:3] == ["ring-separates", "centre-opens", "interval-vanishes"], st["events"]
     t_sep = st["events"][0][0]
-    assert res.t[two][0] - 0.1 <= t_sep <= res.t[two][0]      # located inside its step
+    assert res.t[two][0] - 0.1 <= t_sep <= res.t[two][0]  # located inside its step
     assert st["annulus_steps"] >= 1 and res.b[-1] > 0 and res.t[two][-1] < 7.0
     assert min(st["per_step_min_pressure"]) >= 0.0
     gap, resid = np.array(st["per_step_min_gap"]), np.array(st["per_step_residual"])

@@ -3,6 +3,7 @@
 The expected events and regions are written out by hand from the definitions in
 bie_solver.regions and the local asymptotics of bie_solver.fast_events (docs/methods.md).
 """
+
 from __future__ import annotations
 
 import math
@@ -26,20 +27,29 @@ def test_make_region_and_derived_radii():
         make_region([1.0, 2.0], True)
 
 
-@pytest.mark.parametrize("before, after, expected", [
-    (((0.0, 3.0),), ((0.5, 3.0),), [("centre-opens", 0.0)]),
-    (((0.5, 3.0),), ((0.0, 3.0),), [("centre-closes", 0.0)]),
-    (((0.0, 3.0),), ((0.0, 1.0), (1.4, 3.0)), [("ring-separates", 1.2)]),
-    (((0.0, 1.0), (1.4, 3.0)), ((0.0, 3.0),), [("merge", 1.2)]),
-    (((0.0, 1.0), (1.4, 3.0)), ((0.2, 1.0), (1.4, 3.0)), [("centre-opens", 0.0)]),
-    (((0.0, 0.1), (1.4, 3.0)), ((1.4, 3.0),),
-     [("centre-opens", 0.0), ("interval-vanishes", 0.05)]),
-    (((0.2, 0.4), (1.4, 3.0)), ((1.4, 3.0),), [("interval-vanishes", 0.3)]),
-    (((0.0, 1.0),), ((0.0, 1.0), (2.0, 2.2)), [("contact-appears", 2.1)]),
-    (((0.5, 1.0),), ((0.0, 0.1), (0.5, 1.0)),
-     [("centre-closes", 0.0), ("contact-appears", 0.05)]),
-    (((0.0, 3.0),), ((0.0, 3.1),), []),
-])
+@pytest.mark.parametrize(
+    "before, after, expected",
+    [
+        (((0.0, 3.0),), ((0.5, 3.0),), [("centre-opens", 0.0)]),
+        (((0.5, 3.0),), ((0.0, 3.0),), [("centre-closes", 0.0)]),
+        (((0.0, 3.0),), ((0.0, 1.0), (1.4, 3.0)), [("ring-separates", 1.2)]),
+        (((0.0, 1.0), (1.4, 3.0)), ((0.0, 3.0),), [("merge", 1.2)]),
+        (((0.0, 1.0), (1.4, 3.0)), ((0.2, 1.0), (1.4, 3.0)), [("centre-opens", 0.0)]),
+        (
+            ((0.0, 0.1), (1.4, 3.0)),
+            ((1.4, 3.0),),
+            [("centre-opens", 0.0), ("interval-vanishes", 0.05)],
+        ),
+        (((0.2, 0.4), (1.4, 3.0)), ((1.4, 3.0),), [("interval-vanishes", 0.3)]),
+        (((0.0, 1.0),), ((0.0, 1.0), (2.0, 2.2)), [("contact-appears", 2.1)]),
+        (
+            ((0.5, 1.0),),
+            ((0.0, 0.1), (0.5, 1.0)),
+            [("centre-closes", 0.0), ("contact-appears", 0.05)],
+        ),
+        (((0.0, 3.0),), ((0.0, 3.1),), []),
+    ],
+)
 def test_classify_every_kind(before, after, expected):
     got = classify(before, after)
     assert [k for k, _ in got] == [k for k, _ in expected]
@@ -53,28 +63,33 @@ def test_two_annuli_from_an_annulus_splitting():
 
 
 def test_holes_and_scaling_remove_the_trivial_root():
-    x = np.array([0.2, 1.0, 1.3, 2.0])                   # two annuli
+    x = np.array([0.2, 1.0, 1.3, 2.0])  # two annuli
     assert holes(False, x) == [(0.0, 0.2), (1.0, 1.3)]
     g = hole_scaling(False, x)
     assert g == pytest.approx([1 / 0.2, 1 / math.sqrt(0.3), 1 / math.sqrt(0.3), 1.0])
-    assert hole_scaling(True, np.array([2.0])) == pytest.approx([1.0])   # a lone disk
+    assert hole_scaling(True, np.array([2.0])) == pytest.approx([1.0])  # a lone disk
     # the limiter keeps edges ordered: no edge crosses half its neighbour's distance
     lim = region_limit(x, np.array([-0.5, 0.0, 0.0, 0.0]))
     assert 0.2 + lim * -0.5 == pytest.approx(0.1)
 
 
 def _check(p_samples, gap_r=(), gap=()):
-    return LevelCheck(0.0, 0.0, 0.0, 0.0, p_samples, np.asarray(gap_r, float),
-                      np.asarray(gap, float))
+    return LevelCheck(
+        0.0, 0.0, 0.0, 0.0, p_samples, np.asarray(gap_r, float), np.asarray(gap, float)
+    )
 
 
 def test_centre_opening_starts_from_the_penny_asymptotics():
     """p = -e + c r^2/2 near the axis: the smooth-edge hole has b^2 = 3 e / c."""
     e, c = 1e-3, 0.02
     r = np.linspace(0.0, 3.0, 601)
-    p = -e + c * r ** 2 / 2
+    p = -e + c * r**2 / 2
     v = ev.find_violation(_check([(r, p)]), 1e-6, 1e-6)
-    assert v.what == "pressure" and v.lo == 0.0 and v.hi == pytest.approx(math.sqrt(2 * e / c), rel=1e-4)
+    assert (
+        v.what == "pressure"
+        and v.lo == 0.0
+        and v.hi == pytest.approx(math.sqrt(2 * e / c), rel=1e-4)
+    )
     trial = ev.Trial(True, np.array([3.0]), [ev.Track([3.0], [1.0])])
     new, kind, r0 = ev.open_separation(trial, v, 1.0)
     assert kind == "centre-opens" and r0 == 0.0 and not new.central
@@ -87,7 +102,7 @@ def test_ring_separation_starts_from_the_plane_asymptotics():
     e, c = 1e-4, 0.05
     r = np.linspace(0.0, 3.0, 3001)
     p = -e + c * (r - 2.0) ** 2 / 2
-    p[r < 1] = 1.0                                   # positive near the axis
+    p[r < 1] = 1.0  # positive near the axis
     v = ev.find_violation(_check([(r, p)]), 1e-6, 1e-6)
     new, kind, r0 = ev.open_separation(ev.Trial(True, np.array([3.0]), [ev.Track()]), v, 2.0)
     assert kind == "ring-separates" and r0 == pytest.approx(2.0, abs=1e-3)
@@ -101,8 +116,9 @@ def test_negative_pressure_at_an_inner_edge_closes_the_hole():
     p = np.where(r < 0.4, -1e-3, 1e-2)
     v = ev.find_violation(_check([(r, p)]), 1e-6, 1e-6)
     assert v.at_left and not v.at_right
-    new, kind, _ = ev.open_separation(ev.Trial(False, np.array([0.3, 3.0]),
-                                               [ev.Track(), ev.Track()]), v, 4.5)
+    new, kind, _ = ev.open_separation(
+        ev.Trial(False, np.array([0.3, 3.0]), [ev.Track(), ev.Track()]), v, 4.5
+    )
     assert kind == "centre-closes" and new.central and new.x == pytest.approx([3.0])
 
 
@@ -138,4 +154,4 @@ def test_collapse_is_located_on_the_square_width():
 
 def test_crossing_interpolates_inside_the_step():
     assert ev.crossing(1.0, 2e-3, 1.1, -2e-3) == pytest.approx(1.05)
-    assert ev.crossing(1.0, -1.0, 1.1, -2.0) == 1.0       # already violated at the start
+    assert ev.crossing(1.0, -1.0, 1.1, -2.0) == 1.0  # already violated at the start

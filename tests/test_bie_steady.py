@@ -1,4 +1,5 @@
 """Steady state: critical eigenvalue, steady radius and pressure (bie_solver.steady)."""
+
 import itertools
 import math
 
@@ -22,23 +23,48 @@ def _psi(k, s):
 def test_closed_form_kernels_match_brute_force(k, r):
     """E[psi_k] and Lg[psi_k] against adaptive quadrature of the ring (elliptic) forms."""
     v_r = math.sqrt(1.0 - r * r)
+
     # substitution s = sqrt(1 - u^2): psi_k s ds = -P_2k(u) du removes the 1/v edge
     def ring_e(u):
         s = math.sqrt(1.0 - u * u)
         # ∫ dtheta / rho = 4 K(m) / (r + s), m = 4 r s / (r + s)^2; 1 - m without cancellation
         return eval_legendre(2 * k, u) * 4.0 / (r + s) * ellipkm1(((r - s) / (r + s)) ** 2)
+
     pts = [v_r] if 0.0 < v_r < 1.0 else None
     if r > 0:
-        e_num = sum(integrate.quad(ring_e, lo, hi, limit=400, epsabs=1e-12, epsrel=1e-12)[0]
-                    for lo, hi in ((0.0, v_r), (v_r, 1.0)))
+        e_num = sum(
+            integrate.quad(ring_e, lo, hi, limit=400, epsabs=1e-12, epsrel=1e-12)[0]
+            for lo, hi in ((0.0, v_r), (v_r, 1.0))
+        )
     else:  # ring kernel 2 pi / s: integrable 1/sqrt(1 - u) end point, taken as a weight
-        e_num = 2 * math.pi * integrate.quad(lambda u: eval_legendre(2 * k, u) / math.sqrt(1 + u),
-                                             0.0, 1.0, weight="alg", wvar=(0.0, -0.5))[0]
-    l_num = math.pi * integrate.quad(
-        lambda u: eval_legendre(2 * k, u) * math.log(1.0 - min(u, v_r) ** 2),
-        0.0, 1.0, points=pts, limit=400, epsabs=1e-13)[0] if r > 0 else \
-        2 * math.pi * integrate.quad(lambda s: _psi(k, s) * s * math.log(s), 0.0, 1.0,
-                                     limit=400, epsabs=1e-13)[0]
+        e_num = (
+            2
+            * math.pi
+            * integrate.quad(
+                lambda u: eval_legendre(2 * k, u) / math.sqrt(1 + u),
+                0.0,
+                1.0,
+                weight="alg",
+                wvar=(0.0, -0.5),
+            )[0]
+        )
+    l_num = (
+        math.pi
+        * integrate.quad(
+            lambda u: eval_legendre(2 * k, u) * math.log(1.0 - min(u, v_r) ** 2),
+            0.0,
+            1.0,
+            points=pts,
+            limit=400,
+            epsabs=1e-13,
+        )[0]
+        if r > 0
+        else 2
+        * math.pi
+        * integrate.quad(lambda s: _psi(k, s) * s * math.log(s), 0.0, 1.0, limit=400, epsabs=1e-13)[
+            0
+        ]
+    )
     e_cf = float(steady.boussinesq_psi(k, r))
     l_cf = float(steady.log_potential_psi(k, r))
     assert e_cf == pytest.approx(e_num, rel=1e-9, abs=1e-11)
@@ -62,14 +88,13 @@ def test_critical_eigenvalue_converges_to_five_digits():
     pc = steady.critical_eigenpair(levels[-1]).p_center
     print(f"\nLambda_1 by level {dict(zip(levels, lam.round(10)))}")
     print(f"successive differences {diffs}, observed orders {orders.round(2)}")
-    print(f"Richardson Lambda_1 = {richardson:.10f}, beta = {beta:.8f}, "
-          f"p(0) = {pc:.6f} P/(pi a^2)")
+    print(f"Richardson Lambda_1 = {richardson:.10f}, beta = {beta:.8f}, p(0) = {pc:.6f} P/(pi a^2)")
     assert 3.3 < orders[-1] < 4.7, orders
-    assert diffs[-1] < 1e-7                       # converged far beyond 5 digits
-    assert f"{beta:.5g}" == "1.566"               # 1.5660 to 5 significant digits
+    assert diffs[-1] < 1e-7  # converged far beyond 5 digits
+    assert f"{beta:.5g}" == "1.566"  # 1.5660 to 5 significant digits
     assert abs(beta - 1.5660) < 5e-5
     assert abs(bie_solver.critical_eigenvalue() - beta) < 1e-7
-    assert abs(pc - 1.908) < 1e-3                 # docs/verification.md, "Anchors" (Hertz: 1.5)
+    assert abs(pc - 1.908) < 1e-3  # docs/verification.md, "Anchors" (Hertz: 1.5)
 
 
 def test_collocation_gives_the_same_eigenvalue():
@@ -84,8 +109,10 @@ def test_eigenfunction_solves_the_homogeneous_equation():
     """Residual of E[p] + Lambda Lg[p] - C at points between the test nodes is small."""
     ep = steady.critical_eigenpair(96)
     r = np.linspace(0.0, 0.999, 57)
-    res = sum(c * (steady.boussinesq_psi(k, r) + ep.lam * steady.log_potential_psi(k, r))
-              for k, c in enumerate(ep.coefficients))
+    res = sum(
+        c * (steady.boussinesq_psi(k, r) + ep.lam * steady.log_potential_psi(k, r))
+        for k, c in enumerate(ep.coefficients)
+    )
     assert np.ptp(res) < 1e-8 * np.abs(res).max()
 
 
@@ -139,7 +166,8 @@ def test_steady_pressure_is_physical():
     assert 1.5 < p[0] * np.pi * a * a < 1.908
     r_inf, p_inf = steady.steady_pressure(math.inf)
     assert p_inf[0] * np.pi * r_inf[-1] ** 2 == pytest.approx(
-        steady.critical_eigenpair().p_center, rel=1e-6)
+        steady.critical_eigenpair().p_center, rel=1e-6
+    )
 
 
 @pytest.mark.parametrize("bad", [0.0, -1.0, float("nan"), "x", None])

@@ -5,6 +5,7 @@ exit status 2, one line on stderr naming the option, no traceback, and no solve 
 (the solvers are tripwires here; the unprivileged case runs in a child process with the
 same tripwires). Files the commands write get the mode the user's umask gives.
 """
+
 from __future__ import annotations
 
 import os
@@ -30,11 +31,17 @@ class SolveStarted(Exception):
 @pytest.fixture
 def tripwires(monkeypatch):
     """Every expensive entry point raises SolveStarted."""
+
     def trip(*args, **kwargs):
         raise SolveStarted()
-    for owner, name in ((bie_solver, "solve"), (fem_reference, "solve"),
-                        (runner, "run_scene"), (convergence, "run_study"),
-                        (workprecision, "run_workprecision")):
+
+    for owner, name in (
+        (bie_solver, "solve"),
+        (fem_reference, "solve"),
+        (runner, "run_scene"),
+        (convergence, "run_study"),
+        (workprecision, "run_workprecision"),
+    ):
         monkeypatch.setattr(owner, name, trip)
 
 
@@ -44,7 +51,7 @@ def rejected(argv, option, capsys) -> str:
         rc = main(argv)
     except SolveStarted:
         pytest.fail(f"{argv}: a solve started before the bad input was rejected")
-    except SystemExit as exc:           # argparse's own one-line errors
+    except SystemExit as exc:  # argparse's own one-line errors
         rc = exc.code
     err = capsys.readouterr().err
     assert rc == 2, (argv, rc, err)
@@ -70,17 +77,19 @@ def test_run_out_under_a_regular_file(paths, tripwires, capsys):
     assert not (f.parent / "bie-only").exists()
 
 
-@pytest.mark.parametrize("make, why", [
-    (lambda f, d: d, "is a directory"),
-    (lambda f, d: f / "x.json", "exists and is not a directory"),
-    (lambda f, d: f / "deeper" / "x.json", "exists and is not a directory"),
-])
+@pytest.mark.parametrize(
+    "make, why",
+    [
+        (lambda f, d: d, "is a directory"),
+        (lambda f, d: f / "x.json", "exists and is not a directory"),
+        (lambda f, d: f / "deeper" / "x.json", "exists and is not a directory"),
+    ],
+)
 @pytest.mark.parametrize("command", ["bie", "fem"])
 def test_json_path_that_cannot_be_a_file(paths, tripwires, capsys, make, why, command):
     f, d = paths
     argv = [command, "--a0", "5", "--t-end", "0.2", "--json", str(make(f, d))]
-    assert why in rejected(argv + (["--level", "0"] if command == "fem" else []), "--json",
-                           capsys)
+    assert why in rejected(argv + (["--level", "0"] if command == "fem" else []), "--json", capsys)
     assert list(d.iterdir()) == [] and f.read_text() == "not a folder"
 
 
@@ -90,10 +99,13 @@ def test_fem_vtk_is_an_existing_file(paths, tripwires, capsys):
     assert "exists and is not a directory" in line and f.read_text() == "not a folder"
 
 
-@pytest.mark.parametrize("argv", [
-    ["converge", "bie-only", "--out", "{f}"],
-    ["bench", "--quick", "--no-fem", "--out", "{f}/b"],
-])
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["converge", "bie-only", "--out", "{f}"],
+        ["bench", "--quick", "--no-fem", "--out", "{f}/b"],
+    ],
+)
 def test_study_out_under_a_regular_file(paths, tripwires, capsys, argv):
     f, _ = paths
     rejected([a.format(f=f) for a in argv], "--out", capsys)
@@ -114,7 +126,7 @@ def test_bench_stored_code_without_resume_keeps_the_store(tmp_path, tripwires, c
 def test_a0_outside_the_scene_range(tmp_path, tripwires, capsys, command, a0):
     line = rejected([command, "--a0", repr(a0), "--t-end", "0.1"], "--a0", capsys)
     assert f"({A0_RANGE[0]:g}, {A0_RANGE[1]:g}]" in line
-    with pytest.raises(SceneError, match=r"\[physics\]\.a0"):     # the same bound
+    with pytest.raises(SceneError, match=r"\[physics\]\.a0"):  # the same bound
         parse_scene(f"[physics]\na0 = {a0!r}\n[time]\nt_end = 1.0\n", "x.toml")
 
 
@@ -152,10 +164,11 @@ def _subject_to_modes():
     if os.geteuid() != 0:
         return
     import ctypes
+
     libc = ctypes.CDLL(None, use_errno=True)
     for cap in _DAC_CAPS:
         if libc.prctl(_PR_CAPBSET_DROP, cap, 0, 0, 0) != 0:
-            os._exit(77)   # cannot drop them here: the test is skipped
+            os._exit(77)  # cannot drop them here: the test is skipped
 
 
 @pytest.fixture
@@ -167,18 +180,26 @@ def readonly_dir(tmp_path):
     ro.chmod(0o755)
 
 
-@pytest.mark.parametrize("argv, option", [
-    (["bie", "--t-end", "0.2", "--json", "{ro}/o.json"], "--json"),
-    (["bie", "--t-end", "0.2", "--json", "{ro}/new/o.json"], "--json"),
-    (["fem", "--t-end", "0.2", "--level", "0", "--json", "{ro}/o.json"], "--json"),
-    (["fem", "--t-end", "0.2", "--level", "0", "--vtk", "{ro}/vtk"], "--vtk"),
-    (["run", "bie-only", "--out", "{ro}", "--quiet"], "--out"),
-])
+@pytest.mark.parametrize(
+    "argv, option",
+    [
+        (["bie", "--t-end", "0.2", "--json", "{ro}/o.json"], "--json"),
+        (["bie", "--t-end", "0.2", "--json", "{ro}/new/o.json"], "--json"),
+        (["fem", "--t-end", "0.2", "--level", "0", "--json", "{ro}/o.json"], "--json"),
+        (["fem", "--t-end", "0.2", "--level", "0", "--vtk", "{ro}/vtk"], "--vtk"),
+        (["run", "bie-only", "--out", "{ro}", "--quiet"], "--out"),
+    ],
+)
 def test_unwritable_folder_is_rejected_before_the_solve(readonly_dir, argv, option):
-    cp = subprocess.run([sys.executable, "-c", CHILD, *[a.format(ro=readonly_dir) for a in argv]],
-                        check=False, capture_output=True, text=True, timeout=120,
-                        cwd=readonly_dir.parent,
-                        preexec_fn=_subject_to_modes)
+    cp = subprocess.run(
+        [sys.executable, "-c", CHILD, *[a.format(ro=readonly_dir) for a in argv]],
+        check=False,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=readonly_dir.parent,
+        preexec_fn=_subject_to_modes,
+    )
     if cp.returncode == 77:
         pytest.skip("cannot drop CAP_DAC_OVERRIDE here: root would write anyway")
     assert cp.returncode == 2, cp.stderr
@@ -197,8 +218,7 @@ def umask027():
 
 
 def _modes(folder: Path) -> dict[str, int]:
-    return {str(p.relative_to(folder)): stat.S_IMODE(p.stat().st_mode)
-            for p in folder.rglob("*")}
+    return {str(p.relative_to(folder)): stat.S_IMODE(p.stat().st_mode) for p in folder.rglob("*")}
 
 
 def _assert_umask_modes(folder: Path, expect_files: set[str]) -> None:
@@ -211,24 +231,61 @@ def _assert_umask_modes(folder: Path, expect_files: set[str]) -> None:
 
 def test_bie_and_fem_outputs_respect_the_umask(tmp_path, umask027, capsys):
     assert main(["bie", "--t-end", "0.2", "--json", str(tmp_path / "b" / "bie.json")]) == 0
-    assert main(["fem", "--t-end", "0.2", "--level", "0", "--json", str(tmp_path / "f.json"),
-                 "--vtk", str(tmp_path / "vtk")]) == 0
-    _assert_umask_modes(tmp_path, {"b", "b/bie.json", "f.json", "vtk", "vtk/fields.pvd",
-                                   "vtk/fields_0000.vtu", "vtk/fields_0004.vtu"})
+    assert (
+        main(
+            [
+                "fem",
+                "--t-end",
+                "0.2",
+                "--level",
+                "0",
+                "--json",
+                str(tmp_path / "f.json"),
+                "--vtk",
+                str(tmp_path / "vtk"),
+            ]
+        )
+        == 0
+    )
+    _assert_umask_modes(
+        tmp_path,
+        {
+            "b",
+            "b/bie.json",
+            "f.json",
+            "vtk",
+            "vtk/fields.pvd",
+            "vtk/fields_0000.vtu",
+            "vtk/fields_0004.vtu",
+        },
+    )
 
 
 def test_scene_outputs_respect_the_umask(tmp_path, umask027):
     """results.json, the report, its figures, the renderings and the VTK of a scene."""
     from test_runner import FakeSolvers, scene
+
     out = tmp_path / "o"
-    runner.run_scene(scene(vtk="true", report="true"), out, quiet=True,
-                     backends=FakeSolvers().backends())
-    _assert_umask_modes(out, {"results.json", "report.html", "report.md", "figures",
-                              "figures/radius.png", "vtk", "vtk/fields.pvd"})
+    runner.run_scene(
+        scene(vtk="true", report="true"), out, quiet=True, backends=FakeSolvers().backends()
+    )
+    _assert_umask_modes(
+        out,
+        {
+            "results.json",
+            "report.html",
+            "report.md",
+            "figures",
+            "figures/radius.png",
+            "vtk",
+            "vtk/fields.pvd",
+        },
+    )
 
 
 def test_sweep_records_respect_the_umask(tmp_path, umask027):
     from comparison.sweep import run_sweep
+
     run_sweep(abs, [-1.0, 2.0], tmp_path / "s", code="c", task="abs")
     _assert_umask_modes(tmp_path / "s", {"runs", "failed"})
     assert len(list((tmp_path / "s" / "runs").glob("*.json"))) == 2

@@ -1,39 +1,56 @@
 """Convergence machinery on a manufactured solver with known orders (cheap, exact)."""
+
 import csv
 import math
 
 import pytest
 
-from comparison.convergence import (LadderPlan, agreement, analyse, build_ladders,
-                                    quantities, run_case, run_study, write_outputs)
+from comparison.convergence import (
+    LadderPlan,
+    agreement,
+    analyse,
+    build_ladders,
+    quantities,
+    run_case,
+    run_study,
+    write_outputs,
+)
 from comparison.executor import make_executor
 
 
 def _study(tmp_path, executor=None, n_levels=4):
     plan = LadderPlan(n_levels=n_levels)
     lads = build_ladders(5.0, 3.0, ["synthetic"], plan, times=[1.0, 3.0], pressure_times=[1.0])
-    return lads, run_study(lads, tmp_path / "store", executor or make_executor("serial"),
-                           code="test")
+    return lads, run_study(
+        lads, tmp_path / "store", executor or make_executor("serial"), code="test"
+    )
 
 
 def test_ladders_have_four_levels_and_refine_by_the_ratio():
     plan = LadderPlan(n_levels=4, bie={"bie-paper": (0.1, 10, 2.0)})
     lads = build_ladders(5.0, 3.0, ["bie-paper", "fem"], plan)
     labels = [lad.label for lad in lads]
-    assert labels == ["bie-paper:dt", "bie-paper:rings", "bie-paper:dt+rings",
-                      "fem:dt", "fem:level", "fem:dt+level"]
+    assert labels == [
+        "bie-paper:dt",
+        "bie-paper:rings",
+        "bie-paper:dt+rings",
+        "fem:dt",
+        "fem:level",
+        "fem:dt+level",
+    ]
     for lad in lads:
         assert len(lad.specs) == 4
         ratios = [lad.h[k] / lad.h[k + 1] for k in range(3)]
         assert all(r == pytest.approx(2.0, rel=0.05) for r in ratios), (lad.label, ratios)
     dt_lad = lads[0]
-    assert {s["rings"] for s in dt_lad.specs} == {80}          # others at their finest
+    assert {s["rings"] for s in dt_lad.specs} == {80}  # others at their finest
     assert [s["level"] for s in lads[4].specs] == [0, 1, 2, 3]
     assert {s["level"] for s in lads[3].specs} == {3} and {s["dt"] for s in lads[4].specs} == {
-        lads[3].specs[-1]["dt"]}
+        lads[3].specs[-1]["dt"]
+    }
     fast = build_ladders(5.0, 3.0, ["bie-fast"], LadderPlan())[1]
-    assert [s["rings"] for s in fast.specs] == [5, 7, 10, 14]     # sqrt(2) for spectral M
-    for s in dt_lad.specs:                                      # t_end on the step grid
+    assert [s["rings"] for s in fast.specs] == [5, 7, 10, 14]  # sqrt(2) for spectral M
+    for s in dt_lad.specs:  # t_end on the step grid
         assert 3.0 / s["dt"] == pytest.approx(round(3.0 / s["dt"]), abs=1e-9)
 
 
@@ -42,7 +59,7 @@ def test_observed_order_of_manufactured_solver(tmp_path):
     assert st.failures == {}
     seen = set()
     for r in st.rows:
-        if r["quantity"] == "max_t a":      # a(0) = a0 on every level: nothing to converge
+        if r["quantity"] == "max_t a":  # a(0) = a0 on every level: nothing to converge
             assert r["behaviour"] == "unchanged" and r["gci21"] == 0.0
             continue
         seen.add((r["vary"], r["quantity"]))
@@ -60,15 +77,23 @@ def test_observed_order_of_manufactured_solver(tmp_path):
 def test_extrapolation_beats_the_finest_level(tmp_path):
     # reference: the manufactured solver far beyond the ladder
     _, st = _study(tmp_path)
-    ref_spec = {"solver": "synthetic", "a0": 5.0, "t_end": 3.0, "dt": 3.0 / 3072,
-                "rings": 4096, "times": [3.0], "pressure_times": [], "temperature": True}
+    ref_spec = {
+        "solver": "synthetic",
+        "a0": 5.0,
+        "t_end": 3.0,
+        "dt": 3.0 / 3072,
+        "rings": 4096,
+        "times": [3.0],
+        "pressure_times": [],
+        "temperature": True,
+    }
     ref = quantities(run_case(ref_spec), ref_spec)["a(t=3)"]
     row = next(r for r in st.rows if r["vary"] == "dt+rings" and r["quantity"] == "a(t=3)")
     err_fine = abs(row["phi_fine"] - ref)
     err_ext = abs(row["phi_ext21"] - ref)
     print(err_fine, err_ext, row["band"])
     assert err_ext < 0.05 * err_fine
-    assert err_fine <= row["band"]            # the GCI band covers the true error
+    assert err_fine <= row["band"]  # the GCI band covers the true error
 
 
 def test_study_resumes_and_runs_on_the_pool(tmp_path):
@@ -93,24 +118,32 @@ def test_outputs_written(tmp_path):
 
 def test_analyse_flags_oscillation():
     h = [0.1, 0.2, 0.4, 0.8]
-    phi = [1.0 + 0.3 * (-1) ** k * x ** 2 for k, x in enumerate(h)]
+    phi = [1.0 + 0.3 * (-1) ** k * x**2 for k, x in enumerate(h)]
     row = analyse(h, phi)
     assert row["behaviour"] == "oscillatory" and row["p_celik"] == pytest.approx(2.0)
 
 
 def _row(solver, vary, q, value, band, rule="GCI"):
-    return {"solver": solver, "vary": vary, "quantity": q, "value": value, "band": band,
-            "band_rule": rule}
+    return {
+        "solver": solver,
+        "vary": vary,
+        "quantity": q,
+        "value": value,
+        "band": band,
+        "band_rule": rule,
+    }
 
 
 def test_agreement_statement():
-    rows = [_row("bie-fast", "dt", "a(t=1)", 2.0, 1e-1),          # superseded by together
-            _row("bie-fast", "dt+rings", "a(t=1)", 2.000, 1e-3),
-            _row("fem", "dt+level", "a(t=1)", 2.003, 3e-3, "range"),
-            _row("fem", "dt", "a(t=1)", 2.5, 1e-6),                # not the together ladder
-            _row("bie-fast", "dt+rings", "T(0,t_end)", 0.10, 1e-4),
-            _row("fem", "dt+level", "T(0,t_end)", 0.11, 1e-3),
-            _row("fem", "dt+level", "max_t a", 5.0, math.nan)]
+    rows = [
+        _row("bie-fast", "dt", "a(t=1)", 2.0, 1e-1),  # superseded by together
+        _row("bie-fast", "dt+rings", "a(t=1)", 2.000, 1e-3),
+        _row("fem", "dt+level", "a(t=1)", 2.003, 3e-3, "range"),
+        _row("fem", "dt", "a(t=1)", 2.5, 1e-6),  # not the together ladder
+        _row("bie-fast", "dt+rings", "T(0,t_end)", 0.10, 1e-4),
+        _row("fem", "dt+level", "T(0,t_end)", 0.11, 1e-3),
+        _row("fem", "dt+level", "max_t a", 5.0, math.nan),
+    ]
     ag = {a["quantity"]: a for a in agreement(rows)}
     assert set(ag) == {"a(t=1)", "T(0,t_end)"}
     assert ag["a(t=1)"]["agree"] and ag["a(t=1)"]["bie_ladder"] == "bie-fast:dt+rings"
@@ -118,11 +151,14 @@ def test_agreement_statement():
     assert ag["a(t=1)"]["allowed"] == pytest.approx(4e-3)
     assert not ag["T(0,t_end)"]["agree"]
     # no together ladder: the separate error sources add up
-    rows2 = [_row("bie-fast", "dt+rings", "q", 1.0, 1e-3),
-             _row("fem", "dt", "q", 1.004, 1e-3), _row("fem", "level", "q", 1.0045, 2e-3, "range")]
+    rows2 = [
+        _row("bie-fast", "dt+rings", "q", 1.0, 1e-3),
+        _row("fem", "dt", "q", 1.004, 1e-3),
+        _row("fem", "level", "q", 1.0045, 2e-3, "range"),
+    ]
     a2 = agreement(rows2)[0]
     assert a2["fem_band"] == pytest.approx(3e-3) and a2["fem"] == 1.0045
-    assert a2["fem_ladder"] == "fem:dt+fem:level" and not a2["agree"]     # 4.5e-3 > 4e-3
+    assert a2["fem_ladder"] == "fem:dt+fem:level" and not a2["agree"]  # 4.5e-3 > 4e-3
 
 
 def test_non_monotone_ladder_uses_the_data_range():
@@ -131,14 +167,20 @@ def test_non_monotone_ladder_uses_the_data_range():
     assert row["behaviour"] == "oscillatory" and row["band_rule"] == "range"
     assert row["value"] == 1.134979
     assert row["band"] >= 1.25 * (1.135739 - 1.134501) - 1e-12
-    mono = analyse([0.1, 0.2, 0.4, 0.8], [1.0 + x ** 2 for x in (0.1, 0.2, 0.4, 0.8)])
+    mono = analyse([0.1, 0.2, 0.4, 0.8], [1.0 + x**2 for x in (0.1, 0.2, 0.4, 0.8)])
     assert mono["band_rule"] == "GCI" and mono["value"] == pytest.approx(1.0, rel=1e-9)
 
 
 # --------------------------------------------------------------- work-precision machinery
 from comparison.gci import loglog_slope  # noqa: E402
-from comparison.workprecision import (WPPlan, envelope, ratio_at_equal_error,  # noqa: E402
-                                      run_workprecision, time_at_error, write_bench)
+from comparison.workprecision import (  # noqa: E402
+    WPPlan,
+    envelope,
+    ratio_at_equal_error,
+    run_workprecision,
+    time_at_error,
+    write_bench,
+)
 
 
 def test_time_at_error_and_ratio_on_known_curves():
@@ -147,7 +189,7 @@ def test_time_at_error_and_ratio_on_known_curves():
     fast = (t, [1 / x for x in t])
     slow = (t, [4 / x for x in t])
     assert time_at_error(*fast, 0.05) == pytest.approx(20.0, rel=1e-12)
-    assert time_at_error(*fast, 1e-4) is None                   # never that accurate
+    assert time_at_error(*fast, 1e-4) is None  # never that accurate
     r = ratio_at_equal_error(slow, fast)
     assert r["ratio"] == pytest.approx(4.0, rel=1e-12) and r["interpolated"]
     # a point that costs more but is no better is not on the envelope
@@ -159,11 +201,19 @@ def test_time_at_error_and_ratio_on_known_curves():
 
 
 def test_work_precision_on_manufactured_solver(tmp_path):
-    lad = [(0.2 / 2 ** k, 8 * 2 ** k) for k in range(5)]
-    plan = WPPlan(5.0, 3.0, ref=(0.01, 64), ref_rings_factor=2.0, ref_rings_check=32,
-                  fast=lad, paper=lad,
-                  steps_scan=(32, [0.1, 0.05, 0.025]), rings_scan=(0.05, [8, 16, 32]),
-                  solver_prefix="synthetic")
+    lad = [(0.2 / 2**k, 8 * 2**k) for k in range(5)]
+    plan = WPPlan(
+        5.0,
+        3.0,
+        ref=(0.01, 64),
+        ref_rings_factor=2.0,
+        ref_rings_check=32,
+        fast=lad,
+        paper=lad,
+        steps_scan=(32, [0.1, 0.05, 0.025]),
+        rings_scan=(0.05, [8, 16, 32]),
+        solver_prefix="synthetic",
+    )
     out = run_workprecision(plan, tmp_path / "s", with_fem=False, code="t")
     ref = out["reference"]
     assert 1.9 < ref["p"] < 2.1 and ref["est_rel_error"] < 1e-4
@@ -178,9 +228,12 @@ def test_work_precision_on_manufactured_solver(tmp_path):
         assert min(errs) > 3 * ref["est_rel_error"]
     # the ratios rest on microsecond timings here (noise): only their presence is checked;
     # their arithmetic is tested on known curves above
-    assert set(out["ratios"]) == {"paper_over_fast_equal_error", "fem_over_fast_at_1pct",
-                                  "paper_over_fast_at_1pct"}
-    assert out["ratios"]["fem_over_fast_at_1pct"]["ratio"] is None       # no FE here
+    assert set(out["ratios"]) == {
+        "paper_over_fast_equal_error",
+        "fem_over_fast_at_1pct",
+        "paper_over_fast_at_1pct",
+    }
+    assert out["ratios"]["fem_over_fast_at_1pct"]["ratio"] is None  # no FE here
     assert "bie_fast_wall_vs_steps" in out["scaling"]
     paths = write_bench([out], tmp_path / "o")
     assert "| bie-fast |" in paths["md"].read_text() and paths["figure"].stat().st_size > 5000
@@ -189,22 +242,32 @@ def test_work_precision_on_manufactured_solver(tmp_path):
 # ------------------------------------------------------------------------------ commands
 def test_converge_command_on_synthetic_solver(tmp_path, capsys):
     from comparison.cli import main
+
     out = tmp_path / "c"
-    argv = ["converge", "paper-a0-5", "--solvers", "synthetic", "--quick", "--serial",
-            "--out", str(out), "--no-plots"]
+    argv = [
+        "converge",
+        "paper-a0-5",
+        "--solvers",
+        "synthetic",
+        "--quick",
+        "--serial",
+        "--out",
+        str(out),
+        "--no-plots",
+    ]
     assert main(argv) == 0
     text = capsys.readouterr().out
     assert "0 already done" in text and "dt+rings" in text
     assert (out / "convergence.csv").is_file() and (out / "convergence.md").is_file()
-    assert main(argv) == 0                                     # resumed: nothing recomputed
+    assert main(argv) == 0  # resumed: nothing recomputed
     assert "0 run now" in capsys.readouterr().out
 
 
-@pytest.mark.parametrize("bad", [["--levels", "3"], ["--solvers", "nope"],
-                                 ["--bie-dt0", "-1"]])
+@pytest.mark.parametrize("bad", [["--levels", "3"], ["--solvers", "nope"], ["--bie-dt0", "-1"]])
 def test_converge_command_bad_input_exit_2(tmp_path, bad, capsys):
     from comparison.cli import main
-    try:    # argparse rejects option values itself (SystemExit 2), scene checks return 2
+
+    try:  # argparse rejects option values itself (SystemExit 2), scene checks return 2
         code = main(["converge", "paper-a0-5", "--serial", "--out", str(tmp_path), *bad])
     except SystemExit as exc:
         code = exc.code
@@ -219,10 +282,14 @@ def test_bie_fast_dt_ladder_is_second_order(tmp_path):
     a 4-level dt ladder (dt = 0.2 ... 0.025, M = 6, a0 = 5 to t = 1) must show it on the
     smooth quantities, by the least-squares fit and by Celik's three finest levels."""
     from comparison.convergence import Ladder
+
     pytest.importorskip("bie_solver.fast")
     plan = LadderPlan(n_levels=4, bie={"bie-fast": (0.2, 6, 2.0)})
-    lad = next(lad for lad in build_ladders(5.0, 1.0, ["bie-fast"], plan, times=[1.0],
-                                            pressure_times=[1.0]) if lad.vary == "dt")
+    lad = next(
+        lad
+        for lad in build_ladders(5.0, 1.0, ["bie-fast"], plan, times=[1.0], pressure_times=[1.0])
+        if lad.vary == "dt"
+    )
     lad = Ladder(lad.solver, lad.vary, [dict(s, rings=6) for s in lad.specs], lad.h)
     assert [round(s["dt"], 6) for s in lad.specs] == [0.2, 0.1, 0.05, 0.025]
     st = run_study([lad], tmp_path, make_executor("serial"), code="t")

@@ -8,6 +8,7 @@ probe ``parse_scene`` with values just inside and just outside every documented 
 every documented choice, default and required key, so a validator that disagrees with the
 page fails here even when the page is up to date.
 """
+
 from __future__ import annotations
 
 import contextlib
@@ -32,10 +33,18 @@ T_END = 2.0
 def test_scenes_page_is_the_generated_schema():
     page = PAGE.read_text(encoding="utf-8")
     new = schema_markdown()
-    diff = "".join(difflib.unified_diff(page.splitlines(True), new.splitlines(True),
-                                        "docs/scenes.md", "crosscheck scenes --schema"))
-    assert page == new, ("docs/scenes.md disagrees with the validator's schema; regenerate "
-                         "it with `crosscheck scenes --schema > docs/scenes.md`\n" + diff)
+    diff = "".join(
+        difflib.unified_diff(
+            page.splitlines(True),
+            new.splitlines(True),
+            "docs/scenes.md",
+            "crosscheck scenes --schema",
+        )
+    )
+    assert page == new, (
+        "docs/scenes.md disagrees with the validator's schema; regenerate "
+        "it with `crosscheck scenes --schema > docs/scenes.md`\n" + diff
+    )
 
 
 def test_cli_prints_the_page():
@@ -85,6 +94,7 @@ def _base(si: bool) -> dict:
     doc = {"time": {"t_end": T_END}, "solvers": {"bie": {}, "fem": {}}, "outputs": {}}
     if si:
         from comparison.mapping import parameters_for_a0
+
         p = parameters_for_a0(5.0)
         doc["material"] = {k: p[k] for k in ("E", "nu", "alpha", "conductivity", "diffusivity")}
         doc["loading"] = {k: p[k] for k in ("friction", "speed", "load", "radius")}
@@ -101,7 +111,7 @@ def _with(key, value) -> dict:
         tab = tab.setdefault(sub, {})
     tab[key.name] = value
     if key.label == "[outputs].vtk_times":
-        tab["vtk"] = True                   # the rule between the two keys
+        tab["vtk"] = True  # the rule between the two keys
     return doc
 
 
@@ -116,7 +126,7 @@ def _accepted(key, value) -> None:
     except SceneError as exc:
         msg = str(exc)
         if key.section in ("material", "loading") and "[material]/[loading]" in msg:
-            return      # in range for the key; the a0 it gives is judged separately
+            return  # in range for the key; the a0 it gives is judged separately
         pytest.fail(f"{key.label} = {value!r} is allowed by docs/scenes.md but rejected: {msg}")
 
 
@@ -172,8 +182,8 @@ def test_array_ranges(key):
     _accepted(key, [])
     for v in outside:
         _rejected(key, [v])
-    _rejected(key, [inside[0], inside[0]])       # distinct
-    _rejected(key, inside[0])                    # an array, not a number
+    _rejected(key, [inside[0], inside[0]])  # distinct
+    _rejected(key, inside[0])  # an array, not a number
 
 
 @pytest.mark.parametrize("key", BOOLEANS, ids=lambda k: k.label)
@@ -231,11 +241,19 @@ def test_every_section_accepts_exactly_the_documented_keys():
 
 
 def test_defaults_are_what_the_parser_fills_in():
-    bare = parse_scene(_dumps({"physics": {"a0": 5.0}, "time": {"t_end": T_END},
-                               "solvers": {"hertz_shape": True}}), "bare.toml")
-    full = parse_scene(_dumps({"physics": {"a0": 5.0}, "time": {"t_end": T_END},
-                               "solvers": {"bie": {}, "fem": {}}}), "full.toml")
-    assert bare.name == "bare"                                   # the file stem
+    bare = parse_scene(
+        _dumps(
+            {"physics": {"a0": 5.0}, "time": {"t_end": T_END}, "solvers": {"hertz_shape": True}}
+        ),
+        "bare.toml",
+    )
+    full = parse_scene(
+        _dumps(
+            {"physics": {"a0": 5.0}, "time": {"t_end": T_END}, "solvers": {"bie": {}, "fem": {}}}
+        ),
+        "full.toml",
+    )
+    assert bare.name == "bare"  # the file stem
     for key in SCHEMA:
         if key.default is REQUIRED or key.label == "[scene].name":
             continue
@@ -244,8 +262,11 @@ def test_defaults_are_what_the_parser_fills_in():
         elif key.section in ("solvers.bie", "solvers.fem"):
             got = getattr(getattr(full.solvers, key.section.split(".")[1]), key.name)
         elif key.section == "solvers":
-            got = getattr(bare.solvers, key.name) if key.name != "hertz_shape" \
+            got = (
+                getattr(bare.solvers, key.name)
+                if key.name != "hertz_shape"
                 else getattr(full.solvers, key.name)
+            )
         elif key.section == "outputs":
             got = getattr(bare.outputs, key.name)
         else:
@@ -274,7 +295,7 @@ def test_rules_between_keys():
         _parse({k: v for k, v in base.items() if k != "physics"})
     with pytest.raises(SceneError, match=r"\[material\]/\[loading\]"):
         doc = _base(True)
-        doc["loading"]["speed"] *= 1e-4                 # a0 proportional to the speed
+        doc["loading"]["speed"] *= 1e-4  # a0 proportional to the speed
         _parse(doc)
     with pytest.raises(SceneError, match="no solver requested"):
         _parse({**base, "solvers": {}})

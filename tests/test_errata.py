@@ -5,6 +5,7 @@ the Hertz closed form, the project's thermal kernel (itself checked against brut
 quadrature in test_bie_kernels.py), the scales of ``fem_reference.Parameters`` or the
 converged reference solution in tests/data.
 """
+
 from __future__ import annotations
 
 import json
@@ -40,9 +41,11 @@ def test_erratum_1_boussinesq_needs_one_over_pi():
         # is a break point
         def f(phi, r=r):
             return p0 * a * math.cos(phi) ** 2 * _L(r, a * math.sin(phi))
+
         pts = [math.asin(r / a)] if r > 0 else None
-        integral = integrate.quad(f, 0.0, math.pi / 2, points=pts, limit=200, epsabs=0,
-                                  epsrel=1e-10)[0]
+        integral = integrate.quad(
+            f, 0.0, math.pi / 2, points=pts, limit=200, epsabs=0, epsrel=1e-10
+        )[0]
         u = (1.0 - nu) / (math.pi * mu) * integral
         assert u == pytest.approx(prm.hertz_approach - r * r / (2.0 * prm.radius), rel=1e-8)
 
@@ -57,8 +60,10 @@ def _paper_F1(R: float, A: float, coefficient) -> float:
     total = 0.0
     for i in range(1, 90):
         x, y = (A, R) if small else (R, A)
-        h = (-x * x) ** i * sum(coefficient(i, j) ** 2 * (y / x) ** (2 * j)
-                                / ((i - j + 1) if small else (j + 1)) for j in range(i + 1))
+        h = (-x * x) ** i * sum(
+            coefficient(i, j) ** 2 * (y / x) ** (2 * j) / ((i - j + 1) if small else (j + 1))
+            for j in range(i + 1)
+        )
         total += _dfact(2 * i + 1) / (_dfact(2 * i + 2) * math.factorial(i) * i) * h
     if small:
         return math.log(A / 2) + (R * R / (A * A) + EULER_GAMMA) / 2 + total
@@ -75,8 +80,9 @@ def _disk_over_F1(r, a, u, coefficient) -> float:
     return float(tk.disp_disk(r, a, 0.0, u)) / (u * A * A * _paper_F1(R, A, coefficient))
 
 
-@pytest.mark.parametrize("r, a, u", [(0.0, 1.0, 0.3), (0.5, 1.0, 1.0), (0.9, 1.0, 0.5),
-                                     (1.5, 1.0, 1.0), (0.3, 0.8, 2.0)])
+@pytest.mark.parametrize(
+    "r, a, u", [(0.0, 1.0, 0.3), (0.5, 1.0, 1.0), (0.9, 1.0, 0.5), (1.5, 1.0, 1.0), (0.3, 0.8, 2.0)]
+)
 def test_erratum_3_series_coefficient_is_the_binomial(r, a, u):
     """With C(i, j) = i! / ((i-j)! j!) the paper's F1 is the project's disk kernel:
     int_0^u int_disk Phi(rho^2/(4v)) dA dv/v = -8 pi u A^2 F1(R, A), A = a/(2 sqrt u),
@@ -95,8 +101,13 @@ def test_erratum_4_thermal_constant_from_the_scales():
     for any material (the FE package's own a_cr); the paper's rounded 0.16 is 0.22% more."""
     for a0, speed in ((5.0, 0.1), (12.0, 0.7)):
         prm = fr.Parameters(**parameters_for_a0(a0, speed=speed))
-        c = (prm.distortivity * prm.heating * prm.shear_modulus * prm.a_cr
-             / (4 * math.pi * (1 - prm.nu)))
+        c = (
+            prm.distortivity
+            * prm.heating
+            * prm.shear_modulus
+            * prm.a_cr
+            / (4 * math.pi * (1 - prm.nu))
+        )
         assert c == pytest.approx(C_T, rel=1e-12)
     assert 0.16 / C_T - 1 == pytest.approx(0.0022, abs=1e-4)
 
@@ -107,8 +118,8 @@ def test_scales_of_the_right_hand_side_and_the_temperature():
     prm = fr.Parameters(**parameters_for_a0(7.0))
     scale = prm.shear_modulus * prm.a_cr / ((1 - prm.nu) * prm.load)
     assert scale * prm.hertz_approach == pytest.approx(3 / (8 * prm.a0), rel=1e-12)
-    t_factor = prm.heating * prm.load / (4 * prm.conductivity * math.pi ** 1.5 * prm.a_cr)
-    assert t_factor / prm.T0 == pytest.approx(2 / (3 * math.pi ** 1.5), rel=1e-12)
+    t_factor = prm.heating * prm.load / (4 * prm.conductivity * math.pi**1.5 * prm.a_cr)
+    assert t_factor / prm.T0 == pytest.approx(2 / (3 * math.pi**1.5), rel=1e-12)
 
 
 def test_erratum_5_the_linear_law_is_in_four_times_our_time_unit():
@@ -121,7 +132,7 @@ def test_erratum_5_the_linear_law_is_in_four_times_our_time_unit():
     print(f"\nmean slope of a(t), a0 = 5, t in [0.2, 2]: {slope:.4f} a_cr per k t/a_cr^2")
     assert abs(slope / (-8 / (3 * 1.566)) - 1) < 0.15
     assert abs(slope / -0.425 - 1) > 2.0
-    assert abs(slope / 4 / -0.425 - 1) < 0.15          # in the unit 4 k t / a_cr^2
+    assert abs(slope / 4 / -0.425 - 1) < 0.15  # in the unit 4 k t / a_cr^2
 
 
 def test_paper_22_percent_claim():
@@ -129,6 +140,7 @@ def test_paper_22_percent_claim():
     import importlib
 
     import bie_solver
+
     hs = importlib.import_module("bie_solver.hertz_model")
     exact = bie_solver.steady_radius(math.inf)
     approx = hs.steady_radius_hertz_shape(math.inf)

@@ -1,4 +1,5 @@
 """One executor interface: serial, local process pool and Dask LocalCluster give one answer."""
+
 import pytest
 
 from comparison.executor import Outcome, make_executor
@@ -12,7 +13,7 @@ def cube(p):
 
 
 PARAMS = [{"x": i} for i in range(6)]
-EXPECTED = [i ** 3 for i in range(6)]
+EXPECTED = [i**3 for i in range(6)]
 
 
 def _collect(ex):
@@ -29,7 +30,7 @@ def _collect(ex):
 
 def test_serial():
     outs = _collect(make_executor("serial"))
-    assert [o.index for o in outs] == list(range(7))   # in order
+    assert [o.index for o in outs] == list(range(7))  # in order
 
 
 def test_process_pool():
@@ -41,12 +42,16 @@ def test_dask_local_cluster_sweep(tmp_path):
     # threads in this process: light, but the real distributed scheduler and futures
     ex = make_executor("dask", dask_local=1, processes=False)
     _collect(ex)
-    rep = run_sweep(cube, PARAMS, tmp_path / "dask", make_executor(
-        "dask", dask_local=1, processes=False), code="x")
+    rep = run_sweep(
+        cube,
+        PARAMS,
+        tmp_path / "dask",
+        make_executor("dask", dask_local=1, processes=False),
+        code="x",
+    )
     assert rep.complete and [r["y"] for r in rep.results] == EXPECTED
     # the same sweep through the pool finds everything done
-    rep2 = run_sweep(cube, PARAMS, tmp_path / "dask", make_executor("pool", workers=2),
-                     code="x")
+    rep2 = run_sweep(cube, PARAMS, tmp_path / "dask", make_executor("pool", workers=2), code="x")
     assert len(rep2.skipped) == 6 and rep2.ran == []
     assert len(Store(tmp_path / "dask").keys()) == 6
 
@@ -71,8 +76,9 @@ def test_make_executor_validation():
 def dies(p):
     import os
     import signal
+
     if p["x"] == 1:
-        os.kill(os.getpid(), signal.SIGKILL)      # the worker process dies mid-task
+        os.kill(os.getpid(), signal.SIGKILL)  # the worker process dies mid-task
     return p["x"]
 
 

@@ -1,4 +1,5 @@
 """``crosscheck fem`` end to end (coarse) and its bad-input exit status."""
+
 from __future__ import annotations
 
 import json
@@ -14,8 +15,21 @@ def test_fem_command_writes_dimensionless_and_physical_series(tmp_path, capsys):
     rc = main(["fem", "--a0", "5", "--t-end", "0.6", "--level", "0", "--json", str(out)])
     assert rc == 0
     d = json.loads(out.read_text())
-    for key in ("solver", "a0", "time_unit", "length_unit", "t", "a", "b", "delta0",
-                "T_center", "regions", "events", "stats", "physical"):
+    for key in (
+        "solver",
+        "a0",
+        "time_unit",
+        "length_unit",
+        "t",
+        "a",
+        "b",
+        "delta0",
+        "T_center",
+        "regions",
+        "events",
+        "stats",
+        "physical",
+    ):
         assert key in d, key
     assert d["solver"] == "fem" and d["a0"] == 5.0 and d["time_unit"] == "k t / a_cr^2"
     t, a = np.array(d["t"]), np.array(d["a"])
@@ -30,17 +44,20 @@ def test_fem_command_writes_dimensionless_and_physical_series(tmp_path, capsys):
     assert len(d["regions"]) == len(t)
     assert all(reg[-1][1] == pytest.approx(x, rel=1e-12) for reg, x in zip(d["regions"], a))
     assert np.allclose(np.array(d["physical"]["regions_m"])[:, -1, 1] / s["a_cr"], a)
-    assert d["events"] == d["stats"]["events"] and d["events"] == []   # a0 = 5: a disk
+    assert d["events"] == d["stats"]["events"] and d["events"] == []  # a0 = 5: a disk
     assert d["stats"]["steps"] == len(t) - 1
     assert "fem: a0 = 5" in capsys.readouterr().out
 
 
-@pytest.mark.parametrize("argv, option", [
-    (["fem", "--a0", "-2"], "--a0"),
-    (["fem", "--t-end", "zero"], "--t-end"),
-    (["fem", "--level", "7"], "--level"),
-    (["fem", "--dt", "0"], "--dt"),
-])
+@pytest.mark.parametrize(
+    "argv, option",
+    [
+        (["fem", "--a0", "-2"], "--a0"),
+        (["fem", "--t-end", "zero"], "--t-end"),
+        (["fem", "--level", "7"], "--level"),
+        (["fem", "--dt", "0"], "--dt"),
+    ],
+)
 def test_fem_command_bad_input_exits_2_naming_the_option(argv, option, capsys):
     with pytest.raises(SystemExit) as exc:
         main(argv)
@@ -55,7 +72,7 @@ def test_fem_json_events_are_dimensionless(tmp_path):
     out = tmp_path / "fem.json"
     assert main(["fem", "--a0", "10", "--t-end", "4", "--level", "0", "--json", str(out)]) == 0
     d = json.loads(out.read_text())
-    (te, kind, r), = d["events"]
+    ((te, kind, r),) = d["events"]
     assert kind == "centre-opens" and r == 0.0 and 3.3 < te < 4.0
     te_s = d["physical"]["events_s_m"][0][0]
     assert te == pytest.approx(te_s / d["scales"]["time_scale"], rel=1e-12)

@@ -1,4 +1,5 @@
 """The coupled problem: a0 = 5 properties, similarity, and the a0 = 10 annulus window."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -12,8 +13,13 @@ from comparison.mapping import STEEL, parameters_for_a0, scales
 def run5():
     prm = fr.Parameters(**parameters_for_a0(5.0))
     ts = prm.time_scale
-    res = fr.solve(prm, 1.5 * ts, level=1, temperature_radii=[0.0],
-                   pressure_times=[0.5 * ts, 1.0 * ts, 1.5 * ts])
+    res = fr.solve(
+        prm,
+        1.5 * ts,
+        level=1,
+        temperature_radii=[0.0],
+        pressure_times=[0.5 * ts, 1.0 * ts, 1.5 * ts],
+    )
     return prm, res
 
 
@@ -52,8 +58,14 @@ def test_a0_5_centre_temperature_rises(run5):
 
 def test_similarity_two_materials_same_a0():
     """Quite different SI inputs (nu too, which only the scales absorb) with a0 = 3."""
-    other = {"E": 70e9, "nu": 0.22, "alpha": 23e-6, "conductivity": 150.0,
-             "diffusivity": 6.0e-5, "friction": 0.5}
+    other = {
+        "E": 70e9,
+        "nu": 0.22,
+        "alpha": 23e-6,
+        "conductivity": 150.0,
+        "diffusivity": 6.0e-5,
+        "friction": 0.5,
+    }
     out = []
     for material, speed, radius in ((STEEL, 0.1, 1.0), (other, 2.0, 0.2)):
         kw = parameters_for_a0(3.0, material=material, speed=speed, radius=radius)
@@ -67,7 +79,7 @@ def test_similarity_two_materials_same_a0():
     rel = np.abs(a1 / a2 - 1)
     print(f"similarity: max relative difference of a(t) {rel.max():.3e}")
     assert rel.max() < 0.005, f"max relative difference {rel.max():.3%}"
-    assert a1[-1] < 0.8 * a1[0]       # the case is not trivially isothermal
+    assert a1[-1] < 0.8 * a1[0]  # the case is not trivially isothermal
 
 
 @pytest.mark.slow

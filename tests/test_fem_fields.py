@@ -1,4 +1,5 @@
 """Field output on request: vertex values of T, u and stresses, and the VTK series."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -28,15 +29,23 @@ def test_vertex_fields_shapes_and_hertz_stress(fields_run):
     assert res.mesh_points.shape == (n, 2) and res.mesh_cells.shape[1] == 4
     assert sorted(res.fields) == [0.0, res.t[-1]]
     for snap in res.fields.values():
-        for name in ("T", "u_r", "u_z", "sigma_rr", "sigma_zz", "sigma_theta", "sigma_rz",
-                     "von_mises"):
+        for name in (
+            "T",
+            "u_r",
+            "u_z",
+            "sigma_rr",
+            "sigma_zz",
+            "sigma_theta",
+            "sigma_rz",
+            "von_mises",
+        ):
             assert snap[name].shape == (n,), name
             assert np.all(np.isfinite(snap[name])), name
         assert np.all(snap["von_mises"] >= 0)
     f0 = res.fields[0.0]
     assert np.all(f0["T"] == 0.0)
     centre = np.argmin(np.hypot(*res.mesh_points.T))
-    p0 = 3 * prm.load / (2 * np.pi * prm.hertz_radius ** 2)
+    p0 = 3 * prm.load / (2 * np.pi * prm.hertz_radius**2)
     # Hertz: sigma_zz = -p0 under the centre of the contact (projected stress, coarse mesh)
     assert abs(-f0["sigma_zz"][centre] / p0 - 1) < 0.05, f0["sigma_zz"][centre] / p0
     assert np.all(res.fields[res.t[-1]]["T"][centre] > 0)

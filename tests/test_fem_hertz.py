@@ -1,4 +1,5 @@
 """Isothermal Hertz contact (friction 0) against the closed form (docs/verification.md, "Anchors")."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -9,13 +10,22 @@ from fem_reference import contact
 from fem_reference.model import Model, default_geometry
 
 # steel-like body, R = 1 m, P = 2e5 N: Hertz radius about 8.7 mm
-BASE = {"E": 210e9, "nu": 0.3, "alpha": 12e-6, "conductivity": 50.0, "diffusivity": 1.4e-5,
-        "friction": 0.0, "speed": 0.1, "load": 2.0e5, "radius": 1.0}
+BASE = {
+    "E": 210e9,
+    "nu": 0.3,
+    "alpha": 12e-6,
+    "conductivity": 50.0,
+    "diffusivity": 1.4e-5,
+    "friction": 0.0,
+    "speed": 0.1,
+    "load": 2.0e5,
+    "radius": 1.0,
+}
 
 
 def hertz_pressure(prm: fr.Parameters, r: np.ndarray) -> np.ndarray:
     a = prm.hertz_radius
-    return 2.0 * prm.plane_modulus / (np.pi * prm.radius) * np.sqrt(np.clip(a ** 2 - r ** 2, 0, None))
+    return 2.0 * prm.plane_modulus / (np.pi * prm.radius) * np.sqrt(np.clip(a**2 - r**2, 0, None))
 
 
 def test_default_level_matches_hertz_within_one_percent():
@@ -23,13 +33,17 @@ def test_default_level_matches_hertz_within_one_percent():
     res = fr.solve(prm, 0.0, level=2, pressure_times=[0.0])
     a = prm.hertz_radius
     assert abs(res.a[0] / a - 1) < 0.01, res.a[0] / a - 1
-    assert abs(res.approach[0] / prm.hertz_approach - 1) < 0.01, res.approach[0] / prm.hertz_approach
+    assert abs(res.approach[0] / prm.hertz_approach - 1) < 0.01, (
+        res.approach[0] / prm.hertz_approach
+    )
     assert res.b[0] == 0.0
     r, p = res.pressure[0.0]
     pe = hertz_pressure(prm, r)
     inside = r < a
-    l2 = np.sqrt(np.trapezoid((p - pe)[inside] ** 2 * r[inside], r[inside])
-                 / np.trapezoid(pe[inside] ** 2 * r[inside], r[inside]))
+    l2 = np.sqrt(
+        np.trapezoid((p - pe)[inside] ** 2 * r[inside], r[inside])
+        / np.trapezoid(pe[inside] ** 2 * r[inside], r[inside])
+    )
     assert l2 < 0.01, l2
     assert abs(res.force[0] / prm.load - 1) < 1e-10
     assert np.all(p[r > 1.05 * a] == 0.0)
@@ -54,7 +68,7 @@ def _radius_errors(level: int, loads: np.ndarray) -> np.ndarray:
     out = []
     for P in loads:
         prm = fr.Parameters(**{**BASE, "load": P})
-        o = d.surface_r ** 2 / (2 * prm.radius)
+        o = d.surface_r**2 / (2 * prm.radius)
         lam, _, act, gap, _ = contact.active_set(C, o, P, np.zeros(n, bool), 0, d.surface_r)
         a, _ = contact.edges(d.surface_r, lam, gap, d.weights, act, prm.plane_modulus)
         out.append(a / prm.hertz_radius - 1)

@@ -1,5 +1,6 @@
 """Contact regions of any shape in the FE model: extraction from the active set, the event
 classifier, event timing, and real runs whose regions must agree with a and b."""
+
 from __future__ import annotations
 
 import json
@@ -15,7 +16,7 @@ from fem_reference import contact, regions
 from fem_reference.errors import SolverError
 from fem_reference.regions import Change, classify, event_time, is_region, normalise
 
-E_STAR = 2.3e11   # plane modulus of the synthetic edge data [Pa]
+E_STAR = 2.3e11  # plane modulus of the synthetic edge data [Pa]
 
 
 def kinds(changes):
@@ -41,40 +42,48 @@ def test_ring_separates_in_the_middle_of_the_new_gap():
     assert kinds(ch) == [("ring-separates", 2.9)]
     assert ch[0].span == (2.6, 3.2)
     # one interval into three: two separations
-    assert kinds(classify(((0.0, 6.0),), ((0.0, 1.0), (2.0, 3.0), (4.0, 6.0)))) == \
-        [("ring-separates", 1.5), ("ring-separates", 3.5)]
+    assert kinds(classify(((0.0, 6.0),), ((0.0, 1.0), (2.0, 3.0), (4.0, 6.0)))) == [
+        ("ring-separates", 1.5),
+        ("ring-separates", 3.5),
+    ]
 
 
 def test_contact_appears_outside_and_in_a_gap():
-    assert kinds(classify(((0.0, 3.0),), ((0.0, 2.9), (4.0, 5.0)))) == \
-        [("contact-appears", 4.5)]
+    assert kinds(classify(((0.0, 3.0),), ((0.0, 2.9), (4.0, 5.0)))) == [("contact-appears", 4.5)]
     ch = classify(((0.0, 1.0), (3.0, 4.0)), ((0.0, 1.0), (1.8, 2.2), (3.0, 4.0)))
     assert kinds(ch) == [("contact-appears", 2.0)] and ch[0].span == (1.8, 2.2)
 
 
 def test_interval_vanishes_at_its_last_middle():
-    assert kinds(classify(((0.5, 1.5), (3.0, 4.0)), ((3.1, 3.9),))) == \
-        [("interval-vanishes", 1.0)]
+    assert kinds(classify(((0.5, 1.5), (3.0, 4.0)), ((3.1, 3.9),))) == [("interval-vanishes", 1.0)]
     # the central disk vanishing beside an outer ring also opens the centre
-    assert kinds(classify(((0.0, 1.0), (3.0, 4.0)), ((3.1, 3.9),))) == \
-        [("centre-opens", 0.0), ("interval-vanishes", 0.5)]
+    assert kinds(classify(((0.0, 1.0), (3.0, 4.0)), ((3.1, 3.9),))) == [
+        ("centre-opens", 0.0),
+        ("interval-vanishes", 0.5),
+    ]
 
 
 def test_merge_in_the_middle_of_the_closed_gap():
     ch = classify(((0.0, 1.0), (1.5, 3.0)), ((0.0, 2.9),))
     assert kinds(ch) == [("merge", 1.25)] and ch[0].span == (1.0, 1.5)
-    assert kinds(classify(((0.0, 1.0), (2.0, 3.0), (4.0, 5.0)), ((0.0, 5.0),))) == \
-        [("merge", 1.5), ("merge", 3.5)]
+    assert kinds(classify(((0.0, 1.0), (2.0, 3.0), (4.0, 5.0)), ((0.0, 5.0),))) == [
+        ("merge", 1.5),
+        ("merge", 3.5),
+    ]
 
 
 def test_disk_appearing_on_the_axis_inside_a_hole():
-    assert kinds(classify(((2.0, 4.0),), ((0.0, 0.5), (2.0, 4.0)))) == \
-        [("centre-closes", 0.0), ("contact-appears", 0.25)]
+    assert kinds(classify(((2.0, 4.0),), ((0.0, 0.5), (2.0, 4.0)))) == [
+        ("centre-closes", 0.0),
+        ("contact-appears", 0.25),
+    ]
 
 
 def test_a_gap_closing_and_another_opening_in_one_step():
-    assert kinds(classify(((0.0, 1.0), (2.0, 3.0)), ((0.0, 2.5), (2.7, 3.0)))) == \
-        [("merge", 1.5), ("ring-separates", 2.6)]
+    assert kinds(classify(((0.0, 1.0), (2.0, 3.0)), ((0.0, 2.5), (2.7, 3.0)))) == [
+        ("merge", 1.5),
+        ("ring-separates", 2.6),
+    ]
 
 
 def _region(draw_bits, grid):
@@ -84,9 +93,12 @@ def _region(draw_bits, grid):
 
 
 @settings(max_examples=300, deadline=None)
-@given(st.lists(st.booleans(), min_size=12, max_size=12).filter(any),
-       st.lists(st.booleans(), min_size=12, max_size=12).filter(any),
-       st.floats(0.0, 0.45), st.floats(0.0, 0.45))
+@given(
+    st.lists(st.booleans(), min_size=12, max_size=12).filter(any),
+    st.lists(st.booleans(), min_size=12, max_size=12).filter(any),
+    st.floats(0.0, 0.45),
+    st.floats(0.0, 0.45),
+)
 def test_event_counts_add_up(bits0, bits1, s0, s1):
     """Interval count and centre state follow from the events of any pair of regions."""
     grid0 = np.concatenate([[0.0], np.arange(1, 13) + s0])
@@ -95,8 +107,9 @@ def test_event_counts_add_up(bits0, bits1, s0, s1):
     assert is_region(old) and is_region(new)
     ch = classify(old, new)
     n = {k: sum(c.kind == k for c in ch) for k in regions.KINDS}
-    assert len(new) - len(old) == (n["contact-appears"] + n["ring-separates"]
-                                   - n["interval-vanishes"] - n["merge"]), ch
+    assert len(new) - len(old) == (
+        n["contact-appears"] + n["ring-separates"] - n["interval-vanishes"] - n["merge"]
+    ), ch
     opened = old[0][0] == 0.0 and new[0][0] > 0.0
     closed = old[0][0] > 0.0 and new[0][0] == 0.0
     assert (n["centre-opens"], n["centre-closes"]) == (int(opened), int(closed)), ch
@@ -112,10 +125,10 @@ ACT0 = np.array([1, 1, 1, 1, 1, 1, 1, 0, 0, 0, 0], bool)
 
 def test_opening_node_is_timed_by_its_margin_crossing():
     act1 = ACT0.copy()
-    act1[[3, 6]] = False                    # node 6 opens too, outside the new gap
+    act1[[3, 6]] = False  # node 6 opens too, outside the new gap
     mu0 = np.where(ACT0, 3.0, -1.0)
     mu1 = np.where(act1, 3.0, -1.0)
-    mu1[6] = -9.0                           # it would cross earlier, at s = 0.25
+    mu1[6] = -9.0  # it would cross earlier, at s = 0.25
     ch = Change("ring-separates", 0.3, (0.25, 0.35))
     assert event_time(ch, R, 2.0, 3.0, ACT0, act1, mu0, mu1) == pytest.approx(2.75)
 
@@ -124,9 +137,9 @@ def test_first_last_and_innermost_witness():
     act0 = np.zeros(11, bool)
     act0[[0, 1, 8]] = True
     act1 = act0.copy()
-    act1[3:7] = True                       # four nodes close between t = 0 and 1
+    act1[3:7] = True  # four nodes close between t = 0 and 1
     mu0 = np.where(act0, 1.0, -1.0)
-    mu0[3:7] = [-1.0, -3.0, -0.25, -1.0]   # crossings at s = 0.5, 0.75, 0.2, 0.5
+    mu0[3:7] = [-1.0, -3.0, -0.25, -1.0]  # crossings at s = 0.5, 0.75, 0.2, 0.5
     mu1 = np.where(act1, 1.0, -1.0)
     span = (0.25, 0.65)
     appear = event_time(Change("contact-appears", 0.45, span), R, 0.0, 1.0, act0, act1, mu0, mu1)
@@ -137,12 +150,14 @@ def test_first_last_and_innermost_witness():
 
 def test_without_a_witness_the_event_is_at_the_later_level():
     act1 = ACT0.copy()
-    act1[0] = False                        # only the axis node (margin NaN) switched
+    act1[0] = False  # only the axis node (margin NaN) switched
     w = 2 * np.pi * R
-    mu0 = regions.margin(np.where(ACT0, 1.0, 0.0), np.where(ACT0, 0.0, 1e-6), ACT0,
-                         np.full(11, 1e-9), w)
-    mu1 = regions.margin(np.where(act1, 1.0, 0.0), np.where(act1, 0.0, 1e-6), act1,
-                         np.full(11, 1e-9), w)
+    mu0 = regions.margin(
+        np.where(ACT0, 1.0, 0.0), np.where(ACT0, 0.0, 1e-6), ACT0, np.full(11, 1e-9), w
+    )
+    mu1 = regions.margin(
+        np.where(act1, 1.0, 0.0), np.where(act1, 0.0, 1e-6), act1, np.full(11, 1e-9), w
+    )
     assert np.isnan(mu0[0]) and np.isnan(mu1[0])
     ch = Change("centre-opens", 0.0, (0.0, 0.05))
     assert event_time(ch, R, 4.0, 4.5, ACT0, act1, mu0, mu1) == 4.5
@@ -150,8 +165,13 @@ def test_without_a_witness_the_event_is_at_the_later_level():
 
 def test_margin_is_force_in_contact_and_gap_over_compliance_outside():
     act = np.array([1, 1, 0], bool)
-    mu = regions.margin(np.array([5.0, 2.0, 0.0]), np.array([0.0, 0.0, 3e-6]), act,
-                        np.array([1e-9, 1e-9, 2e-9]), np.array([0.0, 1.0, 1.0]))
+    mu = regions.margin(
+        np.array([5.0, 2.0, 0.0]),
+        np.array([0.0, 0.0, 3e-6]),
+        act,
+        np.array([1e-9, 1e-9, 2e-9]),
+        np.array([0.0, 1.0, 1.0]),
+    )
     assert np.isnan(mu[0])
     np.testing.assert_allclose(mu[1:], [2.0, -1.5e3])
 
@@ -166,13 +186,15 @@ def test_event_log_orders_a_step_in_time():
     act1[9] = True
     mu0 = np.where(act0, 1.0, -1.0)
     mu1 = np.where(act1, 1.0, -1.0)
-    mu1[3] = -0.25                         # opens at s = 0.8
-    mu0[9] = -0.25                         # closes at s = 0.2
+    mu1[3] = -0.25  # opens at s = 0.8
+    mu0[9] = -0.25  # closes at s = 0.2
     log.add(1.0, ((0.0, 0.65),), act0, mu0)
     log.add(2.0, ((0.0, 0.25), (0.35, 0.65), (0.85, 0.95)), act1, mu1)
     assert log.regions == [((0.0, 0.65),), ((0.0, 0.25), (0.35, 0.65), (0.85, 0.95))]
-    assert [(k, r) for _, k, r in log.events] == [("contact-appears", pytest.approx(0.9)),
-                                                  ("ring-separates", pytest.approx(0.3))]
+    assert [(k, r) for _, k, r in log.events] == [
+        ("contact-appears", pytest.approx(0.9)),
+        ("ring-separates", pytest.approx(0.3)),
+    ]
     assert [t for t, _, _ in log.events] == pytest.approx([1.2, 1.8])
 
 
@@ -212,8 +234,9 @@ def test_several_runs_one_interval_each_with_edges_inside_the_elements():
 def test_edge_of_the_local_solution_is_recovered():
     """p = A sqrt(e - r_J), g = 4 A / (3 E*) (r_{J+1} - e)^(3/2) puts the edge back at e."""
     e, A = 1.03, 4e9
-    r, lam, gap, w, act = synthetic(range(11), {
-        10: A * np.sqrt(e - 1.0), 11: 4 * A / (3 * E_STAR) * (1.1 - e) ** 1.5})
+    r, lam, gap, w, act = synthetic(
+        range(11), {10: A * np.sqrt(e - 1.0), 11: 4 * A / (3 * E_STAR) * (1.1 - e) ** 1.5}
+    )
     reg = contact.region(r, lam, gap, w, act, E_STAR)
     assert reg == ((0.0, pytest.approx(e, rel=1e-12)),)
 
@@ -236,7 +259,7 @@ def test_run_touching_the_axis_and_an_annulus():
     r, lam, gap, w, act = synthetic(range(6))
     assert contact.region(r, lam, gap, w, act, E_STAR)[0][0] == 0.0
     r, lam, gap, w, act = synthetic(range(3, 9))
-    (r_in, r_out), = contact.region(r, lam, gap, w, act, E_STAR)
+    ((r_in, r_out),) = contact.region(r, lam, gap, w, act, E_STAR)
     assert r[2] < r_in < r[3] and r[8] < r_out < r[9]
 
 
@@ -262,9 +285,9 @@ def test_normalise():
 
 def test_is_region_rejects_contract_violations():
     assert is_region(((0.0, 1.0), (2.0, 3.0)))
-    assert not is_region(((0.0, 1.0), (1.0, 3.0)))          # touching
-    assert not is_region(((2.0, 3.0), (0.0, 1.0)))          # not ascending
-    assert not is_region(((0.0, np.float64(1.0)),))         # not a Python float
+    assert not is_region(((0.0, 1.0), (1.0, 3.0)))  # touching
+    assert not is_region(((2.0, 3.0), (0.0, 1.0)))  # not ascending
+    assert not is_region(((0.0, np.float64(1.0)),))  # not a Python float
     assert not is_region([(0.0, 1.0)]) and not is_region(())
 
 
@@ -283,8 +306,9 @@ def check_consistent(res):
         assert is_region(reg), (n, reg)
         assert res.a[n] == reg[-1][1] and res.b[n] == reg[0][0], n
         if n:
-            expected.update({(c.kind, c.r): (res.t[n - 1], res.t[n])
-                             for c in classify(res.regions[n - 1], reg)})
+            expected.update(
+                {(c.kind, c.r): (res.t[n - 1], res.t[n]) for c in classify(res.regions[n - 1], reg)}
+            )
     events = res.stats["events"]
     assert sorted((k, r) for _, k, r in events) == sorted(expected)
     for t, k, r in events:
@@ -319,8 +343,12 @@ def test_a0_15_disk_ring_annulus_disk():
     check_consistent(res)
     ts, acr = prm.time_scale, prm.a_cr
     ev = [(t / ts, k, r / acr) for t, k, r in res.stats["events"]]
-    assert [k for _, k, _ in ev] == ["ring-separates", "centre-opens", "interval-vanishes",
-                                     "centre-closes"], ev
+    assert [k for _, k, _ in ev] == [
+        "ring-separates",
+        "centre-opens",
+        "interval-vanishes",
+        "centre-closes",
+    ], ev
     assert 4.9 < ev[0][0] < 5.6 and 2.0 < ev[0][2] < 4.0, ev
     assert 6.4 < ev[1][0] < 7.0 and ev[1][0] == pytest.approx(ev[2][0], abs=0.1), ev
     assert 10.7 < ev[3][0] < 11.6, ev

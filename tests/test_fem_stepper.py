@@ -1,5 +1,6 @@
 """The FE time loop as a stepper object: its state after a few steps, its contract against
 ``solve``, the stats names shared with bie_solver and the printed form of the stats."""
+
 from __future__ import annotations
 
 import json
@@ -14,8 +15,8 @@ from fem_reference.model import default_geometry
 from fem_reference.result import Stats
 from fem_reference.solver import STATS_ALIASES
 
-N_STEPS = 5      # START_STEPS = 3 sub-stepped levels, then two plain ones
-DT = 0.05        # [a_cr^2/k]
+N_STEPS = 5  # START_STEPS = 3 sub-stepped levels, then two plain ones
+DT = 0.05  # [a_cr^2/k]
 
 
 @pytest.fixture(scope="module")
@@ -44,8 +45,8 @@ def test_stepper_state_after_a_few_steps(prm, setup):
     assert abs(s3.lam.sum() / prm.load - 1) < 1e-10
     assert np.all(s3.lam[setup.weights > 0] >= 0)
     assert np.all(s3.gap[~s3.active] >= -1e-12 * prm.hertz_approach)
-    assert s3.a < s0.a and s3.region[-1][1] == s3.a            # shrinks as it heats
-    assert s3.T.max() > 0 and s3.T[setup.nodes[0]] == s3.T.max()   # hottest at the centre
+    assert s3.a < s0.a and s3.region[-1][1] == s3.a  # shrinks as it heats
+    assert s3.T.max() > 0 and s3.T[setup.nodes[0]] == s3.T.max()  # hottest at the centre
     plain = st.step()
     assert plain.contact_problems == 1 and plain.state.step == 4
     st.step()
@@ -56,7 +57,7 @@ def test_stepper_state_after_a_few_steps(prm, setup):
 
 def test_stepper_iterations_add_up(prm, setup):
     st = fr.CoupledStepper(setup, "bdf2", N_STEPS, DT * prm.time_scale)
-    first = st.iterations                       # the t = 0 Hertz problem
+    first = st.iterations  # the t = 0 Hertz problem
     found = [st.step() for _ in range(N_STEPS)]
     assert first >= 1 and st.iterations == first + sum(f.iterations for f in found)
     assert st.contact_problems == 1 + sum(f.contact_problems for f in found)
@@ -66,8 +67,13 @@ def test_stepper_iterations_add_up(prm, setup):
 def test_stepper_levels_are_solve_bitwise(prm, setup):
     """solve() is the loop around the stepper: same a, b, regions, temperature (a run on
     the same mesh; solve builds its own setup)."""
-    res = fr.solve(prm, N_STEPS * (DT * prm.time_scale), level=0, dt=DT * prm.time_scale,
-                   temperature_radii=[0.0])
+    res = fr.solve(
+        prm,
+        N_STEPS * (DT * prm.time_scale),
+        level=0,
+        dt=DT * prm.time_scale,
+        temperature_radii=[0.0],
+    )
     st = fr.CoupledStepper(setup, "bdf2", N_STEPS, res.stats["dt_s"])
     found = [st.step() for _ in range(N_STEPS)]
     states = [fr.CoupledStepper(setup, "bdf2", N_STEPS, res.stats["dt_s"]).state]
@@ -85,6 +91,7 @@ def test_stepper_levels_are_solve_bitwise(prm, setup):
 
 def test_stepper_failure_sets_status(monkeypatch, prm, setup):
     from fem_reference import contact
+
     st = fr.CoupledStepper(setup, "bdf2", N_STEPS, DT * prm.time_scale)
 
     def chatter(*args, **kw):
@@ -105,12 +112,20 @@ def run(prm):
 
 def test_stats_shared_names_and_aliases(run):
     st = run.stats
-    for key in ("wall_s", "steps", "unknowns", "solves", "iterations", "condition_max",
-                "events", "dt_s"):
+    for key in (
+        "wall_s",
+        "steps",
+        "unknowns",
+        "solves",
+        "iterations",
+        "condition_max",
+        "events",
+        "dt_s",
+    ):
         assert key in st, key
     assert st["unknowns"] == st["displacement_dofs"] + st["temperature_dofs"]
     assert st["steps"] == len(st["per_step_iterations"]) == len(run.t) - 1
-    assert st["iterations"] > sum(st["per_step_iterations"]) > 0    # + the Hertz problem
+    assert st["iterations"] > sum(st["per_step_iterations"]) > 0  # + the Hertz problem
     assert st["solves"] >= st["contact_nodes"] * (1 + st["step_coefficients"])
     for old, new in STATS_ALIASES.items():
         assert st[old] == st[new], old
@@ -133,8 +148,9 @@ def test_stats_repr_summarises_long_series(run):
 
 def test_stats_repr_keeps_short_series():
     st = Stats({"events": [(1.0, "merge", 0.5)], "x": np.arange(11), "y": list(range(10))})
-    assert repr(st) == ("{'events': [(1.0, 'merge', 0.5)], 'x': <11 values>, "
-                        "'y': [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]}")
+    assert repr(st) == (
+        "{'events': [(1.0, 'merge', 0.5)], 'x': <11 values>, 'y': [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]}"
+    )
     assert len(dict(st)["x"]) == 11
 
 

@@ -1,4 +1,5 @@
 """Heat-only and thermoelastic-distortion sub-problems against closed forms (docs/verification.md)."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -8,15 +9,24 @@ from scipy import integrate, interpolate, special
 import fem_reference as fr
 from fem_reference.prescribed import prescribed_flux
 
-MAT = {"E": 210e9, "nu": 0.3, "alpha": 12e-6, "conductivity": 50.0, "diffusivity": 1.4e-5,
-       "friction": 0.3, "speed": 0.1, "load": 2.0e5, "radius": 1.0}
+MAT = {
+    "E": 210e9,
+    "nu": 0.3,
+    "alpha": 12e-6,
+    "conductivity": 50.0,
+    "diffusivity": 1.4e-5,
+    "friction": 0.3,
+    "speed": 0.1,
+    "load": 2.0e5,
+    "radius": 1.0,
+}
 FLUX = 1.0e6  # W/m^2
 
 
 def carslaw_jaeger_centre(q, a, k, lam, t):
     """T(0,0,t) of a uniform flux q on a disk of radius a over an insulated half-space."""
     x = a / (2.0 * np.sqrt(k * t))
-    ierfc = np.exp(-x ** 2) / np.sqrt(np.pi) - x * special.erfc(x)
+    ierfc = np.exp(-(x**2)) / np.sqrt(np.pi) - x * special.erfc(x)
     return 2.0 * q * np.sqrt(k * t) / lam * (1.0 / np.sqrt(np.pi) - ierfc)
 
 
@@ -64,16 +74,16 @@ def kummer_bulge(r, t, q, a, prm):
 
     def integrand(psi):
         c, sn = np.cos(psi), np.sin(psi)
-        disc = a ** 2 - r ** 2 * sn ** 2
+        disc = a**2 - r**2 * sn**2
         if disc <= 0:
             return 0.0
         rho2 = -r * c + np.sqrt(disc)
         rho1 = -r * c - np.sqrt(disc)
         if r <= a:
-            return _F(rho2 ** 2 / s)
+            return _F(rho2**2 / s)
         if rho2 <= 0:
             return 0.0
-        return _F(rho2 ** 2 / s) - _F(max(rho1, 0.0) ** 2 / s)
+        return _F(rho2**2 / s) - _F(max(rho1, 0.0) ** 2 / s)
 
     pts = None if r <= a else [np.pi - np.arcsin(a / r), np.pi + np.arcsin(a / r)]
     val = integrate.quad(integrand, 0.0, 2 * np.pi, points=pts, limit=200, epsabs=0, epsrel=1e-8)[0]
@@ -84,9 +94,10 @@ def kummer_bulge(r, t, q, a, prm):
 def flux_run():
     prm = fr.Parameters(**MAT)
     a = prm.hertz_radius
-    t_end = a ** 2 / prm.diffusivity        # diffusion length = disk radius at the end
-    res = prescribed_flux(prm, FLUX, a, t_end, dt=t_end / 100, level=1, radii=[0.0],
-                          times=[t_end / 4, t_end])
+    t_end = a**2 / prm.diffusivity  # diffusion length = disk radius at the end
+    res = prescribed_flux(
+        prm, FLUX, a, t_end, dt=t_end / 100, level=1, radii=[0.0], times=[t_end / 4, t_end]
+    )
     return prm, a, t_end, res
 
 
@@ -103,7 +114,7 @@ def test_centre_temperature_converges_in_time():
     """BDF2 against Carslaw-Jaeger: halving dt reduces the error (order in a window)."""
     prm = fr.Parameters(**MAT)
     a = prm.hertz_radius
-    t_end = 0.25 * a ** 2 / prm.diffusivity
+    t_end = 0.25 * a**2 / prm.diffusivity
     errs = []
     for n in (5, 10, 20):
         res = prescribed_flux(prm, FLUX, a, t_end, dt=t_end / n, level=1, radii=[0.0])
@@ -127,8 +138,10 @@ def _bulge_error(r, uz, t, a, prm, r_far_factor=3.0):
     """Max |FE - Kummer| of the bulge relative to r_far, over 0 <= r <= 2a, / peak."""
     r_far = r_far_factor * a
     xs = np.linspace(0.0, 2.0 * a, 9)
-    fe = -(np.interp(xs, r, uz) - np.interp(r_far, r, uz))   # u_z is positive into the body
-    ref = np.array([kummer_bulge(x, t, FLUX, a, prm) for x in xs]) - kummer_bulge(r_far, t, FLUX, a, prm)
+    fe = -(np.interp(xs, r, uz) - np.interp(r_far, r, uz))  # u_z is positive into the body
+    ref = np.array([kummer_bulge(x, t, FLUX, a, prm) for x in xs]) - kummer_bulge(
+        r_far, t, FLUX, a, prm
+    )
     return np.abs(fe - ref).max() / np.abs(ref).max()
 
 
@@ -137,11 +150,12 @@ def test_surface_distortion_converges_under_refinement():
     """Levels 0, 1, 2: measured errors 2.0e-3, 8.9e-4, 2.2e-4 of the peak (orders 1.1, 2.0)."""
     prm = fr.Parameters(**MAT)
     a = prm.hertz_radius
-    t_end = a ** 2 / prm.diffusivity
+    t_end = a**2 / prm.diffusivity
     errs = []
     for level in (0, 1, 2):
-        res = prescribed_flux(prm, FLUX, a, t_end, dt=t_end / 100, level=level, radii=[],
-                              times=[t_end])
+        res = prescribed_flux(
+            prm, FLUX, a, t_end, dt=t_end / 100, level=level, radii=[], times=[t_end]
+        )
         r, uz = res["surface"][t_end]
         errs.append(_bulge_error(r, uz, t_end, a, prm))
     order = np.log2(errs[1] / errs[2])
@@ -162,13 +176,15 @@ def test_centre_temperature_at_the_first_steps(start_steps, bound):
     prm = fr.Parameters(**MAT)
     a = prm.hertz_radius
     dt = 0.02 * prm.time_scale
-    res = prescribed_flux(prm, FLUX, a, 6 * dt, dt=dt, level=1, radii=[0.0],
-                          start_steps=start_steps)
+    res = prescribed_flux(
+        prm, FLUX, a, 6 * dt, dt=dt, level=1, radii=[0.0], start_steps=start_steps
+    )
     t, T = res["t"][1:], res["temperature"][0.0][1:]
-    np.testing.assert_allclose(t, dt * np.arange(1, 7), rtol=1e-12)   # outputs only
+    np.testing.assert_allclose(t, dt * np.arange(1, 7), rtol=1e-12)  # outputs only
     err = T / carslaw_jaeger_centre(FLUX, a, prm.diffusivity, prm.conductivity, t) - 1
     if bound is None:
         assert err[0] < -0.10, f"plain start: first-step error {err[0]:.3%}"
     else:
-        assert np.abs(err).max() < bound, \
+        assert np.abs(err).max() < bound, (
             f"errors at the first steps {np.array2string(100 * err, precision=3)} %"
+        )

@@ -1,4 +1,5 @@
 """VTK series and pyvista renderings of FE fields, on a synthetic field set."""
+
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -20,22 +21,30 @@ def _fake(n=12, times=(0.5, 1.0)):
     R, Z = np.meshgrid(r, z, indexing="ij")
     pts = np.column_stack([R.ravel(), Z.ravel()])
     idx = np.arange(len(pts)).reshape(len(r), len(z))
-    cells = np.array([[idx[i, j], idx[i + 1, j], idx[i + 1, j + 1], idx[i, j + 1]]
-                      for i in range(len(r) - 1) for j in range(len(z) - 1)])
+    cells = np.array(
+        [
+            [idx[i, j], idx[i + 1, j], idx[i + 1, j + 1], idx[i, j + 1]]
+            for i in range(len(r) - 1)
+            for j in range(len(z) - 1)
+        ]
+    )
     fields = {}
     for t in times:
-        fields[t] = {name: (k + 1) * t * np.exp(-(pts[:, 0] ** 2 + pts[:, 1] ** 2) / 1e-6)
-                     for k, name in enumerate(FIELD_NAMES)}
+        fields[t] = {
+            name: (k + 1) * t * np.exp(-(pts[:, 0] ** 2 + pts[:, 1] ** 2) / 1e-6)
+            for k, name in enumerate(FIELD_NAMES)
+        }
     return _FakeResult(pts, cells, fields)
 
 
 def test_vtk_series_roundtrip(tmp_path):
     import meshio
+
     res = _fake()
     pvd = write_series(res, tmp_path / "vtk")
     entries = read_pvd(pvd)
     assert [t for t, _ in entries] == [0.5, 1.0]
-    for (t, path) in entries:
+    for t, path in entries:
         m = meshio.read(path)
         assert m.points.shape == (len(res.mesh_points), 3)
         np.testing.assert_allclose(m.points[:, 0], res.mesh_points[:, 0])
@@ -70,10 +79,12 @@ def test_pvd_opens_in_pyvista(tmp_path):
 def test_render_views_png(tmp_path):
     pytest.importorskip("pyvista")
     from fem_reference.render import render_views
+
     res = _fake(n=24)
     paths = render_views(res, 0.9, tmp_path, window=1e-3)
     assert [p.name for p in paths] == ["T_t1.png", "von_mises_t1.png"]
     import matplotlib.image as mpimg
+
     for p in paths:
         img = mpimg.imread(p)
         assert img.shape[0] > 100 and img.shape[1] > 100

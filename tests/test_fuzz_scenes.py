@@ -7,6 +7,7 @@ key, with no traceback and no ``results.json``.  Every corruption is invalid by 
 documented ranges of the scene format, so a corrupted scene must never reach a solver:
 ``run_scene`` is replaced by a tripwire that fails the test if it is called.
 """
+
 from __future__ import annotations
 
 import contextlib
@@ -22,28 +23,35 @@ from pathlib import Path
 from unittest import mock
 
 import pytest
-from hypothesis import HealthCheck, given, settings, strategies as st
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from comparison.cli import main
 
-SCENE_FILES = sorted(e.name for e in resources.files("comparison.scenes").iterdir()
-                     if e.name.endswith(".toml"))
-SCENES = {n: tomllib.loads((resources.files("comparison.scenes") / n).read_text("utf-8"))
-          for n in SCENE_FILES}
+SCENE_FILES = sorted(
+    e.name for e in resources.files("comparison.scenes").iterdir() if e.name.endswith(".toml")
+)
+SCENES = {
+    n: tomllib.loads((resources.files("comparison.scenes") / n).read_text("utf-8"))
+    for n in SCENE_FILES
+}
 UNKNOWN = "zzz_unknown_key"
 
 
 def _si_scene() -> dict:
     """bie-only with the physics given in SI units ([material] + [loading], a0 = 5)."""
     from comparison.mapping import parameters_for_a0
+
     doc = json.loads(json.dumps(SCENES["bie-only.toml"]))
     del doc["physics"]
     si = parameters_for_a0(5.0)
     mat = ("E", "nu", "alpha", "conductivity", "diffusivity")
-    doc = {"scene": {**doc["scene"], "name": "si-bie-only"},
-           "material": {k: si[k] for k in mat},
-           "loading": {k: si[k] for k in ("friction", "speed", "load", "radius")},
-           **{k: v for k, v in doc.items() if k != "scene"}}
+    doc = {
+        "scene": {**doc["scene"], "name": "si-bie-only"},
+        "material": {k: si[k] for k in mat},
+        "loading": {k: si[k] for k in ("friction", "speed", "load", "radius")},
+        **{k: v for k, v in doc.items() if k != "scene"},
+    }
     return doc
 
 
@@ -64,7 +72,7 @@ def _value(v) -> str:
     if isinstance(v, int):
         return str(v)
     if isinstance(v, str):
-        return json.dumps(v)            # a JSON string is a valid TOML basic string
+        return json.dumps(v)  # a JSON string is a valid TOML basic string
     if isinstance(v, list):
         return "[" + ", ".join(_value(x) for x in v) + "]"
     if isinstance(v, dict):
@@ -133,17 +141,24 @@ def _numeric(v) -> bool:
 def corruption(draw):
     """(scene file, corrupted doc, label the error must name)."""
     name = draw(st.sampled_from(SCENE_FILES))
-    doc = json.loads(json.dumps(SCENES[name]))   # deep copy
-    kind = draw(st.sampled_from(["type", "unknown", "missing", "nonfinite", "negative",
-                                 "huge", "section_type"]))
+    doc = json.loads(json.dumps(SCENES[name]))  # deep copy
+    kind = draw(
+        st.sampled_from(
+            ["type", "unknown", "missing", "nonfinite", "negative", "huge", "section_type"]
+        )
+    )
     lv = leaves(doc)
     if kind == "type":
         path, label, v = draw(st.sampled_from(lv))
         _set(doc, path, draw(st.sampled_from(_wrong_types(v))))
     elif kind == "unknown":
-        where = draw(st.sampled_from(["top"] + [s for s in doc] +
-                                     [f"solvers.{k}" for k, v in doc.get("solvers", {}).items()
-                                      if isinstance(v, dict)]))
+        where = draw(
+            st.sampled_from(
+                ["top"]
+                + [s for s in doc]
+                + [f"solvers.{k}" for k, v in doc.get("solvers", {}).items() if isinstance(v, dict)]
+            )
+        )
         if where == "top":
             doc[UNKNOWN] = 1.0
             label = f"[top level].{UNKNOWN}"
@@ -154,9 +169,18 @@ def corruption(draw):
             doc[where][UNKNOWN] = 1.0
             label = f"[{where}].{UNKNOWN}"
     elif kind == "missing":
-        phys = (["physics", "physics.a0"] if "physics" in doc else
-                ["material", "loading", "material.E", "material.nu", "loading.load",
-                 "loading.friction"])
+        phys = (
+            ["physics", "physics.a0"]
+            if "physics" in doc
+            else [
+                "material",
+                "loading",
+                "material.E",
+                "material.nu",
+                "loading.load",
+                "loading.friction",
+            ]
+        )
         what = draw(st.sampled_from(phys + ["time", "time.t_end", "solvers"]))
         if "." in what:
             sec, key = what.split(".")
@@ -166,8 +190,11 @@ def corruption(draw):
             del doc[what]
             label = {"time": "[time].t_end"}.get(what, f"[{what}]")
     elif kind == "section_type":
-        sec = draw(st.sampled_from(["physics" if "physics" in doc else "material",
-                                    "time", "solvers", "outputs"]))
+        sec = draw(
+            st.sampled_from(
+                ["physics" if "physics" in doc else "material", "time", "solvers", "outputs"]
+            )
+        )
         if sec not in doc:
             doc[sec] = {}
         doc[sec] = draw(st.sampled_from([5.0, "x", [1.0]]))
@@ -185,7 +212,7 @@ def corruption(draw):
             new = -(abs(v) + 1) if isinstance(v, int) else -(abs(v) + 0.5)
         else:
             # above every documented upper bound (the largest is [material].E <= 1e13)
-            new = 10 ** 12 if isinstance(v, int) else draw(st.sampled_from([1e300, 1e20]))
+            new = 10**12 if isinstance(v, int) else draw(st.sampled_from([1e300, 1e20]))
         _set(doc, path, new)
     return name, doc, label
 
@@ -196,8 +223,11 @@ def _tripwire(*args, **kwargs):
 
 def _run_cli(argv):
     out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err), \
-            mock.patch("comparison.runner.run_scene", _tripwire):
+    with (
+        contextlib.redirect_stdout(out),
+        contextlib.redirect_stderr(err),
+        mock.patch("comparison.runner.run_scene", _tripwire),
+    ):
         rc = main(argv)
     return rc, out.getvalue(), err.getvalue()
 
@@ -223,12 +253,15 @@ def test_corrupted_scene_is_one_line_exit_2(case):
         assert not list(Path(tmp).rglob("results.json"))
 
 
-@pytest.mark.parametrize("text, needle", [
-    ('[physics]\na0 = 5.0\n[time\nt_end = 1.0\n', "invalid TOML"),           # broken header
-    ('[physics]\na0 = 5.0\na0 = 6.0\n', "invalid TOML"),                      # duplicate key
-    ('[physics]\na0 = "5.0\n', "invalid TOML"),                               # open string
-    ("", "[physics]"),                                                        # empty file
-])
+@pytest.mark.parametrize(
+    "text, needle",
+    [
+        ("[physics]\na0 = 5.0\n[time\nt_end = 1.0\n", "invalid TOML"),  # broken header
+        ("[physics]\na0 = 5.0\na0 = 6.0\n", "invalid TOML"),  # duplicate key
+        ('[physics]\na0 = "5.0\n', "invalid TOML"),  # open string
+        ("", "[physics]"),  # empty file
+    ],
+)
 def test_unparsable_scene_is_one_line_exit_2(tmp_path, text, needle):
     path = tmp_path / "broken.toml"
     path.write_text(text, encoding="utf-8")
@@ -268,9 +301,12 @@ def test_subprocess_corrupted_scene_no_traceback(tmp_path):
     doc["time"]["t_end"] = math.nan
     path = tmp_path / "nan.toml"
     path.write_text(dumps(doc), encoding="utf-8")
-    cp = subprocess.run([sys.executable, "-m", "comparison.cli", "run", str(path),
-                         "--out", str(tmp_path / "out")],
-                        capture_output=True, text=True, timeout=120)
+    cp = subprocess.run(
+        [sys.executable, "-m", "comparison.cli", "run", str(path), "--out", str(tmp_path / "out")],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert cp.returncode == 2, cp.stderr
     _assert_one_line(cp.stderr, str(path), "[time].t_end")
     assert not list(tmp_path.rglob("results.json"))

@@ -1,11 +1,11 @@
 """comparison.gci against Celik et al. (2008) and manufactured ladders with known answers."""
+
 import math
 
 import numpy as np
 import pytest
 
-from comparison.gci import (GCIError, celik_gci, least_squares_order, loglog_slope,
-                            richardson)
+from comparison.gci import GCIError, celik_gci, least_squares_order, loglog_slope, richardson
 
 # Celik, Ghia, Roache, Freitas, Coleman, Raad (2008), ASME J. Fluids Eng. 130, 078001,
 # Table 1, first column: a 2-D computation on N = 18000, 8000, 4500 cells
@@ -36,7 +36,7 @@ def test_celik_table1_published_numbers():
     assert abs(100 * res.gci_fine21 - 2.17) <= 0.005
     assert abs(100 * res.gci_fine32 - 4.11) <= 0.005
     assert abs(res.asymptotic_ratio - 1.015) <= 0.001
-    assert res.iterations > 1          # r21 != r32: the fixed point is actually iterated
+    assert res.iterations > 1  # r21 != r32: the fixed point is actually iterated
 
 
 def test_celik_input_order_does_not_matter():
@@ -55,7 +55,7 @@ def test_celik_input_order_does_not_matter():
 @pytest.mark.parametrize("hs", [(1.0, 1.5, 2.0), (0.1, 0.13, 0.31), (1.0, 2.0, 4.0)])
 def test_manufactured_monotone_is_exact(p_true, hs):
     # phi_h = phi + C h^p: the Celik fixed point is exact for any ratios
-    phi = [2.5 + 0.7 * h ** p_true for h in hs]
+    phi = [2.5 + 0.7 * h**p_true for h in hs]
     res = celik_gci(hs, phi)
     assert res.behaviour == "monotone"
     assert res.p == pytest.approx(p_true, rel=1e-8)
@@ -66,7 +66,7 @@ def test_manufactured_monotone_is_exact(p_true, hs):
 
 def test_asymptotic_ratio_is_one_for_exact_power_law_with_small_error():
     hs = (0.001, 0.002, 0.004)
-    res = celik_gci(hs, [1.0 + h ** 2 for h in hs])
+    res = celik_gci(hs, [1.0 + h**2 for h in hs])
     # GCI32 / (r^p GCI21) = (phi1 / phi2) -> 1 as the error vanishes
     assert res.asymptotic_ratio == pytest.approx(1.0, abs=1e-5)
 
@@ -76,24 +76,31 @@ def test_manufactured_oscillatory_order(hs):
     # phi_k = phi + C (-1)^k h_k^p: eps32/eps21 = -r21^p (r32^p + 1)/(r21^p + 1), which is
     # exactly Celik's q(p) with s = -1, so the iteration must return p_true.
     p_true = 2.0
-    phi = [2.0 + 0.5 * (-1) ** k * h ** p_true for k, h in enumerate(hs)]
+    phi = [2.0 + 0.5 * (-1) ** k * h**p_true for k, h in enumerate(hs)]
     res = celik_gci(hs, phi)
     print(res)
     assert res.s == -1.0 and res.behaviour == "oscillatory"
     assert res.p == pytest.approx(p_true, rel=1e-8)
-    rp = res.r21 ** res.p
+    rp = res.r21**res.p
     assert res.gci_fine21 == pytest.approx(1.25 * res.e_a21 / (rp - 1), rel=1e-12)
 
 
 def test_divergent_and_unchanged_are_flagged():
-    res = celik_gci([1, 2, 4], [1.0, 1.5, 1.6])     # differences grow under refinement
+    res = celik_gci([1, 2, 4], [1.0, 1.5, 1.6])  # differences grow under refinement
     assert res.behaviour == "divergent"
     res = celik_gci([1, 2, 4], [1.0, 1.0, 1.3])
     assert res.behaviour == "unchanged" and math.isnan(res.p) and res.gci_fine21 == 0.0
 
 
-@pytest.mark.parametrize("bad", [([1, 2], [1, 2]), ([1, 1, 2], [1, 2, 3]),
-                                 ([1, 2, -3], [1, 2, 3]), ([1, 2, 3], [1, np.nan, 2])])
+@pytest.mark.parametrize(
+    "bad",
+    [
+        ([1, 2], [1, 2]),
+        ([1, 1, 2], [1, 2, 3]),
+        ([1, 2, -3], [1, 2, 3]),
+        ([1, 2, 3], [1, np.nan, 2]),
+    ],
+)
 def test_bad_input_raises(bad):
     with pytest.raises(GCIError):
         celik_gci(*bad)
@@ -101,13 +108,13 @@ def test_bad_input_raises(bad):
 
 def test_richardson_removes_leading_term():
     h = 0.1
-    f = lambda hh: 3.0 + 2.0 * hh ** 2      # noqa: E731
+    f = lambda hh: 3.0 + 2.0 * hh**2  # noqa: E731
     assert richardson(f(h), f(2 * h), 2.0, 2.0) == pytest.approx(3.0, rel=1e-14)
 
 
 def test_least_squares_recovers_power_law():
     h = 0.02 * 2.0 ** np.arange(5)
-    res = least_squares_order(h, 1.0 - 0.3 * h ** 1.7)
+    res = least_squares_order(h, 1.0 - 0.3 * h**1.7)
     assert res.p == pytest.approx(1.7, rel=1e-6)
     assert res.phi_ext == pytest.approx(1.0, rel=1e-10)
     assert res.C == pytest.approx(-0.3, rel=1e-5)
@@ -117,19 +124,19 @@ def test_least_squares_recovers_power_law():
 def test_least_squares_on_finest_levels_approaches_leading_order():
     # a higher-order term pollutes the coarse levels; fitting the finest ones recovers 2
     h = 0.4 / 2.0 ** np.arange(7)
-    phi = 1.0 + h ** 2 + 3.0 * h ** 3
+    phi = 1.0 + h**2 + 3.0 * h**3
     fine4 = least_squares_order(h, phi, n=4)
     all7 = least_squares_order(h, phi)
     print(fine4.p, all7.p)
     assert fine4.h == sorted(h)[:4]
     assert 2.0 < fine4.p < 2.15
     assert abs(fine4.p - 2.0) < abs(all7.p - 2.0)
-    assert fine4.rms > 0          # over-determined: the cubic term shows in the residual
+    assert fine4.rms > 0  # over-determined: the cubic term shows in the residual
 
 
 def test_least_squares_with_three_levels_matches_celik_for_constant_ratio():
     h = [0.1, 0.2, 0.4]
-    phi = [5.0 + 0.2 * x ** 1.3 + 0.05 * x ** 2 for x in h]
+    phi = [5.0 + 0.2 * x**1.3 + 0.05 * x**2 for x in h]
     ls = least_squares_order(h, phi)
     ce = celik_gci(h, phi)
     assert ls.p == pytest.approx(ce.p, rel=1e-6)
@@ -138,7 +145,7 @@ def test_least_squares_with_three_levels_matches_celik_for_constant_ratio():
 
 def test_loglog_slope():
     x = np.array([10.0, 100.0, 1000.0])
-    m, b = loglog_slope(x, 3.0 * x ** 1.25)
+    m, b = loglog_slope(x, 3.0 * x**1.25)
     assert m == pytest.approx(1.25, rel=1e-12) and math.exp(b) == pytest.approx(3.0)
     with pytest.raises(GCIError):
         loglog_slope([1, 2], [0.0, 1.0])

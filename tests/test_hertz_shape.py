@@ -1,5 +1,6 @@
 """Hertz-shape approximate model (bie_solver.hertz_model; the package exports its solver
 as ``bie_solver.hertz_shape``)."""
+
 import math
 
 import numpy as np
@@ -11,7 +12,7 @@ import bie_solver
 from bie_solver import hertz_model as hs
 from bie_solver.errors import InputError
 
-BETA = 1.566      # the paper's rounded eigenvalue, written out: the tests do not read the code's
+BETA = 1.566  # the paper's rounded eigenvalue, written out: the tests do not read the code's
 
 
 def test_initial_slope_is_minus_8_over_3beta():
@@ -20,12 +21,14 @@ def test_initial_slope_is_minus_8_over_3beta():
     slope = (res.a[1:] - 5.0) / res.t[1:]
     coarse = bie_solver.hertz_shape(5.0, 0.2, dt=0.002)
     err_c = np.abs((coarse.a[1:] - 5.0) / coarse.t[1:] - hs.initial_slope()).max()
-    print(f"\nslope {slope[[0, -1]]}, -8/(3 beta) = {-8 / (3 * BETA):.6f}; "
-          f"in the paper's unit 4 k t/a_cr^2: {slope[-1] / 4:.5f} (paper: -0.425)")
+    print(
+        f"\nslope {slope[[0, -1]]}, -8/(3 beta) = {-8 / (3 * BETA):.6f}; "
+        f"in the paper's unit 4 k t/a_cr^2: {slope[-1] / 4:.5f} (paper: -0.425)"
+    )
     assert hs.initial_slope() == pytest.approx(-1.703, abs=5e-4)
     err = np.abs(slope - hs.initial_slope()).max()
     print(f"max slope error {err:.3g} (dt=0.001), {err_c:.3g} (dt=0.002)")
-    assert err < 5e-7 and 3.5 < err_c / err < 4.5    # second-order discretisation error only
+    assert err < 5e-7 and 3.5 < err_c / err < 4.5  # second-order discretisation error only
     assert slope[-1] / 4 == pytest.approx(-0.425, abs=1e-3)
 
 
@@ -38,7 +41,7 @@ def test_steady_formula_tends_to_beta_over_2():
     for lo, hi in ((5.0, 10.0), (10.0, 20.0), (20.0, 40.0)):
         assert 2.7 < math.log2(gaps[lo] / gaps[hi]) < 3.3
     a = hs.steady_radius_hertz_shape(7.0)
-    assert a ** -3 - 2 / (BETA * a * a) == pytest.approx(7.0 ** -3, rel=1e-12)
+    assert a**-3 - 2 / (BETA * a * a) == pytest.approx(7.0**-3, rel=1e-12)
     assert round(hs.steady_radius_hertz_shape(100.0), 3) == 0.783
 
 
@@ -52,18 +55,21 @@ def test_transient_reaches_the_quasi_steady_radius():
     res = bie_solver.hertz_shape(a0, t_end, dt=0.08)
 
     def quasi(T):
-        return brentq(lambda A: A ** -3 - a0 ** -3
-                      - 8 / BETA * A ** -4 * T * -math.expm1(-A * A / (4 * T)), 0.3, a0)
+        return brentq(
+            lambda A: A**-3 - a0**-3 - 8 / BETA * A**-4 * T * -math.expm1(-A * A / (4 * T)), 0.3, a0
+        )
 
     a_inf = hs.steady_radius_hertz_shape(a0)
-    print(f"\na(80) = {res.a[-1]:.7f}, quasi-steady {quasi(t_end):.7f}, a_inf {a_inf:.7f}, "
-          f"beta/2 = {BETA / 2}")
+    print(
+        f"\na(80) = {res.a[-1]:.7f}, quasi-steady {quasi(t_end):.7f}, a_inf {a_inf:.7f}, "
+        f"beta/2 = {BETA / 2}"
+    )
     assert abs(res.a[-1] - quasi(t_end)) < 2e-5
     i40 = int(np.argmin(np.abs(res.t - 40.0)))
     gap40, gap80 = res.a[i40] - a_inf, res.a[-1] - a_inf
-    assert 0 < gap80 < gap40 and 1.8 < gap40 / gap80 < 2.2   # ~1/(4 beta t) deficit
+    assert 0 < gap80 < gap40 and 1.8 < gap40 / gap80 < 2.2  # ~1/(4 beta t) deficit
     assert abs(res.a[-1] - BETA / 2) < 2e-3
-    assert np.all(np.diff(res.a) < 0)                         # monotone shrinkage
+    assert np.all(np.diff(res.a) < 0)  # monotone shrinkage
 
 
 @pytest.mark.parametrize("quantity", ["a", "delta0", "T0"])
@@ -72,8 +78,10 @@ def test_second_order_in_dt(quantity):
 
     (The Delta0 error changes sign near t = 3, so its order is read at t = 1 and 2 only.)
     """
-    runs = [bie_solver.hertz_shape(5.0, 3.0, dt=dt, temperature_radii=(0.0,))
-            for dt in (0.02, 0.01, 0.005)]
+    runs = [
+        bie_solver.hertz_shape(5.0, 3.0, dt=dt, temperature_radii=(0.0,))
+        for dt in (0.02, 0.01, 0.005)
+    ]
     times = (1.0, 2.0) if quantity == "delta0" else (1.0, 2.0, 3.0)
 
     def pick(r):
@@ -93,11 +101,23 @@ def test_history_rules_on_a_prescribed_radius_history():
     T = 2.0
     a = lambda x: 2.0 - 0.6 * x
     nu = lambda lam: 1 - lam * math.sqrt(math.pi) * math.erf(1 / (2 * lam)) if lam > 0 else 1.0
-    th_ref = 12 * integrate.quad(lambda x: a(x) ** -2 * nu(math.sqrt(T - x) / a(x)), 0, T,
-                                 epsabs=1e-13, limit=200)[0]
-    t_ref = 4 / math.pi ** 1.5 * integrate.quad(
-        lambda x: a(x) ** -2 * float(hs._j_kernel(np.array([math.sqrt(T - x) / a(x)]))[0]),
-        0, T, weight="alg", wvar=(0, -0.5))[0]
+    th_ref = (
+        12
+        * integrate.quad(
+            lambda x: a(x) ** -2 * nu(math.sqrt(T - x) / a(x)), 0, T, epsabs=1e-13, limit=200
+        )[0]
+    )
+    t_ref = (
+        4
+        / math.pi**1.5
+        * integrate.quad(
+            lambda x: a(x) ** -2 * float(hs._j_kernel(np.array([math.sqrt(T - x) / a(x)]))[0]),
+            0,
+            T,
+            weight="alg",
+            wvar=(0, -0.5),
+        )[0]
+    )
     err_th, err_t = [], []
     for n in (50, 100, 200):
         t = np.linspace(0.0, T, n + 1)
@@ -110,27 +130,36 @@ def test_history_rules_on_a_prescribed_radius_history():
     # constant radius: both rules reproduce the closed forms
     t = np.linspace(0.0, T, 11)
     assert hs.theta_center(t, np.full(11, 0.9))[-1] == pytest.approx(
-        float(hs.theta_center_constant(0.9, T)), rel=1e-13)
+        float(hs.theta_center_constant(0.9, T)), rel=1e-13
+    )
     assert hs.temperature_center(t, np.full(11, 0.9))[-1] == pytest.approx(
-        float(hs.temperature_center_constant(0.9, T)[0]), rel=1e-13)
+        float(hs.temperature_center_constant(0.9, T)[0]), rel=1e-13
+    )
 
 
 def test_closed_forms_against_quadrature():
     """Psi, chi and the w-integral identities against adaptive quadrature."""
     A = 0.83
     for U in (0.01, 0.3, 5.0):
-        w = integrate.quad(lambda u: 1 - (1 + A * A / (4 * u)) * math.exp(-A * A / (4 * u)),
-                           0, U, limit=200)[0]
+        w = integrate.quad(
+            lambda u: 1 - (1 + A * A / (4 * u)) * math.exp(-A * A / (4 * u)), 0, U, limit=200
+        )[0]
         assert float(hs._omega(np.array(A), np.array(U))) == pytest.approx(w, rel=1e-10)
-        nu = integrate.quad(lambda u: 1 - math.sqrt(math.pi * u) / A * math.erf(A / (2 * math.sqrt(u))),
-                            0, U, limit=400, epsabs=1e-13)[0]
-        assert float(hs.theta_center_constant(A, U)) == pytest.approx(12 / A ** 2 * nu, rel=1e-10)
+        nu = integrate.quad(
+            lambda u: 1 - math.sqrt(math.pi * u) / A * math.erf(A / (2 * math.sqrt(u))),
+            0,
+            U,
+            limit=400,
+            epsabs=1e-13,
+        )[0]
+        assert float(hs.theta_center_constant(A, U)) == pytest.approx(12 / A**2 * nu, rel=1e-10)
     # chi(lam) = ∫ S(k) erf(lam k) dk by direct k-quadrature; S ~ -cos k / k^2, so cutting at
     # K = 100 pi (sin K = 0) leaves a tail O(K^-3)
-    S = lambda k: (math.sin(k) - k * math.cos(k)) / k ** 3 if k > 1e-3 else 1 / 3 - k * k / 30
+    S = lambda k: (math.sin(k) - k * math.cos(k)) / k**3 if k > 1e-3 else 1 / 3 - k * k / 30
     for lam in (0.1, 0.3, 1.0, 3.0):
-        num = integrate.quad(lambda k, lam=lam: S(k) * math.erf(lam * k), 0, 100 * math.pi,
-                             limit=4000)[0]
+        num = integrate.quad(
+            lambda k, lam=lam: S(k) * math.erf(lam * k), 0, 100 * math.pi, limit=4000
+        )[0]
         assert float(hs.chi_center(lam)[0]) == pytest.approx(num, abs=1e-7)
     assert float(hs.chi_center(np.inf)[0]) == pytest.approx(math.pi / 4, rel=1e-15)
     # two branches of chi meet smoothly at lam = 1
@@ -150,23 +179,39 @@ def test_early_time_delta0_and_temperature():
     res = bie_solver.hertz_shape(a0, t_end, dt=0.00125, temperature_radii=(0.0,))
     s = 8 / (3 * BETA)
     a = lambda tau: a0 - s * tau
-    theta = (12 * integrate.quad(lambda x: a(x) ** -2, 0, t_end)[0]
-             - 12 * math.sqrt(math.pi) * integrate.quad(lambda x: a(x) ** -3, 0, t_end,
-                                                        weight="alg", wvar=(0, 0.5))[0])
+    theta = (
+        12 * integrate.quad(lambda x: a(x) ** -2, 0, t_end)[0]
+        - 12
+        * math.sqrt(math.pi)
+        * integrate.quad(lambda x: a(x) ** -3, 0, t_end, weight="alg", wvar=(0, 0.5))[0]
+    )
     delta_ref = a0 / a(t_end) - 2 * a0 / (3 * BETA) * theta
-    t_ref = 4 / math.pi ** 1.5 * integrate.quad(
-        lambda x: a(x) ** -2 * float(hs._j_kernel(np.array([math.sqrt(t_end - x) / a(x)]))[0]),
-        0, t_end, weight="alg", wvar=(0, -0.5))[0]
-    p0 = 3 / (2 * math.pi * a0 ** 2)
-    print(f"\nDelta0 {res.delta0[-1]:.10f} vs {delta_ref:.10f}; T(0) {res.temperature[0.0][-1]:.8f}"
-          f" vs {t_ref:.8f} (leading term {16 / (3 * math.sqrt(math.pi)) * p0 * math.sqrt(t_end):.8f})")
+    t_ref = (
+        4
+        / math.pi**1.5
+        * integrate.quad(
+            lambda x: a(x) ** -2 * float(hs._j_kernel(np.array([math.sqrt(t_end - x) / a(x)]))[0]),
+            0,
+            t_end,
+            weight="alg",
+            wvar=(0, -0.5),
+        )[0]
+    )
+    p0 = 3 / (2 * math.pi * a0**2)
+    print(
+        f"\nDelta0 {res.delta0[-1]:.10f} vs {delta_ref:.10f}; T(0) {res.temperature[0.0][-1]:.8f}"
+        f" vs {t_ref:.8f} (leading term {16 / (3 * math.sqrt(math.pi)) * p0 * math.sqrt(t_end):.8f})"
+    )
     assert res.delta0[-1] == pytest.approx(delta_ref, abs=1e-7)
     assert res.temperature[0.0][-1] == pytest.approx(t_ref, rel=1e-6)
     assert t_ref == pytest.approx(16 / (3 * math.sqrt(math.pi)) * p0 * math.sqrt(t_end), rel=0.05)
     # expansion: (1 - Delta0)/t = 16/(3 beta a0) + O(t) - (8/(beta a0)) (2 sqrt(pi)/3) sqrt(t)/a0
     g = s * t_end / a0
-    expansion = (-(s / a0) * (1 + g) + 8 / (BETA * a0) * (1 + g)
-                 - 8 / (BETA * a0) * 2 * math.sqrt(math.pi) / 3 * math.sqrt(t_end) / a0)
+    expansion = (
+        -(s / a0) * (1 + g)
+        + 8 / (BETA * a0) * (1 + g)
+        - 8 / (BETA * a0) * 2 * math.sqrt(math.pi) / 3 * math.sqrt(t_end) / a0
+    )
     assert (1 - delta_ref) / t_end == pytest.approx(expansion, rel=5e-3)
     assert 16 / (3 * BETA * a0) == pytest.approx(-(s / a0) + 8 / (BETA * a0), rel=1e-14)
 
@@ -201,13 +246,19 @@ def test_result_contract():
     assert bie_solver.hertz_shape(5.0, 1.0).temperature == {}
 
 
-@pytest.mark.parametrize("kw, field", [
-    ({"a0": 0.0, "t_end": 1.0}, "a0"), ({"a0": -1.0, "t_end": 1.0}, "a0"),
-    ({"a0": float("nan"), "t_end": 1.0}, "a0"), ({"a0": 5.0, "t_end": 0.0}, "t_end"),
-    ({"a0": 5.0, "t_end": 1.0, "dt": -0.1}, "dt"), ({"a0": 5.0, "t_end": 1.0, "dt": "x"}, "dt"),
-    ({"a0": 5.0, "t_end": 1.0, "pressure_times": (2.0,)}, "pressure_times"),
-    ({"a0": 5.0, "t_end": 1.0, "temperature_radii": (0.5,)}, "temperature_radii"),
-])
+@pytest.mark.parametrize(
+    "kw, field",
+    [
+        ({"a0": 0.0, "t_end": 1.0}, "a0"),
+        ({"a0": -1.0, "t_end": 1.0}, "a0"),
+        ({"a0": float("nan"), "t_end": 1.0}, "a0"),
+        ({"a0": 5.0, "t_end": 0.0}, "t_end"),
+        ({"a0": 5.0, "t_end": 1.0, "dt": -0.1}, "dt"),
+        ({"a0": 5.0, "t_end": 1.0, "dt": "x"}, "dt"),
+        ({"a0": 5.0, "t_end": 1.0, "pressure_times": (2.0,)}, "pressure_times"),
+        ({"a0": 5.0, "t_end": 1.0, "temperature_radii": (0.5,)}, "temperature_radii"),
+    ],
+)
 def test_invalid_input_names_the_field(kw, field):
     with pytest.raises(InputError, match=field):
         bie_solver.hertz_shape(**kw)
@@ -216,8 +267,9 @@ def test_invalid_input_names_the_field(kw, field):
 def test_small_a0_temperature_is_step_independent():
     """a0 = 0.1 (time scale a^2 ~ 0.01 < a few steps): the constant-radius split keeps T(0)
     and Delta0 accurate even when dt is not small against a^2."""
-    runs = [bie_solver.hertz_shape(0.1, 1.0, dt=dt, temperature_radii=(0.0,))
-            for dt in (0.005, 0.001)]
+    runs = [
+        bie_solver.hertz_shape(0.1, 1.0, dt=dt, temperature_radii=(0.0,)) for dt in (0.005, 0.001)
+    ]
     assert abs(runs[0].temperature[0.0][-1] - runs[1].temperature[0.0][-1]) < 1e-6
     assert abs(runs[0].delta0[-1] - runs[1].delta0[-1]) < 2e-5
     assert abs(runs[0].a[-1] - runs[1].a[-1]) < 1e-9

@@ -1,5 +1,6 @@
 """comparison.io: the atomic write honours the umask and leaves nothing half-written, the
 JSON conversion, and the output-path checks that run before any solve."""
+
 from __future__ import annotations
 
 import json
@@ -66,6 +67,7 @@ def test_write_json_keeps_the_old_file_when_the_value_cannot_be_written(tmp_path
 def test_a_failed_write_removes_its_temporary(tmp_path, monkeypatch):
     def boom(src, dst):
         raise OSError("disk gone")
+
     monkeypatch.setattr(os, "replace", boom)
     with pytest.raises(OSError, match="disk gone"):
         atomic_write(tmp_path / "y.txt", "data")
@@ -80,15 +82,23 @@ def test_clean_temporaries_removes_what_a_killed_writer_left(tmp_path):
 
 
 def test_jsonable_numpy_tuples_keys_and_nonfinite():
-    obj = {1.5: np.arange(3), "s": (np.float64(2.5), np.int64(3), np.bool_(True)),
-           "n": [math.nan, np.array([math.inf, 1.0])], "none": None}
+    obj = {
+        1.5: np.arange(3),
+        "s": (np.float64(2.5), np.int64(3), np.bool_(True)),
+        "n": [math.nan, np.array([math.inf, 1.0])],
+        "none": None,
+    }
     out = jsonable(obj)
-    assert out == {"1.5": [0, 1, 2], "s": [2.5, 3, True], "n": [out["n"][0], [math.inf, 1.0]],
-                   "none": None}
+    assert out == {
+        "1.5": [0, 1, 2],
+        "s": [2.5, 3, True],
+        "n": [out["n"][0], [math.inf, 1.0]],
+        "none": None,
+    }
     assert math.isnan(out["n"][0]) and type(out["s"][1]) is int and type(out["s"][2]) is bool
     strict = jsonable(obj, nonfinite="text")
     assert strict["n"] == ["nan", ["inf", 1.0]]
-    json.dumps(strict, allow_nan=False)          # strict JSON: no NaN literal left
+    json.dumps(strict, allow_nan=False)  # strict JSON: no NaN literal left
     with pytest.raises(ValueError, match="nonfinite"):
         jsonable(obj, nonfinite="drop")
 
@@ -104,14 +114,14 @@ def test_output_file_checks(tmp_path):
     f = tmp_path / "file"
     f.write_text("x")
     assert check_output_file(tmp_path / "new" / "deeper" / "o.json", "--json")
-    assert check_output_file(f, "--json") == f                # overwriting a file is fine
+    assert check_output_file(f, "--json") == f  # overwriting a file is fine
     with pytest.raises(SceneError, match=r"^--json: .* is a directory"):
         check_output_file(tmp_path, "--json")
     with pytest.raises(SceneError, match=r"^--json: .*file exists and is not a directory"):
         check_output_file(f / "x.json", "--json")
     with pytest.raises(SceneError, match=r"not a directory"):
         check_output_file(f / "a" / "b" / "x.json", "--json")
-    assert list(tmp_path.iterdir()) == [f]                    # the checks wrote nothing
+    assert list(tmp_path.iterdir()) == [f]  # the checks wrote nothing
 
 
 def test_output_dir_checks(tmp_path):
@@ -128,8 +138,11 @@ def test_output_dir_checks(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["dangling", "file"]
 
 
-@pytest.mark.skipif(os.geteuid() == 0, reason="root writes into read-only folders; "
-                    "tests/test_cli_outputs.py checks this as an unprivileged user")
+@pytest.mark.skipif(
+    os.geteuid() == 0,
+    reason="root writes into read-only folders; "
+    "tests/test_cli_outputs.py checks this as an unprivileged user",
+)
 def test_unwritable_folder_is_rejected(tmp_path):
     ro = tmp_path / "ro"
     ro.mkdir()

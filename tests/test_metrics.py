@@ -1,4 +1,5 @@
 """Agreement metrics on synthetic series whose differences are known in closed form."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -16,7 +17,9 @@ from comparison.metrics import (
 
 
 def hertz(r, a):
-    return np.where(r < a, 3 / (2 * np.pi * a ** 2) * np.sqrt(np.clip(1 - (r / a) ** 2, 0, None)), 0.0)
+    return np.where(
+        r < a, 3 / (2 * np.pi * a**2) * np.sqrt(np.clip(1 - (r / a) ** 2, 0, None)), 0.0
+    )
 
 
 def make(label, dt, t_end=2.0, scale=1.0, b_window=None, shift=0.0, temp=None, p_scale=1.0):
@@ -39,11 +42,11 @@ def test_common_grid_is_the_coarser_one_inside_the_overlap():
     t2 = np.linspace(0, 1.5, 31)
     g = common_grid(t1, t2)
     np.testing.assert_array_equal(g, t2)
-    g = common_grid(t1, np.linspace(0, 3, 1001))      # dt 0.01 vs 0.003: shared every 0.03
+    g = common_grid(t1, np.linspace(0, 3, 1001))  # dt 0.01 vs 0.003: shared every 0.03
     np.testing.assert_allclose(g, np.arange(67) * 0.03, atol=1e-12)
-    g = common_grid(t1, np.linspace(0, 3, 751))       # dt 0.01 vs 0.004: shared every 0.02
+    g = common_grid(t1, np.linspace(0, 3, 751))  # dt 0.01 vs 0.004: shared every 0.02
     assert len(g) == 101
-    g = common_grid(t1, np.linspace(0, 3, 977))       # nothing shared but t = 0: the coarser
+    g = common_grid(t1, np.linspace(0, 3, 977))  # nothing shared but t = 0: the coarser
     np.testing.assert_array_equal(g, t1)
 
 
@@ -59,15 +62,24 @@ def test_radius_relative_difference_exact():
     assert v["checks"]["radius_rel"]["excess"] == pytest.approx(0.5, rel=1e-9)
     assert v["checks"]["radius_rms_rel"]["pass"] is True
     assert v["overall"] == "fail" and v["failed"] == ["radius_rel"]
-    assert v["checks"]["radius_rel"]["where"].startswith("t = ")   # constant difference: any t
+    assert v["checks"]["radius_rel"]["where"].startswith("t = ")  # constant difference: any t
 
 
 def test_identical_series_pass_everything():
     ref = make("bie", 0.02, b_window=(0.6, 1.2))
-    out = compare(ref, make("fem", 0.02, b_window=(0.6, 1.2)),
-                  {"radius_rel": 1e-12, "inner_radius_abs": 1e-12, "temperature_rel": 1e-12,
-                   "pressure_rel_l2": 1e-12, "pressure_peak_rel": 1e-12, "approach_abs": 1e-12},
-                  pressure_times=(0.5, 1.0))
+    out = compare(
+        ref,
+        make("fem", 0.02, b_window=(0.6, 1.2)),
+        {
+            "radius_rel": 1e-12,
+            "inner_radius_abs": 1e-12,
+            "temperature_rel": 1e-12,
+            "pressure_rel_l2": 1e-12,
+            "pressure_peak_rel": 1e-12,
+            "approach_abs": 1e-12,
+        },
+        pressure_times=(0.5, 1.0),
+    )
     assert out["verdict"]["overall"] == "pass", out["verdict"]
     assert out["verdict"]["checks"]["annulus_timing"]["pass"] is True
 
@@ -88,23 +100,27 @@ def test_annulus_events_and_timing_within_one_step():
     missing = compare(ref, make("fem", 0.02), {})
     assert missing["verdict"]["checks"]["annulus_timing"]["pass"] is False
     # no annulus anywhere: no timing check at all
-    assert "annulus_timing" not in compare(make("x", .02), make("y", .02), {})["verdict"]["checks"]
+    assert (
+        "annulus_timing" not in compare(make("x", 0.02), make("y", 0.02), {})["verdict"]["checks"]
+    )
 
 
 def test_temperature_rule_ignores_tiny_values():
     t = np.linspace(0, 2, 201)
-    Tref = t ** 2                         # below 5% of its peak (4) for t < 0.447
+    Tref = t**2  # below 5% of its peak (4) for t < 0.447
     Ttest = Tref * 1.01
-    Ttest[1:40] = 3 * Tref[1:40]          # wild only where T_ref is tiny
-    out = compare(make("bie", 0.01, temp=Tref), make("fem", 0.01, temp=Ttest),
-                  {"temperature_rel": 0.02})
+    Ttest[1:40] = 3 * Tref[1:40]  # wild only where T_ref is tiny
+    out = compare(
+        make("bie", 0.01, temp=Tref), make("fem", 0.01, temp=Ttest), {"temperature_rel": 0.02}
+    )
     m = out["metrics"]["temperature"]
     assert m["max_rel"] == pytest.approx(0.01, rel=1e-9)
-    assert m["radii"]["0.0"]["max_abs_over_peak"] > 0.01     # the absolute view sees it
+    assert m["radii"]["0.0"]["max_abs_over_peak"] > 0.01  # the absolute view sees it
     assert out["verdict"]["checks"]["temperature_rel"]["pass"] is True
-    Ttest[50] = 1.5 * Tref[50]            # not tiny: judged
-    out = compare(make("bie", 0.01, temp=Tref), make("fem", 0.01, temp=Ttest),
-                  {"temperature_rel": 0.02})
+    Ttest[50] = 1.5 * Tref[50]  # not tiny: judged
+    out = compare(
+        make("bie", 0.01, temp=Tref), make("fem", 0.01, temp=Ttest), {"temperature_rel": 0.02}
+    )
     assert out["metrics"]["temperature"]["max_rel"] == pytest.approx(0.5, rel=1e-9)
     assert out["metrics"]["temperature"]["radii"]["0.0"]["t_at_max"] == pytest.approx(0.5)
     assert out["verdict"]["checks"]["temperature_rel"]["where"] == "r = 0.0, t = 0.5"
@@ -112,8 +128,12 @@ def test_temperature_rule_ignores_tiny_values():
 
 
 def test_pressure_scaled_profile_exact_and_regrid_consistent():
-    out = compare(make("bie", 0.02), make("fem", 0.02, p_scale=1.04),
-                  {"pressure_rel_l2": 0.05, "pressure_peak_rel": 0.03}, pressure_times=(0.5, 1.0))
+    out = compare(
+        make("bie", 0.02),
+        make("fem", 0.02, p_scale=1.04),
+        {"pressure_rel_l2": 0.05, "pressure_peak_rel": 0.03},
+        pressure_times=(0.5, 1.0),
+    )
     m = out["metrics"]["pressure"]
     assert m["max_rel_l2"] == pytest.approx(0.04, rel=1e-9)
     assert m["max_abs_peak_rel"] == pytest.approx(0.04, rel=1e-9)
@@ -124,8 +144,10 @@ def test_pressure_scaled_profile_exact_and_regrid_consistent():
     assert d["rel_l2"] < 0.02 and abs(d["peak_rel"]) < 1e-3
     # two radii: relative L2 against an independent fine quadrature
     rr = np.linspace(0, 2.0, 200001)
-    ref_val = np.sqrt(np.trapezoid((hertz(rr, 1.9) - hertz(rr, 2.0)) ** 2 * rr, rr)
-                      / np.trapezoid(hertz(rr, 2.0) ** 2 * rr, rr))
+    ref_val = np.sqrt(
+        np.trapezoid((hertz(rr, 1.9) - hertz(rr, 2.0)) ** 2 * rr, rr)
+        / np.trapezoid(hertz(rr, 2.0) ** 2 * rr, rr)
+    )
     d = pressure_pair(r2, hertz(r2, 2.0), r2, hertz(r2, 1.9), n=4001)
     assert d["rel_l2"] == pytest.approx(ref_val, rel=2e-2)
 
@@ -149,9 +171,10 @@ def test_linear_slope_of_a_known_law():
 def test_non_nested_grids_compare_on_shared_levels():
     """Same sqrt-like T sampled with dt = 1/60 and dt = 0.01: no spurious difference."""
     from comparison.metrics import on_grid
+
     t1, t2 = np.linspace(0, 1, 61), np.linspace(0, 1, 101)
     g = common_grid(t1, t2)
-    np.testing.assert_allclose(g, np.linspace(0, 1, 21), atol=1e-12)     # multiples of 0.05
+    np.testing.assert_allclose(g, np.linspace(0, 1, 21), atol=1e-12)  # multiples of 0.05
     f = lambda t: np.sqrt(t) * (1 + 0.3 * t)
     ref = Series("bie", t1, 5 - t1, np.zeros_like(t1), None, {0.0: f(t1)})
     test = Series("fem", t2, 5 - t2, np.zeros_like(t2), None, {0.0: f(t2)})
@@ -178,10 +201,13 @@ def test_region_metrics_of_an_annulus_agree_with_the_b_metrics():
     test = make("fem", 0.02, scale=1.01, b_window=(0.6, 1.2), shift=0.02)
     m = compare(ref, test, {})["metrics"]
     g, ir = m["regions"], m["inner_radius"]
-    assert g["edges"]["edge 1 (inner edge of interval 1)"]["max_abs"] == pytest.approx(ir["max_abs"])
+    assert g["edges"]["edge 1 (inner edge of interval 1)"]["max_abs"] == pytest.approx(
+        ir["max_abs"]
+    )
     assert [e[1] for e in g["events_ref"]] == ["centre-opens", "centre-closes"]
-    assert [(p["t_ref"], p["t_test"]) for p in g["event_pairs"]] == \
-        [(pytest.approx(p["t_ref"]), pytest.approx(p["t_test"])) for p in ir["event_pairs"]]
+    assert [(p["t_ref"], p["t_test"]) for p in g["event_pairs"]] == [
+        (pytest.approx(p["t_ref"]), pytest.approx(p["t_test"])) for p in ir["event_pairs"]
+    ]
     assert g["event_max_steps"] == pytest.approx(1.0) and ir["timing_ok"]
     # the outer edge is a: 1% of 5 - 1.7 t, largest at t = 0
     assert g["edges"]["edge 2 (outer edge of interval 1)"]["max_abs"] == pytest.approx(0.05)
@@ -189,8 +215,10 @@ def test_region_metrics_of_an_annulus_agree_with_the_b_metrics():
 
 
 def test_zero_tolerance_failure_has_a_note_not_a_ratio():
-    v = verdict({"regions": {"count_mismatch": 3, "where": {"count_mismatch": "first at t = 1"}}},
-                {"region_count": 0})
+    v = verdict(
+        {"regions": {"count_mismatch": 3, "where": {"count_mismatch": "first at t = 1"}}},
+        {"region_count": 0},
+    )
     c = v["checks"]["region_count"]
     assert c["pass"] is False and c["excess"] is None
     assert c["note"] == "3 where at most 0 is allowed (first at t = 1)"

@@ -1,6 +1,7 @@
 """Progress bars on terminals that report no width (a pty without a size, COLUMNS unset):
 tqdm alone turns the reported 0 columns into an empty line per bar; the runner's bars use
 the shutil fallback (COLUMNS, else 80) and print the bar."""
+
 from __future__ import annotations
 
 import fcntl
@@ -29,14 +30,20 @@ def _in_pty(rows: int, cols: int, env: dict) -> str:
     """Run CHILD with stdin/stdout/stderr on a pty of the given size; its output."""
     master, slave = pty.openpty()
     fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", rows, cols, 0, 0))
-    proc = subprocess.Popen([sys.executable, "-c", CHILD], stdin=slave, stdout=slave,
-                            stderr=slave, env=env, close_fds=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-c", CHILD],
+        stdin=slave,
+        stdout=slave,
+        stderr=slave,
+        env=env,
+        close_fds=True,
+    )
     os.close(slave)
     chunks = []
     while True:
         try:
             data = os.read(master, 4096)
-        except OSError:          # EIO: the child closed its end
+        except OSError:  # EIO: the child closed its end
             break
         if not data:
             break
@@ -58,15 +65,15 @@ def test_bar_on_a_terminal_without_a_size(columns, width):
         env["COLUMNS"] = columns
     lines = _in_pty(0, 0, env)
     lines = _lines(lines)
-    assert lines[-1] == "done" and len(lines) == 3, lines    # two bars, no empty line
+    assert lines[-1] == "done" and len(lines) == 3, lines  # two bars, no empty line
     for label, line in zip(("bie:fast", "fem:L1"), lines):
         assert label in line and "100%" in line and "step=4 a=7.0000" in line, line
-        assert re.search(r"\|[\u2588#]{5,}\|", line), line   # the bar itself is drawn
-        assert width - 10 < len(line) <= width, (len(line), line)   # and fills the width
+        assert re.search(r"\|[\u2588#]{5,}\|", line), line  # the bar itself is drawn
+        assert width - 10 < len(line) <= width, (len(line), line)  # and fills the width
 
 
 def test_bar_follows_a_terminal_that_reports_its_size():
     env = {k: v for k, v in os.environ.items() if k not in ("COLUMNS", "LINES")}
     lines = _lines(_in_pty(30, 120, env))
     assert len(lines) == 3 and all(len(ln) <= 120 for ln in lines)
-    assert len(lines[0]) > 100                       # the bar fills the wide terminal
+    assert len(lines[0]) > 100  # the bar fills the wide terminal

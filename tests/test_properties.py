@@ -11,13 +11,15 @@
 
 Every run here is short and coarse (FE level 0, a few steps): a handful of examples each.
 """
+
 from __future__ import annotations
 
 import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import bie_solver
 import fem_reference as fr
@@ -32,22 +34,28 @@ FE_HERTZ_RADIUS_L0 = 0.01
 #: FE, level 0, max nodal pressure error of the isothermal contact per Hertz peak (2.3 %)
 FE_HERTZ_PRESSURE_L0 = 0.03
 
-materials = st.fixed_dictionaries({
-    "E": st.floats(50e9, 400e9),
-    "alpha": st.floats(5e-6, 3e-5),
-    "conductivity": st.floats(10.0, 400.0),
-    "diffusivity": st.floats(3e-6, 1.2e-4),
-    "friction": st.floats(0.05, 1.0),
-    "speed": st.floats(0.01, 10.0),
-    "radius": st.floats(0.01, 10.0),
-})
+materials = st.fixed_dictionaries(
+    {
+        "E": st.floats(50e9, 400e9),
+        "alpha": st.floats(5e-6, 3e-5),
+        "conductivity": st.floats(10.0, 400.0),
+        "diffusivity": st.floats(3e-6, 1.2e-4),
+        "friction": st.floats(0.05, 1.0),
+        "speed": st.floats(0.01, 10.0),
+        "radius": st.floats(0.01, 10.0),
+    }
+)
 
 
 def si_for(a0: float, nu: float = 0.3, **m) -> fr.Parameters:
     """SI parameters with dimensionless load ``a0`` (load from the scales of docs/formulation.md)."""
     mu = m["E"] / (2 * (1 + nu))
-    acr = math.pi * m["conductivity"] * (1 - nu) / (
-        BETA * m["alpha"] * mu * m["friction"] * m["speed"] * (1 + nu))
+    acr = (
+        math.pi
+        * m["conductivity"]
+        * (1 - nu)
+        / (BETA * m["alpha"] * mu * m["friction"] * m["speed"] * (1 + nu))
+    )
     load = 8 * mu * (a0 * acr) ** 3 / (3 * m["radius"] * (1 - nu))
     return fr.Parameters(nu=nu, load=load, **m)
 
@@ -55,12 +63,17 @@ def si_for(a0: float, nu: float = 0.3, **m) -> fr.Parameters:
 def fe_dimensionless(p: fr.Parameters, t_end=0.5, dt=0.05, level=0):
     ts = p.time_scale
     r = fr.solve(p, t_end=t_end * ts, level=level, dt=dt * ts, temperature_radii=[0.0])
-    return {"t": r.t / ts, "a": r.a / p.a_cr, "delta0": r.approach / p.hertz_approach,
-            "T0": r.temperature[0.0] / p.T0}
+    return {
+        "t": r.t / ts,
+        "a": r.a / p.a_cr,
+        "delta0": r.approach / p.hertz_approach,
+        "T0": r.temperature[0.0] / p.T0,
+    }
 
 
-STEEL = dict(E=210e9, alpha=12e-6, conductivity=50.0, diffusivity=1.4e-5, friction=0.3,
-             speed=0.1, radius=1.0)
+STEEL = dict(
+    E=210e9, alpha=12e-6, conductivity=50.0, diffusivity=1.4e-5, friction=0.3, speed=0.1, radius=1.0
+)
 _REF: dict = {}
 
 
@@ -102,7 +115,7 @@ def test_mapping_round_trips_a0(m, nu, a0):
     s = mapping.scales(kw)
     p = fr.Parameters(**kw)
     assert s["a0"] == pytest.approx(a0, rel=1e-11)
-    assert p.a0 == pytest.approx(a0, rel=1e-11)          # the FE's own scales agree
+    assert p.a0 == pytest.approx(a0, rel=1e-11)  # the FE's own scales agree
     assert s["a_cr"] == pytest.approx(p.a_cr, rel=1e-12)
     assert s["time_scale"] == pytest.approx(p.time_scale, rel=1e-12)
     assert s["T0"] == pytest.approx(p.T0, rel=1e-12)
@@ -112,14 +125,18 @@ def test_mapping_round_trips_a0(m, nu, a0):
     fake.t, fake.a, fake.b = t * p.time_scale, np.array([a0, 0.9 * a0, 0.8 * a0]) * p.a_cr, 0 * t
     fake.approach = np.array([1.0, 1.1, 1.3]) * p.hertz_approach
     fake.temperature = {0.0: np.array([0.0, 0.01, 0.02]) * p.T0}
-    fake.pressure = {0.5 * p.time_scale: (np.array([0.0, a0 * p.a_cr]),
-                                          np.array([2.0, 0.0]) * p.load / p.a_cr ** 2)}
+    fake.pressure = {
+        0.5 * p.time_scale: (
+            np.array([0.0, a0 * p.a_cr]),
+            np.array([2.0, 0.0]) * p.load / p.a_cr**2,
+        )
+    }
     d = mapping.fem_to_dimensionless(fake, p)
     np.testing.assert_allclose(d["t"], t, rtol=1e-12)
     np.testing.assert_allclose(d["a"], [a0, 0.9 * a0, 0.8 * a0], rtol=1e-12)
     np.testing.assert_allclose(d["delta0"], [1.0, 1.1, 1.3], rtol=1e-12)
     np.testing.assert_allclose(d["T_center"], [0.0, 0.01, 0.02], rtol=1e-12, atol=1e-15)
-    (tp, (rp, pp)), = d["pressure"].items()
+    ((tp, (rp, pp)),) = d["pressure"].items()
     assert tp == pytest.approx(0.5, rel=1e-12)
     np.testing.assert_allclose(rp, [0.0, a0], rtol=1e-12)
     np.testing.assert_allclose(pp, [2.0, 0.0], rtol=1e-12, atol=1e-15)
@@ -161,18 +178,19 @@ def test_doubling_load_bie_initial_radius(a0):
 
 # ------------------------------------------------------------------ zero friction: Hertz
 def hertz_pressure(a0, r):
-    return 3 / (2 * np.pi * a0 ** 2) * np.sqrt(np.clip(1 - (r / a0) ** 2, 0, None))
+    return 3 / (2 * np.pi * a0**2) * np.sqrt(np.clip(1 - (r / a0) ** 2, 0, None))
 
 
 @settings(max_examples=6, deadline=None)
 @given(a0=st.floats(0.3, 50.0), dt=st.sampled_from([0.01, 0.05, 0.2]))
 def test_bie_isothermal_is_hertz_at_every_step(a0, dt):
-    res = bie_solver.solve(a0=a0, t_end=4 * dt, dt=dt, thermal=False,
-                           pressure_times=(2 * dt, 4 * dt))
+    res = bie_solver.solve(
+        a0=a0, t_end=4 * dt, dt=dt, thermal=False, pressure_times=(2 * dt, 4 * dt)
+    )
     np.testing.assert_allclose(res.a, a0, rtol=1e-10)
     np.testing.assert_allclose(res.b, 0.0, atol=0)
     np.testing.assert_allclose(res.delta0, 1.0, rtol=1e-10)
-    p0 = 3 / (2 * np.pi * a0 ** 2)
+    p0 = 3 / (2 * np.pi * a0**2)
     for tp, (r, p) in res.pressure.items():
         # off the edge: round-off; at the edge sqrt(1 - r/a) turns a 1e-15 radius error
         # into 1e-8 p0, so the edge point only has to be ~0
@@ -187,17 +205,24 @@ def test_fe_zero_friction_is_hertz_at_every_step(m, load):
     p = fr.Parameters(nu=0.3, load=load, **{**m, "friction": 0.0})
     # r_extra = 2: the radial resolution every heated run gets by default (model.R_EXTRA);
     # the isothermal default drops it, see the xfail below
-    res = fr.solve(p, t_end=1.0, level=0, dt=0.25, pressure_times=[0.5, 1.0],
-                   temperature_radii=[0.0], r_extra=2)
-    ah, p0 = p.hertz_radius, 3 * load / (2 * np.pi * p.hertz_radius ** 2)
+    res = fr.solve(
+        p,
+        t_end=1.0,
+        level=0,
+        dt=0.25,
+        pressure_times=[0.5, 1.0],
+        temperature_radii=[0.0],
+        r_extra=2,
+    )
+    ah, p0 = p.hertz_radius, 3 * load / (2 * np.pi * p.hertz_radius**2)
     assert len(res.t) == 5
-    np.testing.assert_allclose(res.a, res.a[0], rtol=1e-12)          # nothing moves
+    np.testing.assert_allclose(res.a, res.a[0], rtol=1e-12)  # nothing moves
     np.testing.assert_allclose(res.approach, res.approach[0], rtol=1e-12)
     np.testing.assert_allclose(res.temperature[0.0], 0.0, atol=0)
     np.testing.assert_allclose(res.force, load, rtol=1e-10)
     assert res.a[0] / ah == pytest.approx(1, abs=FE_HERTZ_RADIUS_L0)
     for tp, (r, pr) in res.pressure.items():
-        err = np.max(np.abs(pr - load * hertz_pressure(ah, r)))     # unit load -> P
+        err = np.max(np.abs(pr - load * hertz_pressure(ah, r)))  # unit load -> P
         assert err < FE_HERTZ_PRESSURE_L0 * p0, f"t = {tp}: {err / p0:.3g} p0"
 
 

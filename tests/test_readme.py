@@ -1,4 +1,5 @@
 """The README's Python examples run as written (in a scratch folder: they write vtk/)."""
+
 from __future__ import annotations
 
 import re
@@ -25,6 +26,6 @@ def test_readme_python_block_runs(index, tmp_path, monkeypatch):
     code = python_blocks(README.read_text(encoding="utf-8"))[index]
     compiled = compile(code, f"README.md python block {index + 1}", "exec")
     exec(compiled, {"__name__": "readme"})  # noqa: S102 - running the README is the test
-    if "write_vtk(" in code:            # the example's VTK series is there and complete
+    if "write_vtk(" in code:  # the example's VTK series is there and complete
         pvd = tmp_path / "vtk" / "fields.pvd"
         assert pvd.is_file() and len(list(pvd.parent.glob("fields_*.vtu"))) == 2

@@ -5,6 +5,7 @@ a separated ring from t = 5.3, the inner disk lost at t = 6.7 (an annulus), a di
 from t = 11. Their differences are put in by construction, so every expected number below
 is known without the code under test.
 """
+
 from __future__ import annotations
 
 import json
@@ -31,8 +32,7 @@ T_RING, T_ANNULUS, T_DISK = 5.3, 6.7, 11.0
 TIGHT = {"region_count": 0, "edge_abs": 1e-12, "event_time_steps": 1.0}
 
 
-def story(label, dt, t_end=12.0, shift=0.0, d_a=0.0, d_gap=(0.0, 0.0), d_b=0.0,
-          extra=None):
+def story(label, dt, t_end=12.0, shift=0.0, d_a=0.0, d_gap=(0.0, 0.0), d_b=0.0, extra=None):
     """Series with the a0 = 15 topology; switch times moved by ``shift`` (the events are
     timed inside the step, as the FE times them; the region switches at the next level),
     edges offset by the given constants [a_cr]; ``extra = (t0, t1)`` adds an outer ring
@@ -52,12 +52,22 @@ def story(label, dt, t_end=12.0, shift=0.0, d_a=0.0, d_gap=(0.0, 0.0), d_b=0.0,
         if extra and extra[0] <= ti < extra[1]:
             reg = reg + ((ai + 1.0, ai + 1.5),)
         regions.append(reg)
-    events = [(T_RING + shift, "ring-separates", 2.95), (T_ANNULUS + shift, "centre-opens", 0.0),
-              (T_ANNULUS + shift, "interval-vanishes", 1.3), (T_DISK + shift, "centre-closes", 0.0)]
+    events = [
+        (T_RING + shift, "ring-separates", 2.95),
+        (T_ANNULUS + shift, "centre-opens", 0.0),
+        (T_ANNULUS + shift, "interval-vanishes", 1.3),
+        (T_DISK + shift, "centre-closes", 0.0),
+    ]
     if extra:
         events += [(extra[0], "contact-appears", 9.0), (extra[1], "interval-vanishes", 9.0)]
-    return Series(label, t, a, np.array([r[0][0] for r in regions]), regions=regions,
-                  stats={"events": sorted(events)})
+    return Series(
+        label,
+        t,
+        a,
+        np.array([r[0][0] for r in regions]),
+        regions=regions,
+        stats={"events": sorted(events)},
+    )
 
 
 def test_identical_regions_pass_and_are_judged():
@@ -168,14 +178,18 @@ def test_events_of_one_step_are_compared_by_kind_not_listing_order():
     """One solver lists a step's two events by name, the other by time inside the step."""
     ref, test = story("bie", 0.05), story("fem", 0.05)
     i = [k for _, k, _ in ref.events].index("centre-opens")
-    ref.events[i:i + 2] = [(T_ANNULUS + 0.01, "interval-vanishes", 1.3),
-                           (T_ANNULUS + 0.02, "centre-opens", 0.0)]
+    ref.events[i : i + 2] = [
+        (T_ANNULUS + 0.01, "interval-vanishes", 1.3),
+        (T_ANNULUS + 0.02, "centre-opens", 0.0),
+    ]
     g = compare(ref, test, {})["metrics"]["regions"]
     assert g["sequence_ok"], (g["events_ref"], g["events_test"])
     assert g["event_max_steps"] == pytest.approx(0.4, rel=1e-6)
     # a step apart they are two steps' events: the listing order then counts
-    ref.events[i:i + 2] = [(T_ANNULUS - 0.1, "interval-vanishes", 1.3),
-                           (T_ANNULUS, "centre-opens", 0.0)]
+    ref.events[i : i + 2] = [
+        (T_ANNULUS - 0.1, "interval-vanishes", 1.3),
+        (T_ANNULUS, "centre-opens", 0.0),
+    ]
     assert not compare(ref, test, {})["metrics"]["regions"]["sequence_ok"]
 
 
@@ -186,10 +200,12 @@ def test_transition_kinds():
     assert transition(disk, ((0.4, 5.0),)) == [("centre-opens", 0.0)]
     assert transition(((0.4, 5.0),), disk) == [("centre-closes", 0.0)]
     # a central disk lost beside the outer ring: both conditions hold
-    assert transition(ring, ((3.2, 4.9),)) == [("centre-opens", 0.0),
-                                               ("interval-vanishes", pytest.approx(1.3))]
+    assert transition(ring, ((3.2, 4.9),)) == [
+        ("centre-opens", 0.0),
+        ("interval-vanishes", pytest.approx(1.3)),
+    ]
     assert transition(disk, ((0.0, 5.0), (6.0, 6.5))) == [("contact-appears", pytest.approx(6.25))]
-    assert transition(((0.0, 1.0),), ((0.0, 1.1),)) == []       # moved only
+    assert transition(((0.0, 1.0),), ((0.0, 1.1),)) == []  # moved only
 
 
 def test_fallback_regions_from_a_and_b():
@@ -213,8 +229,16 @@ def test_present_regions_are_used_not_rederived():
     """A result with regions keeps them even where a and b alone would say a disk."""
     t = np.array([0.0, 0.1])
     regs = [((0.0, 5.0),), ((0.0, 2.0), (3.0, 4.9))]
-    s = Series.from_result("new", {"t": t, "a": [5.0, 4.9], "b": [0.0, 0.0], "regions": regs,
-                                   "stats": {"events": [[0.05, "ring-separates", 2.5]]}})
+    s = Series.from_result(
+        "new",
+        {
+            "t": t,
+            "a": [5.0, 4.9],
+            "b": [0.0, 0.0],
+            "regions": regs,
+            "stats": {"events": [[0.05, "ring-separates", 2.5]]},
+        },
+    )
     assert s.regions == regs and s.provenance == {"regions": "solver", "events": "solver"}
     assert s.events == [(0.05, "ring-separates", 2.5)]
 
@@ -229,12 +253,14 @@ def test_bad_regions_and_events_are_named_errors():
         Series("x", t, np.ones(2), stats={"events": [(0.05, "splits", 1.0)]})
     with pytest.raises(ValueError, match=r"r_in < r_out"):
         check_region([(1.0, 0.5)], "level 3")
-    assert check_region([(0, 0)], "axis") == ((0.0, 0.0),)   # a lone axis point
+    assert check_region([(0, 0)], "axis") == ((0.0, 0.0),)  # a lone axis point
 
 
 def test_json_round_trip_keeps_regions_events_and_provenance():
-    for s in (story("bie", 0.1), Series("old", np.linspace(0, 1, 5), np.linspace(5, 4, 5),
-                                        np.array([0, 0, .2, .3, 0.0]))):
+    for s in (
+        story("bie", 0.1),
+        Series("old", np.linspace(0, 1, 5), np.linspace(5, 4, 5), np.array([0, 0, 0.2, 0.3, 0.0])),
+    ):
         d = json.loads(json.dumps(s.to_json()))
         assert d["regions"][0] == [[r_in, r_out] for r_in, r_out in s.regions[0]]
         back = Series.from_result(s.label, d)
@@ -247,23 +273,29 @@ def test_regions_on_grid_interpolate_only_within_one_topology():
     regs = [((0.0, 4.0),), ((0.0, 2.0),), ((0.0, 1.0), (1.5, 1.8))]
     g = regions_on_grid(np.array([0.5, 1.0, 1.4, 1.6]), t, regs)
     assert g[0] == ((0.0, 3.0),) and g[1] == regs[1]
-    assert g[2] == regs[1] and g[3] == regs[2]          # nearest level across the change
+    assert g[2] == regs[1] and g[3] == regs[2]  # nearest level across the change
 
 
 def test_mapping_scales_regions_and_events():
     si = mapping.parameters_for_a0(15.0)
     sc = mapping.scales(si)
     acr, ts = sc["a_cr"], sc["time_scale"]
-    res = SimpleNamespace(t=np.array([0.0, ts]), a=np.array([5, 4.9]) * acr, b=np.zeros(2),
-                          approach=np.ones(2) * sc["delta_hertz"], temperature={}, pressure={},
-                          regions=[((0.0, 5 * acr),), ((0.0, 2 * acr), (3 * acr, 4.9 * acr))],
-                          stats={"events": [(0.5 * ts, "ring-separates", 2.5 * acr)]})
+    res = SimpleNamespace(
+        t=np.array([0.0, ts]),
+        a=np.array([5, 4.9]) * acr,
+        b=np.zeros(2),
+        approach=np.ones(2) * sc["delta_hertz"],
+        temperature={},
+        pressure={},
+        regions=[((0.0, 5 * acr),), ((0.0, 2 * acr), (3 * acr, 4.9 * acr))],
+        stats={"events": [(0.5 * ts, "ring-separates", 2.5 * acr)]},
+    )
     d = mapping.fem_to_dimensionless(res, si)
     assert d["regions"][1] == (pytest.approx((0.0, 2.0)), pytest.approx((3.0, 4.9)))
     t_e, kind, r_e = d["events"][0]
     assert (t_e, kind, r_e) == (pytest.approx(0.5), "ring-separates", pytest.approx(2.5))
     del res.regions, res.stats
-    assert "regions" not in mapping.fem_to_dimensionless(res, si)   # fallback applies
+    assert "regions" not in mapping.fem_to_dimensionless(res, si)  # fallback applies
 
 
 def test_runner_keeps_fe_regions_and_events_dimensionless(tmp_path):
@@ -277,6 +309,7 @@ def test_runner_keeps_fe_regions_and_events_dimensionless(tmp_path):
             res.regions = [((0.0, float(a)),) for a in res.a]
             res.stats["events"] = [(0.5 * s["time_scale"], "centre-opens", 0.0)]
             return res
+
     out = run(tmp_path, WithRegions(fem_factor=1.0), scene())
     fem = out.results["series"]["fem"]
     assert fem["provenance"] == {"regions": "solver", "events": "solver"}
@@ -288,6 +321,7 @@ def test_runner_keeps_fe_regions_and_events_dimensionless(tmp_path):
 
 def run(tmp_path, fakes, sc):
     from comparison.runner import run_scene
+
     return run_scene(sc, tmp_path, quiet=True, backends=fakes.backends())
 
 
@@ -295,33 +329,49 @@ def test_contact_map_figure_is_written_and_not_blank(tmp_path):
     import matplotlib.image as mpimg
 
     from comparison.report.figures import contact_map_figure, make_figures
-    res = {"parameters": {"a0": 15.0, "t_end": 12.0},
-           "series": {"bie": story("bie", 0.05).to_json(),
-                      "fem": story("fem", 0.1, shift=0.03, d_a=0.05).to_json()}}
+
+    res = {
+        "parameters": {"a0": 15.0, "t_end": 12.0},
+        "series": {
+            "bie": story("bie", 0.05).to_json(),
+            "fem": story("fem", 0.1, shift=0.03, d_a=0.05).to_json(),
+        },
+    }
     p = contact_map_figure(res, tmp_path / "contact_map.png")
     img = mpimg.imread(p)
     assert p.stat().st_size > 10_000 and img.shape[0] > 300 and img.shape[1] > 600
     assert float(np.std(img[..., :3])) > 0.05
-    keys = [k for k, _, _ in make_figures({**res, "plan": {"pressure_times": []}},
-                                          tmp_path / "all")]
+    keys = [
+        k for k, _, _ in make_figures({**res, "plan": {"pressure_times": []}}, tmp_path / "all")
+    ]
     assert "contact_map" in keys
-    assert contact_map_figure({"parameters": res["parameters"], "series": {}},
-                              tmp_path / "none.png") is None
+    assert (
+        contact_map_figure({"parameters": res["parameters"], "series": {}}, tmp_path / "none.png")
+        is None
+    )
 
 
-@pytest.mark.parametrize("line, key", [
-    ("region_count = -1", "region_count"), ("region_count = 1.5", "region_count"),
-    ("region_count = 1000000000000", "region_count"), ('region_count = "0"', "region_count"),
-    ("edge_abs = 0.0", "edge_abs"), ("edge_abs = 11.0", "edge_abs"), ("edge_abs = nan", "edge_abs"),
-    ("event_time_steps = 0.0", "event_time_steps"), ("event_time_steps = 101.0", "event_time_steps"),
-    ("event_time_steps = true", "event_time_steps"),
-])
+@pytest.mark.parametrize(
+    "line, key",
+    [
+        ("region_count = -1", "region_count"),
+        ("region_count = 1.5", "region_count"),
+        ("region_count = 1000000000000", "region_count"),
+        ('region_count = "0"', "region_count"),
+        ("edge_abs = 0.0", "edge_abs"),
+        ("edge_abs = 11.0", "edge_abs"),
+        ("edge_abs = nan", "edge_abs"),
+        ("event_time_steps = 0.0", "event_time_steps"),
+        ("event_time_steps = 101.0", "event_time_steps"),
+        ("event_time_steps = true", "event_time_steps"),
+    ],
+)
 def test_validator_range_checks_region_tolerances(line, key):
     with pytest.raises(SceneError) as err:
         parse_scene(SCENE + line + "\n", "r.toml")
     msg = str(err.value)
     assert msg.startswith(f"r.toml: [tolerances].{key}: ") and "\n" not in msg
-    assert "[" in msg.split(": ", 2)[2] or "(" in msg.split(": ", 2)[2]   # the range is named
+    assert "[" in msg.split(": ", 2)[2] or "(" in msg.split(": ", 2)[2]  # the range is named
 
 
 def test_validator_accepts_region_tolerances():
@@ -355,12 +405,25 @@ def test_real_bie_annulus_against_itself_at_half_the_step():
     """The real fast scheme, a0 = 10 (an annulus for t ~ 3.7-4.5) at dt = 0.04 and 0.02:
     one topology story in both, events within a step, edges within the dt error."""
     import bie_solver
-    runs = [Series.from_result(lab, bie_solver.solve(a0=10.0, t_end=5.0, dt=dt))
-            for lab, dt in (("fine", 0.02), ("coarse", 0.04))]
+
+    runs = [
+        Series.from_result(lab, bie_solver.solve(a0=10.0, t_end=5.0, dt=dt))
+        for lab, dt in (("fine", 0.02), ("coarse", 0.04))
+    ]
     out = compare(*runs, {"region_count": 0, "edge_abs": 0.05, "event_time_steps": 1.0})
     g = out["metrics"]["regions"]
-    print({k: g[k] for k in ("count_mismatch", "edge_max_abs", "edge_max_abs_away",
-                             "worst_edge", "event_pairs")})
+    print(
+        {
+            k: g[k]
+            for k in (
+                "count_mismatch",
+                "edge_max_abs",
+                "edge_max_abs_away",
+                "worst_edge",
+                "event_pairs",
+            )
+        }
+    )
     assert [e[1] for e in g["events_ref"]] == ["centre-opens", "centre-closes"]
     assert out["verdict"]["overall"] == "pass", out["verdict"]
     # measured: 0.028 at the first level after the opening (b grows like sqrt(t - t_e) and

@@ -2,6 +2,7 @@
 
 Rendered twice: with the fake solvers of ``test_runner`` and with the real solvers.
 """
+
 from __future__ import annotations
 
 import base64
@@ -33,6 +34,7 @@ def test_report_files_and_figures(quick_run):
     keys = {f["key"] for f in res["report"]["figures"]}
     assert {"radius", "pressure", "temperature", "radius_error", "contact_map"} <= keys
     import matplotlib.image as mpimg
+
     for f in res["report"]["figures"]:
         img = mpimg.imread(out / f["file"])
         assert img.shape[0] > 200 and img.shape[1] > 300
@@ -79,12 +81,12 @@ def test_report_numbers_match_results_json(quick_run, name):
     missing = [n for n in _numbers(res) if n not in text]
     assert not missing, f"{name} lacks {missing}"
     assert res["verdict"]["overall"].upper() in text
-    assert "a0 - 1.7 t" in text                # the paper's law in our time unit is stated
-    assert f"T_ref| >= {T_TINY:g}" in text.replace("&gt;", ">")   # the T rule is stated
-    assert "edge 2 (outer edge of interval 1)" in text         # every edge has its row
-    assert "derived from a, b" in text or "regions solver" in text   # the regions' source
-    assert "Contact map" in text                               # the figure's caption
-    for c in res["claims"]:                    # every claim row is there
+    assert "a0 - 1.7 t" in text  # the paper's law in our time unit is stated
+    assert f"T_ref| >= {T_TINY:g}" in text.replace("&gt;", ">")  # the T rule is stated
+    assert "edge 2 (outer edge of interval 1)" in text  # every edge has its row
+    assert "derived from a, b" in text or "regions solver" in text  # the regions' source
+    assert "Contact map" in text  # the figure's caption
+    for c in res["claims"]:  # every claim row is there
         assert html.escape(c["claim"]) in text if name.endswith("html") else c["claim"] in text
 
 
@@ -97,7 +99,7 @@ def test_markdown_links_resolve(quick_run):
 
 
 def test_failed_check_is_named_with_its_excess(tmp_path):
-    fk = FakeSolvers(fem_factor=1.08)          # quick tolerates 5% in a(t)
+    fk = FakeSolvers(fem_factor=1.08)  # quick tolerates 5% in a(t)
     out = run_scene(resolve_scene("quick"), tmp_path, quiet=True, backends=fk.backends())
     assert out.exit_code == 1
     c = out.results["verdict"]["checks"]["radius_rel"]

@@ -1,4 +1,5 @@
 """`crosscheck run A B ...` runs scenes in parallel through the executor interface."""
+
 import json
 
 from comparison.cli import main
@@ -53,8 +54,11 @@ def test_failed_scene_in_a_parallel_run_is_exit_3(tmp_path, capsys):
     bad = tmp_path / "par-c.toml"
     # rings = 3 passes validation; the fast scheme then detects interpenetration at
     # t = 0.35 and stops with a SolverError (never a wrong result)
-    bad.write_text(SCENE.format(name="par-c", a0=5.0).replace("rings = 8", "rings = 3")
-                   .replace("t_end = 0.2", "t_end = 1.0"))
+    bad.write_text(
+        SCENE.format(name="par-c", a0=5.0)
+        .replace("rings = 8", "rings = 3")
+        .replace("t_end = 0.2", "t_end = 1.0")
+    )
     code = main(["run", *paths, str(bad), "--out", str(tmp_path / "o"), "--jobs", "2", "--quiet"])
     out = capsys.readouterr().out
     assert code == 3
@@ -66,8 +70,10 @@ def test_failed_scene_in_a_parallel_run_is_exit_3(tmp_path, capsys):
 
 def test_dask_local_cluster_runs_scenes(tmp_path, capsys):
     import pytest
+
     pytest.importorskip("distributed")
     paths = _scenes(tmp_path)
-    assert main(["run", *paths, "--out", str(tmp_path / "dask"), "--dask-local", "1",
-                 "--quiet"]) == 0
+    assert (
+        main(["run", *paths, "--out", str(tmp_path / "dask"), "--dask-local", "1", "--quiet"]) == 0
+    )
     assert _radius(tmp_path / "dask", "par-b")[0] == 5.0

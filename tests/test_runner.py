@@ -4,6 +4,7 @@ Most tests use small fake solvers with the public result contracts (docs/index.m
 machinery is tested independently of the solvers' numerics; ``test_real_solvers_*`` use
 the real packages when they are there.
 """
+
 from __future__ import annotations
 
 import json
@@ -38,10 +39,17 @@ radius_rel = TOL
 """
 
 
-def scene(pt="[0.5, 1.0]", tr="[0.0]", vtk="false", report="false", tol="0.05", hs="true",
-          fem=True):
-    text = (SCENE.replace("PT", pt).replace("TR", tr).replace("VTK", vtk)
-            .replace("REPORT", report).replace("TOL", tol).replace("HS", hs))
+def scene(
+    pt="[0.5, 1.0]", tr="[0.0]", vtk="false", report="false", tol="0.05", hs="true", fem=True
+):
+    text = (
+        SCENE.replace("PT", pt)
+        .replace("TR", tr)
+        .replace("VTK", vtk)
+        .replace("REPORT", report)
+        .replace("TOL", tol)
+        .replace("HS", hs)
+    )
     if not fem:
         text = text.replace("fem = { level = 1, dt = 0.05 }", "")
     return parse_scene(text, "fake.toml")
@@ -63,36 +71,57 @@ class FakeSolvers:
         self.calls = []
 
     def bie(self, a0, t_end, method, dt, rings, pressure_times, temperature_radii, progress=None):
-        self.calls.append(("bie", dict(pressure_times=pressure_times,
-                                       temperature_radii=temperature_radii)))
+        self.calls.append(
+            ("bie", dict(pressure_times=pressure_times, temperature_radii=temperature_radii))
+        )
         t = np.linspace(0, t_end, 51)
         for i, ti in enumerate(t):
             if progress:
                 progress(i, ti, law(ti, a0))
         r = np.linspace(0, 5, 201)
         return SimpleNamespace(
-            t=t, a=law(t, a0), b=np.zeros_like(t), delta0=1 + 0.1 * t,
+            t=t,
+            a=law(t, a0),
+            b=np.zeros_like(t),
+            delta0=1 + 0.1 * t,
             temperature={x: 0.1 * t for x in temperature_radii},
             pressure={tp: (r, hertz(r, law(tp, a0))) for tp in pressure_times},
-            stats={"wall_s": 0.01, "steps": 50, "unknowns": 40, "radius_iterations": 100,
-                   "temperature_evaluations": 51 * len(temperature_radii),
-                   "snapshots": len(pressure_times)})
+            stats={
+                "wall_s": 0.01,
+                "steps": 50,
+                "unknowns": 40,
+                "radius_iterations": 100,
+                "temperature_evaluations": 51 * len(temperature_radii),
+                "snapshots": len(pressure_times),
+            },
+        )
 
     def hertz_shape(self, a0, t_end):
         self.calls.append(("hertz_shape", {}))
         t = np.linspace(0, t_end, 21)
-        return SimpleNamespace(t=t, a=law(t, a0), b=np.zeros_like(t), delta0=1 + t,
-                               stats={"steps": 20})
+        return SimpleNamespace(
+            t=t, a=law(t, a0), b=np.zeros_like(t), delta0=1 + t, stats={"steps": 20}
+        )
 
     def steady_radius(self, a0):
         self.calls.append(("steady_radius", {}))
         return 0.9927
 
-    def fem_solve(self, prm, t_end, level, dt, pressure_times, temperature_radii, fields_at,
-                  progress=None):
-        self.calls.append(("fem", dict(pressure_times=pressure_times,
-                                       temperature_radii=temperature_radii, fields_at=fields_at,
-                                       t_end=t_end, dt=dt)))
+    def fem_solve(
+        self, prm, t_end, level, dt, pressure_times, temperature_radii, fields_at, progress=None
+    ):
+        self.calls.append(
+            (
+                "fem",
+                dict(
+                    pressure_times=pressure_times,
+                    temperature_radii=temperature_radii,
+                    fields_at=fields_at,
+                    t_end=t_end,
+                    dt=dt,
+                ),
+            )
+        )
         if self.fail_fem:
             raise RuntimeError("FE blew up mid-way")
         s = mapping.scales(prm.__dict__)
@@ -101,27 +130,36 @@ class FakeSolvers:
         a = law(t / ts, prm.a0) * acr * self.fem_factor
         for i in range(1, len(t)):
             if progress:
-                progress(i, t[i], a[i])              # fem_reference: (step, t [s], a [m])
+                progress(i, t[i], a[i])  # fem_reference: (step, t [s], a [m])
         r = np.linspace(0, 5 * acr, 101)
         res = SimpleNamespace(
-            t=t, a=a, b=np.zeros_like(t), approach=(1 + 0.1 * t / ts) * s["delta_hertz"],
+            t=t,
+            a=a,
+            b=np.zeros_like(t),
+            approach=(1 + 0.1 * t / ts) * s["delta_hertz"],
             temperature={x: 0.1 * (t / ts) * s["T0"] for x in temperature_radii},
-            pressure={tp: (r, hertz(r / acr, law(tp / ts, prm.a0)) * s["pressure_scale"])
-                      for tp in pressure_times},
+            pressure={
+                tp: (r, hertz(r / acr, law(tp / ts, prm.a0)) * s["pressure_scale"])
+                for tp in pressure_times
+            },
             fields={tf: {} for tf in fields_at},
-            stats={"wall_s": 0.02, "steps": 20, "unknowns": 1234, "iterations": 44})
+            stats={"wall_s": 0.02, "steps": 20, "unknowns": 1234, "iterations": 44},
+        )
 
         def write_vtk(folder):
             folder.mkdir(parents=True, exist_ok=True)
             (folder / "fields.pvd").write_text("<VTKFile/>")
+
         res.write_vtk = write_vtk
         return res
 
     def render(self, res, t, folder, window=None):
         self.calls.append(("render", {"t": t, "window": window}))
         import matplotlib
+
         matplotlib.use("Agg", force=True)
         import matplotlib.pyplot as plt
+
         folder.mkdir(parents=True, exist_ok=True)
         out = []
         for name in ("T", "von_mises"):
@@ -134,10 +172,15 @@ class FakeSolvers:
 
     def backends(self):
         import fem_reference
-        return Backends(bie=self.bie, hertz_shape=self.hertz_shape,
-                        steady_radius=self.steady_radius,
-                        fem_parameters=fem_reference.Parameters, fem_solve=self.fem_solve,
-                        render=self.render)
+
+        return Backends(
+            bie=self.bie,
+            hertz_shape=self.hertz_shape,
+            steady_radius=self.steady_radius,
+            fem_parameters=fem_reference.Parameters,
+            fem_solve=self.fem_solve,
+            render=self.render,
+        )
 
     def called(self, name):
         return [kw for n, kw in self.calls if n == name]
@@ -213,8 +256,9 @@ def test_skip_fields_unless_vtk(tmp_path):
     assert fk.called("fem")[0]["fields_at"] == [] and "fields/vtk" in skipped(out.results)
     assert not (tmp_path / "a" / "vtk").exists() and fk.called("render") == []
     fk = FakeSolvers()
-    out = run_scene(scene(vtk="true", report="true"), tmp_path / "b", quiet=True,
-                    backends=fk.backends())
+    out = run_scene(
+        scene(vtk="true", report="true"), tmp_path / "b", quiet=True, backends=fk.backends()
+    )
     ts = mapping.scales(mapping.parameters_for_a0(5.0))["time_scale"]
     assert fk.called("fem")[0]["fields_at"] == pytest.approx([ts])
     assert (tmp_path / "b" / "vtk" / "fields.pvd").is_file()
@@ -248,12 +292,13 @@ def test_failed_run_leaves_no_results_json(tmp_path):
     assert (tmp_path / "results.json").is_file()
     with pytest.raises(RuntimeError, match="mid-way"):
         run_scene(scene(), tmp_path, quiet=True, backends=FakeSolvers(fail_fem=True).backends())
-    assert not (tmp_path / "results.json").exists()      # the stale one is gone too
+    assert not (tmp_path / "results.json").exists()  # the stale one is gone too
     assert not list(tmp_path.glob(".results.json.*"))
 
 
 def test_cli_exit_codes_and_output_folder(tmp_path, monkeypatch):
     from comparison import cli, runner
+
     fk = FakeSolvers(fem_factor=1.06)
     monkeypatch.setattr(runner.Backends, "real", classmethod(lambda cls: fk.backends()))
     good = tmp_path / "good.toml"
@@ -266,13 +311,14 @@ def test_cli_exit_codes_and_output_folder(tmp_path, monkeypatch):
     assert cli.main(["run", str(good), str(good), "--out", str(tmp_path / "o")]) == 2
     (tmp_path / "file").write_text("x")
     assert cli.main(["run", str(good), "--out", str(tmp_path / "file"), "--quiet"]) == 2
-    with pytest.raises(SystemExit) as ex:            # argparse: one line, status 2
+    with pytest.raises(SystemExit) as ex:  # argparse: one line, status 2
         cli.main(["run", str(good), "--bogus"])
     assert ex.value.code == 2
 
 
 def test_cli_default_is_quick_into_crosscheck_out(tmp_path, monkeypatch):
     from comparison import cli, runner
+
     fk = FakeSolvers(fem_factor=1.0)
     monkeypatch.setattr(runner.Backends, "real", classmethod(lambda cls: fk.backends()))
     monkeypatch.chdir(tmp_path)
@@ -299,12 +345,13 @@ class _Tty:
 
 def test_progress_shows_step_t_a_on_a_tty_and_is_quiet_otherwise(tmp_path, monkeypatch):
     import sys
+
     tty = _Tty()
     monkeypatch.setattr(sys, "stderr", tty)
     run_scene(scene(), tmp_path / "loud", quiet=False, backends=FakeSolvers().backends())
     text = "".join(tty.parts)
     assert "bie:fast" in text and "fem:L1" in text
-    assert "step=50 a=3.3000" in text            # last BIE step, a in a_cr
+    assert "step=50 a=3.3000" in text  # last BIE step, a in a_cr
     assert "step=20 a=3.3330" in text and "t=1.000/1.000" in text  # FE: dimensionless
     tty.parts.clear()
     run_scene(scene(), tmp_path / "quiet", quiet=True, backends=FakeSolvers().backends())
@@ -318,18 +365,22 @@ def test_real_bie_only_skips_fem_and_temperature(tmp_path):
     """The shipped bie-only scene with the real BIE: no FE, no T, only the asked snapshots."""
     import fem_reference
     from comparison.scenes import resolve_scene
+
     calls = []
     real = Backends.real()
 
     def no_fem(*a, **k):
         calls.append(1)
         raise AssertionError("FE must not run for bie-only")
+
     real.fem_solve = no_fem
     sc = resolve_scene("bie-only")
     out = run_scene(sc, tmp_path, quiet=True, backends=real)
     assert calls == [] and "fem" not in out.results["series"]
     assert out.results["series"]["bie"]["temperature"] == {}
-    assert sorted(map(float, out.results["series"]["bie"]["pressure"])) == list(sc.outputs.pressure_times)
+    assert sorted(map(float, out.results["series"]["bie"]["pressure"])) == list(
+        sc.outputs.pressure_times
+    )
     assert tuple(out.results["calls"]["bie"]["temperature_radii"]) == ()
     assert {"fem", "temperature", "comparison"} <= skipped(out.results)
     assert out.exit_code == 0 and out.results["verdict"]["overall"] == "no comparison"
@@ -337,8 +388,9 @@ def test_real_bie_only_skips_fem_and_temperature(tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["quick", "bie-only", "a0-2", "paper-a0-5", "a0-10",
-                                  "a0-15", "a0-20"])
+@pytest.mark.parametrize(
+    "name", ["quick", "bie-only", "a0-2", "paper-a0-5", "a0-10", "a0-15", "a0-20"]
+)
 def test_shipped_scene_runs_end_to_end(name, tmp_path):
     """Every shipped scene runs with the real solvers to a complete results.json.
 
@@ -346,17 +398,22 @@ def test_shipped_scene_runs_end_to_end(name, tmp_path):
     finding the report shows), except that the annulus of a0-10 must be seen by both.
     """
     from comparison.scenes import resolve_scene
+
     out = run_scene(resolve_scene(name), tmp_path, quiet=True)
     res = json.loads((tmp_path / "results.json").read_text())
-    print(name, res["verdict"]["overall"], {k: c["value"] for k, c in res["verdict"]["checks"].items()},
-          f"{res['timing']['total_wall_s']:.1f} s")
+    print(
+        name,
+        res["verdict"]["overall"],
+        {k: c["value"] for k, c in res["verdict"]["checks"].items()},
+        f"{res['timing']['total_wall_s']:.1f} s",
+    )
     assert res["complete"] and out.exit_code in (0, 1)
     assert (tmp_path / "report.html").is_file()
     if name == "a0-10":
         ir = res["metrics"]["inner_radius"]
         assert ir["b_max_ref"] > 0.5 and ir["b_max_test"] > 0.5
         assert ir["timing_ok"], ir["event_pairs"]
-    if name in ("a0-15", "a0-20"):          # the region scenes: every tolerance met
+    if name in ("a0-15", "a0-20"):  # the region scenes: every tolerance met
         assert out.exit_code == 0, res["verdict"]
         assert res["metrics"]["regions"]["count_mismatch"] == 0
 
@@ -366,6 +423,7 @@ def test_fem_scales_must_reproduce_the_scene_a0(tmp_path):
     import dataclasses
 
     import fem_reference
+
     fk = FakeSolvers(fem_factor=1.0)
     be = fk.backends()
 
@@ -376,6 +434,7 @@ def test_fem_scales_must_reproduce_the_scene_a0(tmp_path):
             setattr(ns, k, getattr(prm, k))
         ns.a0 = prm.a0 * (1 + 1e-6)
         return ns
+
     out = run_scene(scene(), tmp_path / "ok", quiet=True, backends=be)
     assert out.results["verdict"]["checks"]["a0_consistency"]["pass"] is True
     be.fem_parameters = shifted
@@ -386,22 +445,28 @@ def test_fem_scales_must_reproduce_the_scene_a0(tmp_path):
 
 
 def test_stale_outputs_of_an_earlier_run_are_removed(tmp_path):
-    run_scene(scene(report="true", vtk="true"), tmp_path, quiet=True,
-              backends=FakeSolvers().backends())
-    assert (tmp_path / "figures" / "radius.png").is_file() and (tmp_path / "vtk" / "fields.pvd").is_file()
+    run_scene(
+        scene(report="true", vtk="true"), tmp_path, quiet=True, backends=FakeSolvers().backends()
+    )
+    assert (tmp_path / "figures" / "radius.png").is_file() and (
+        tmp_path / "vtk" / "fields.pvd"
+    ).is_file()
     (tmp_path / "figures" / "mine.png").write_text("user file")
     run_scene(scene(report="false"), tmp_path, quiet=True, backends=FakeSolvers().backends())
     assert not (tmp_path / "figures" / "radius.png").exists()
-    assert not (tmp_path / "vtk" / "fields.pvd").exists() and not (tmp_path / "report.html").exists()
-    assert (tmp_path / "figures" / "mine.png").is_file()          # not ours: left alone
+    assert (
+        not (tmp_path / "vtk" / "fields.pvd").exists() and not (tmp_path / "report.html").exists()
+    )
+    assert (tmp_path / "figures" / "mine.png").is_file()  # not ours: left alone
 
 
 def test_radius_output_off_skips_radius_metrics(tmp_path):
-    sc = parse_scene(scene().text.replace("pressure_times =", "radius = false\npressure_times ="),
-                     "fake.toml")
+    sc = parse_scene(
+        scene().text.replace("pressure_times =", "radius = false\npressure_times ="), "fake.toml"
+    )
     out = run_scene(sc, tmp_path, quiet=True, backends=FakeSolvers(fem_factor=1.5).backends())
     assert "radius" not in out.results["metrics"] and "radius metrics" in skipped(out.results)
-    assert out.results["verdict"]["checks"]["radius_rel"]["pass"] is None   # not measured
+    assert out.results["verdict"]["checks"]["radius_rel"]["pass"] is None  # not measured
 
 
 def test_progress_shows_the_fe_step_in_dimensionless_units(monkeypatch):
@@ -410,6 +475,7 @@ def test_progress_shows_the_fe_step_in_dimensionless_units(monkeypatch):
 
     from comparison.adapters import run_fem
     from comparison.runner import progress_bar
+
     tty = _Tty()
     monkeypatch.setattr(sys, "stderr", tty)
     sc = mapping.scales(mapping.parameters_for_a0(5.0))
@@ -417,6 +483,7 @@ def test_progress_shows_the_fe_step_in_dimensionless_units(monkeypatch):
     def solve(prm, progress, **kw):
         progress(10, 0.5 * sc["time_scale"], 2.5 * sc["a_cr"])
         raise RuntimeError("stop after one report")
+
     cb, close = progress_bar("fem:L1", 1.0, quiet=False)
     with pytest.raises(RuntimeError, match="stop"):
         run_fem(1.0, a0=5.0, level=1, progress=cb, solve=solve)

@@ -1,4 +1,5 @@
 """Scene parsing: validated dataclasses, one-line errors naming file and key."""
+
 from __future__ import annotations
 
 import math
@@ -6,8 +7,7 @@ import math
 import pytest
 
 from comparison.errors import SceneError
-from comparison.scenes import (a0_from_si, load_scene, parse_scene, resolve_scene,
-                               shipped_scenes)
+from comparison.scenes import a0_from_si, load_scene, parse_scene, resolve_scene, shipped_scenes
 
 BASE = """
 [scene]
@@ -35,36 +35,43 @@ def test_base_scene_parses_into_dataclasses():
     assert sc.t_end == 2.0
     assert sc.solvers.bie.method == "fast" and sc.solvers.bie.rings == 30
     assert sc.solvers.fem.level == 1 and sc.solvers.fem.dt == 0.05
-    assert sc.outputs.pressure_times == (0.5, 1.0)     # sorted
+    assert sc.outputs.pressure_times == (0.5, 1.0)  # sorted
     assert sc.outputs.report is True and sc.outputs.vtk is False
     assert sc.tolerances.get("radius_rel") == 0.02 and sc.tolerances.get("pressure_rel_l2") is None
     echo = sc.to_dict()
     assert echo["physics"]["a0"] == 5.0 and echo["tolerances"] == {"radius_rel": 0.02}
 
 
-@pytest.mark.parametrize("old, new, key", [
-    ("a0 = 5.0", "a0 = 5.0\nfoo = 1", "[physics].foo"),
-    ("a0 = 5.0", "a0 = nan", "[physics].a0"),
-    ("a0 = 5.0", "a0 = inf", "[physics].a0"),
-    ("a0 = 5.0", "a0 = -1.0", "[physics].a0"),
-    ("a0 = 5.0", 'a0 = "5"', "[physics].a0"),
-    ("a0 = 5.0", "a0 = true", "[physics].a0"),
-    ("t_end = 2.0", "t_end = 0", "[time].t_end"),
-    ('method = "fast"', 'method = "slow"', "[solvers.bie].method"),
-    ("rings = 30", "rings = 1", "[solvers.bie].rings"),
-    ("rings = 30", "rings = 30.5", "[solvers.bie].rings"),
-    ("level = 1", "level = -1", "[solvers.fem].level"),
-    ("level = 1, dt = 0.05", "level = 1, dt = 5.0", "[solvers.fem].dt"),
-    ("hertz_shape = true", "hertz_shape = 1", "[solvers].hertz_shape"),
-    ("[1.0, 0.5]", "[1.0, 3.0]", "[outputs].pressure_times[1]"),
-    ("[1.0, 0.5]", "[1.0, 1.0]", "[outputs].pressure_times"),
-    ("[1.0, 0.5]", "1.0", "[outputs].pressure_times"),
-    ("temperature_radii = [0.0]", "temperature_radii = [-0.1]", "[outputs].temperature_radii[0]"),
-    ("radius_rel = 0.02", "radius_rel = 0.0", "[tolerances].radius_rel"),
-    ("radius_rel = 0.02", "radius_tol = 0.02", "[tolerances].radius_tol"),
-    ("[tolerances]", "[tolerance]", "[top level].tolerance"),
-    ("temperature_radii = [0.0]", "temperature_radii = [0.0]\nvtk = 1", "[outputs].vtk"),
-])
+@pytest.mark.parametrize(
+    "old, new, key",
+    [
+        ("a0 = 5.0", "a0 = 5.0\nfoo = 1", "[physics].foo"),
+        ("a0 = 5.0", "a0 = nan", "[physics].a0"),
+        ("a0 = 5.0", "a0 = inf", "[physics].a0"),
+        ("a0 = 5.0", "a0 = -1.0", "[physics].a0"),
+        ("a0 = 5.0", 'a0 = "5"', "[physics].a0"),
+        ("a0 = 5.0", "a0 = true", "[physics].a0"),
+        ("t_end = 2.0", "t_end = 0", "[time].t_end"),
+        ('method = "fast"', 'method = "slow"', "[solvers.bie].method"),
+        ("rings = 30", "rings = 1", "[solvers.bie].rings"),
+        ("rings = 30", "rings = 30.5", "[solvers.bie].rings"),
+        ("level = 1", "level = -1", "[solvers.fem].level"),
+        ("level = 1, dt = 0.05", "level = 1, dt = 5.0", "[solvers.fem].dt"),
+        ("hertz_shape = true", "hertz_shape = 1", "[solvers].hertz_shape"),
+        ("[1.0, 0.5]", "[1.0, 3.0]", "[outputs].pressure_times[1]"),
+        ("[1.0, 0.5]", "[1.0, 1.0]", "[outputs].pressure_times"),
+        ("[1.0, 0.5]", "1.0", "[outputs].pressure_times"),
+        (
+            "temperature_radii = [0.0]",
+            "temperature_radii = [-0.1]",
+            "[outputs].temperature_radii[0]",
+        ),
+        ("radius_rel = 0.02", "radius_rel = 0.0", "[tolerances].radius_rel"),
+        ("radius_rel = 0.02", "radius_tol = 0.02", "[tolerances].radius_tol"),
+        ("[tolerances]", "[tolerance]", "[top level].tolerance"),
+        ("temperature_radii = [0.0]", "temperature_radii = [0.0]\nvtk = 1", "[outputs].vtk"),
+    ],
+)
 def test_bad_values_name_file_and_key_in_one_line(old, new, key):
     text = BASE.replace(old, new, 1)
     assert text != BASE
@@ -82,13 +89,19 @@ def test_invalid_toml_and_missing_sections():
     with pytest.raises(SceneError, match=r"\[physics\]: missing"):
         parse_scene(BASE.replace("[physics]\na0 = 5.0", ""), "x.toml")
     with pytest.raises(SceneError, match=r"no solver requested"):
-        parse_scene(BASE.replace("bie = { method = \"fast\", dt = 0.05, rings = 30 }", "")
-                    .replace("fem = { level = 1, dt = 0.05 }", "")
-                    .replace("hertz_shape = true", ""), "x.toml")
+        parse_scene(
+            BASE.replace('bie = { method = "fast", dt = 0.05, rings = 30 }', "")
+            .replace("fem = { level = 1, dt = 0.05 }", "")
+            .replace("hertz_shape = true", ""),
+            "x.toml",
+        )
     with pytest.raises(SceneError, match=r"\[outputs\]\.vtk: needs the FE solver"):
-        parse_scene(BASE.replace("fem = { level = 1, dt = 0.05 }", "")
-                    .replace("temperature_radii = [0.0]", "temperature_radii = [0.0]\nvtk = true"),
-                    "x.toml")
+        parse_scene(
+            BASE.replace("fem = { level = 1, dt = 0.05 }", "").replace(
+                "temperature_radii = [0.0]", "temperature_radii = [0.0]\nvtk = true"
+            ),
+            "x.toml",
+        )
 
 
 SI = """
@@ -115,8 +128,17 @@ def test_si_physics_gives_a0_and_parameters():
     s1 = parse_scene(SI.replace("SPEED", "1.0"), "si.toml")
     s2 = parse_scene(SI.replace("SPEED", "2.0"), "si.toml")
     assert s2.physics.a0 == pytest.approx(2 * s1.physics.a0, rel=1e-12)
-    assert set(s1.physics.si) == {"E", "nu", "alpha", "conductivity", "diffusivity",
-                                  "friction", "speed", "load", "radius"}
+    assert set(s1.physics.si) == {
+        "E",
+        "nu",
+        "alpha",
+        "conductivity",
+        "diffusivity",
+        "friction",
+        "speed",
+        "load",
+        "radius",
+    }
     # independent evaluation of the scales of docs/formulation.md
     mu = 2.1e11 / 2.6
     a_h = (3 * 1000 * 0.1 * 0.7 / (8 * mu)) ** (1 / 3)
@@ -154,25 +176,44 @@ def test_resolve_path_and_unknown_name(tmp_path):
         resolve_scene(str(tmp_path / "absent.toml"))
 
 
-from hypothesis import given, settings, strategies as st  # noqa: E402
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st
 
-_VALUES = st.one_of(st.none(), st.booleans(), st.integers(-10**6, 10**6),
-                    st.floats(allow_nan=True, allow_infinity=True), st.text(max_size=5),
-                    st.lists(st.floats(allow_nan=True), max_size=3))
-_KEYS = ["a0 = 5.0", "t_end = 2.0", 'method = "fast"', "dt = 0.05, rings", "rings = 30",
-         "level = 1", "hertz_shape = true", "pressure_times = [1.0, 0.5]",
-         "temperature_radii = [0.0]", "radius_rel = 0.02"]
+_VALUES = st.one_of(
+    st.none(),
+    st.booleans(),
+    st.integers(-(10**6), 10**6),
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.text(max_size=5),
+    st.lists(st.floats(allow_nan=True), max_size=3),
+)
+_KEYS = [
+    "a0 = 5.0",
+    "t_end = 2.0",
+    'method = "fast"',
+    "dt = 0.05, rings",
+    "rings = 30",
+    "level = 1",
+    "hertz_shape = true",
+    "pressure_times = [1.0, 0.5]",
+    "temperature_radii = [0.0]",
+    "radius_rel = 0.02",
+]
 
 
 def _toml(v) -> str:
     import json as _json
+
     if v is None:
         return '""'
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, float):
-        return "nan" if v != v else ("inf" if v == float("inf") else
-                                     "-inf" if v == float("-inf") else repr(v))
+        return (
+            "nan"
+            if v != v
+            else ("inf" if v == float("inf") else "-inf" if v == float("-inf") else repr(v))
+        )
     if isinstance(v, list):
         return "[" + ", ".join(_toml(x) for x in v) + "]"
     if isinstance(v, str):
@@ -199,9 +240,10 @@ def test_tolerance_keys_are_the_checks_the_verdict_judges():
     """One registry: the scene format accepts exactly the tolerances of metrics.CHECKS."""
     from comparison.metrics import CHECKS
     from comparison.scenes import SCHEMA, TOLERANCE_KEYS
+
     assert list(TOLERANCE_KEYS) == list(CHECKS)
     assert [k.name for k in SCHEMA if k.section == "tolerances"] == list(CHECKS)
-    assert all(TOLERANCE_KEYS[k] for k in CHECKS)            # each one documented
+    assert all(TOLERANCE_KEYS[k] for k in CHECKS)  # each one documented
 
 
 def test_beta_and_the_scale_formulas_have_one_definition_in_comparison():
@@ -210,9 +252,13 @@ def test_beta_and_the_scale_formulas_have_one_definition_in_comparison():
     from pathlib import Path
 
     from comparison import mapping
+
     root = Path(mapping.__file__).parent
-    holders = sorted(str(p.relative_to(root)) for p in root.rglob("*.py")
-                     if "1.566" in p.read_text(encoding="utf-8"))
+    holders = sorted(
+        str(p.relative_to(root))
+        for p in root.rglob("*.py")
+        if "1.566" in p.read_text(encoding="utf-8")
+    )
     assert holders == ["mapping.py"], holders
     si = mapping.parameters_for_a0(7.0, speed=0.3, radius=0.2)
     assert a0_from_si(**si) == mapping.scales(si)["a0"]

@@ -13,6 +13,7 @@ Stated tolerances (per step, every step of a run):
 
 Long runs (slow): ``a(t_end)`` within 0.5 % of ``bie_solver.steady_radius(a0)``.
 """
+
 from __future__ import annotations
 
 import itertools
@@ -37,7 +38,9 @@ def check_every_step(res, a0):
     assert res.t.shape == res.a.shape == res.b.shape == res.delta0.shape == (n,)
     for name in ("t", "a", "b", "delta0"):
         v = getattr(res, name)
-        assert np.all(np.isfinite(v)), f"{name} not finite at steps {np.flatnonzero(~np.isfinite(v))}"
+        assert np.all(np.isfinite(v)), (
+            f"{name} not finite at steps {np.flatnonzero(~np.isfinite(v))}"
+        )
     for r, T in res.temperature.items():
         assert T.shape == (n,) and np.all(np.isfinite(T)), f"T({r}) not finite"
         assert np.all(T >= -1e-12), f"T({r}) < 0: {T.min():.3g}"
@@ -48,11 +51,12 @@ def check_every_step(res, a0):
     gm = np.asarray(s["per_step_min_gap"])
     assert eq.shape == pm.shape == gm.shape == (n,), "per-step diagnostics missing steps"
     assert eq.max() <= EQ_TOL, f"load equilibrium {eq.max():.3g} at step {eq.argmax()}"
-    pscale = 3 / (2 * math.pi * res.a ** 2)
+    pscale = 3 / (2 * math.pi * res.a**2)
     assert np.all(pm >= -P_TOL * pscale), f"p < 0 at step {np.argmin(pm / pscale)}"
     hz = 3 / (8 * a0)
-    assert gm.min() >= -GAP_TOL * hz, \
+    assert gm.min() >= -GAP_TOL * hz, (
         f"gap {gm.min() / hz:.3g} x Hertz approach at step {gm.argmin()} (t = {res.t[gm.argmin()]:.3g})"
+    )
     return {"eq": eq.max(), "pmin": float(np.min(pm / pscale)), "gap": gm.min() / hz}
 
 
@@ -67,31 +71,37 @@ def snapshot_load(r, p, M):
     w = np.sqrt(1 - (r[inside] / a) ** 2)
     y = p[inside] * w
     deg = 2 * (M - 1)
-    leg = np.polynomial.legendre.Legendre.fit(np.concatenate([-w, w]), np.concatenate([y, y]),
-                                              deg, domain=[-1, 1])
+    leg = np.polynomial.legendre.Legendre.fit(
+        np.concatenate([-w, w]), np.concatenate([y, y]), deg, domain=[-1, 1]
+    )
     return 2 * math.pi * a * a * leg.integ(lbnd=0)(1.0)
 
 
 # ------------------------------------------------------------------ properties per step
-@pytest.mark.parametrize("a0, t_end, dt", [(0.3, 2.0, 0.05), (1.0, 2.0, 0.05),
-                                           (2.0, 2.0, 0.05), (5.0, 1.5, 0.05)])
+@pytest.mark.parametrize(
+    "a0, t_end, dt", [(0.3, 2.0, 0.05), (1.0, 2.0, 0.05), (2.0, 2.0, 0.05), (5.0, 1.5, 0.05)]
+)
 def test_fast_every_step(a0, t_end, dt):
-    res = bie_solver.solve(a0=a0, t_end=t_end, dt=dt, pressure_times=(0.5, t_end),
-                           temperature_radii=(0.0, 0.5 * a0))
+    res = bie_solver.solve(
+        a0=a0, t_end=t_end, dt=dt, pressure_times=(0.5, t_end), temperature_radii=(0.0, 0.5 * a0)
+    )
     check_every_step(res, a0)
     # the radius only shrinks for these a0 on this span (no zigzag)
     assert np.all(np.diff(res.a) <= 1e-12 * a0), "a(t) not monotone"
     for tp, (r, p) in res.pressure.items():
         assert np.all(p >= -P_TOL * p.max()), f"snapshot t = {tp}: p < 0"
-        assert abs(snapshot_load(r, p, res.stats["rings"]) - 1) < EQ_TOL, f"snapshot t = {tp}: load off"
+        assert abs(snapshot_load(r, p, res.stats["rings"]) - 1) < EQ_TOL, (
+            f"snapshot t = {tp}: load off"
+        )
 
 
 @pytest.mark.parametrize("a0, t_end", [(1.0, 1.0), (5.0, 1.0), (10.0, 4.2)])
 def test_paper_every_step(a0, t_end):
     """The paper scheme's own per-step records (``check=True``), same tolerances; a0 = 10
     runs into the annulus window (t ~ 3.7-4.5)."""
-    res = bie_solver.solve(a0=a0, t_end=t_end, dt=0.1, rings=20, method="paper",
-                           check=True, temperature_radii=(0.0,))
+    res = bie_solver.solve(
+        a0=a0, t_end=t_end, dt=0.1, rings=20, method="paper", check=True, temperature_radii=(0.0,)
+    )
     c = res.stats["checks"]
     n = res.stats["steps"]
     assert all(len(c[k]) == n for k in ("equilibrium", "p_min", "gap_min"))
@@ -124,15 +134,19 @@ def test_coarse_basis_interpenetration_is_reported():
 
 # ------------------------------------------------------------------- dt refinement
 def test_no_oscillation_growth_under_dt_refinement():
-    runs = {dt: bie_solver.solve(a0=5.0, t_end=3.0, dt=dt, pressure_times=(1.0, 3.0))
-            for dt in (0.2, 0.1, 0.05)}
+    runs = {
+        dt: bie_solver.solve(a0=5.0, t_end=3.0, dt=dt, pressure_times=(1.0, 3.0))
+        for dt in (0.2, 0.1, 0.05)
+    }
     curv, peaks, a_end = {}, {}, {}
     for dt, r in runs.items():
         assert np.all(np.diff(r.a) <= 1e-12), f"dt = {dt}: a(t) zigzags"
-        late = r.t[1:-1] >= 0.5                # away from the initial layer
-        curv[dt] = np.max(np.abs(np.diff(r.a, 2)[late])) / dt ** 2
-        peaks[dt] = [int(np.sum(np.diff(np.sign(np.diff(p))) != 0))
-                     for _, (_, p) in sorted(r.pressure.items())]
+        late = r.t[1:-1] >= 0.5  # away from the initial layer
+        curv[dt] = np.max(np.abs(np.diff(r.a, 2)[late])) / dt**2
+        peaks[dt] = [
+            int(np.sum(np.diff(np.sign(np.diff(p))) != 0))
+            for _, (_, p) in sorted(r.pressure.items())
+        ]
         a_end[dt] = r.a[-1]
     # a'' on t >= 0.5 converges instead of growing like 1/dt^2
     assert curv[0.05] < 1.5 * curv[0.2], curv
@@ -175,7 +189,7 @@ def test_dt_ladder_to_1e3_no_oscillation(a0):
         check_every_step(r, a0)
         assert np.all(np.diff(r.a) <= 1e-12 * a0)
         late = r.t[1:-1] >= 0.25
-        curv[dt] = np.max(np.abs(np.diff(r.a, 2)[late])) / dt ** 2
+        curv[dt] = np.max(np.abs(np.diff(r.a, 2)[late])) / dt**2
         a_at[dt] = r.a[-1]
     assert curv[0.001] < 1.5 * curv[0.032], curv
     # successive differences of a(1) keep shrinking (no error growth at small dt); the
@@ -193,18 +207,32 @@ def test_rings_ladder_every_step(rings):
 
 
 # ---------------------------------------------------------------------- failure modes
-@pytest.mark.parametrize("kw, name", [
-    ({"a0": math.nan}, "a0"), ({"a0": math.inf}, "a0"), ({"a0": -1.0}, "a0"),
-    ({"a0": 0.0}, "a0"), ({"a0": None}, "a0"), ({"a0": "five"}, "a0"),
-    ({"t_end": math.nan}, "t_end"), ({"t_end": -math.inf}, "t_end"), ({"t_end": 0.0}, "t_end"),
-    ({"dt": math.nan}, "dt"), ({"dt": 0.0}, "dt"), ({"dt": -0.1}, "dt"),
-    ({"rings": 1}, "rings"), ({"rings": 2.5}, "rings"), ({"rings": math.nan}, "rings"),
-    ({"pressure_times": (math.nan,)}, "pressure_times"),
-    ({"pressure_times": (2.0,)}, "pressure_times"),
-    ({"temperature_radii": (math.nan,)}, "temperature_radii"),
-    ({"temperature_radii": (-1.0,)}, "temperature_radii"),
-    ({"method": "nope"}, "method"), ({"bogus_option": 1}, "bogus_option"),
-])
+@pytest.mark.parametrize(
+    "kw, name",
+    [
+        ({"a0": math.nan}, "a0"),
+        ({"a0": math.inf}, "a0"),
+        ({"a0": -1.0}, "a0"),
+        ({"a0": 0.0}, "a0"),
+        ({"a0": None}, "a0"),
+        ({"a0": "five"}, "a0"),
+        ({"t_end": math.nan}, "t_end"),
+        ({"t_end": -math.inf}, "t_end"),
+        ({"t_end": 0.0}, "t_end"),
+        ({"dt": math.nan}, "dt"),
+        ({"dt": 0.0}, "dt"),
+        ({"dt": -0.1}, "dt"),
+        ({"rings": 1}, "rings"),
+        ({"rings": 2.5}, "rings"),
+        ({"rings": math.nan}, "rings"),
+        ({"pressure_times": (math.nan,)}, "pressure_times"),
+        ({"pressure_times": (2.0,)}, "pressure_times"),
+        ({"temperature_radii": (math.nan,)}, "temperature_radii"),
+        ({"temperature_radii": (-1.0,)}, "temperature_radii"),
+        ({"method": "nope"}, "method"),
+        ({"bogus_option": 1}, "bogus_option"),
+    ],
+)
 def test_bad_input_is_input_error(kw, name):
     args = {"a0": 5.0, "t_end": 1.0, **kw}
     with pytest.raises(InputError) as exc:
@@ -267,11 +295,13 @@ def test_fast_reports_condition_number():
 
 def test_condition_bound_warning():
     from bie_solver import paper
+
     bound = paper.CONDITION_BOUND
     assert math.isfinite(bound) and bound > 1
     with pytest.warns(RuntimeWarning, match="condition"):
-        bie_solver.solve(a0=50.0, t_end=0.1, dt=0.05, rings=40, method="paper",
-                         condition_bound=100.0)
+        bie_solver.solve(
+            a0=50.0, t_end=0.1, dt=0.05, rings=40, method="paper", condition_bound=100.0
+        )
 
 
 def _true_error(res, ref):

@@ -10,6 +10,7 @@ every level; load equilibrium to 1e-10; the same event sequence for neighbouring
 sizes, each event time within two steps.  And a(t) converges at second order in dt
 through the events (a0 = 15 and 20).
 """
+
 from __future__ import annotations
 
 import importlib.util
@@ -23,7 +24,8 @@ import pytest
 import bie_solver
 
 _SPEC = importlib.util.spec_from_file_location(
-    "bie_topology_sweep", Path(__file__).parents[1] / "benchmarks" / "bie_topology_sweep.py")
+    "bie_topology_sweep", Path(__file__).parents[1] / "benchmarks" / "bie_topology_sweep.py"
+)
 sweep = importlib.util.module_from_spec(_SPEC)
 _SPEC.loader.exec_module(sweep)
 
@@ -48,7 +50,7 @@ def test_no_solver_error_and_admissible_levels(grid_results):
         where = (r["a0"], r["dt"])
         assert r["min_pressure_ok"] and r["min_gap_ok"], where
         assert r["equilibrium_error"] <= 1e-10, where
-        assert r["unresolved_levels"] <= 3, where          # a few steps after a separation
+        assert r["unresolved_levels"] <= 3, where  # a few steps after a separation
 
 
 @pytest.mark.slow

@@ -19,6 +19,7 @@ stated here as ``FE_SETTLE[level]`` (no accuracy is documented in fem_reference;
 values are the measured errors at t = 50 with a margin, and the slow test checks that they
 fall with the level).
 """
+
 from __future__ import annotations
 
 import inspect
@@ -62,13 +63,15 @@ class Spy:
         for step, lam, delta, act, gap, its in self.records:
             assert np.all(np.isfinite(lam)) and math.isfinite(delta), f"step {step}: non-finite"
             off_axis = self.r > 0
-            assert np.all(lam[off_axis] >= 0), \
+            assert np.all(lam[off_axis] >= 0), (
                 f"step {step}: negative contact force {lam[off_axis].min():.3g} N"
+            )
             assert abs(lam.sum() / self.P - 1) <= EQ_TOL, f"step {step}: load {lam.sum():.17g}"
             g_out = gap[~act]
             if g_out.size:
-                assert g_out.min() >= -GAP_TOL * self.scale, \
+                assert g_out.min() >= -GAP_TOL * self.scale, (
                     f"step {step}: gap {g_out.min():.3g} m at an inactive node"
+                )
         return max(r[-1] for r in self.records)
 
 
@@ -87,14 +90,19 @@ def check_result(res, prm):
 
 
 # --------------------------------------------------------------- properties per step
-@pytest.mark.parametrize("a0, t_end, dt", [(0.3, 2.0, 0.05), (2.0, 2.0, 0.05),
-                                           (5.0, 2.0, 0.05)])
+@pytest.mark.parametrize("a0, t_end, dt", [(0.3, 2.0, 0.05), (2.0, 2.0, 0.05), (5.0, 2.0, 0.05)])
 def test_fe_every_step(monkeypatch, a0, t_end, dt):
     prm = prm_for(a0)
     ts = prm.time_scale
     spy = Spy(monkeypatch, prm.load, prm.hertz_approach)
-    res = fr.solve(prm, t_end=t_end * ts, level=0, dt=dt * ts, temperature_radii=[0.0],
-                   pressure_times=[x * ts for x in np.linspace(0, t_end, 9)])
+    res = fr.solve(
+        prm,
+        t_end=t_end * ts,
+        level=0,
+        dt=dt * ts,
+        temperature_radii=[0.0],
+        pressure_times=[x * ts for x in np.linspace(0, t_end, 9)],
+    )
     check_result(res, prm)
     # at least one contact solve per level (the sub-stepped start adds more)
     assert len(spy.records) >= res.t.size
@@ -125,7 +133,7 @@ def test_fe_no_oscillation_growth_under_dt_refinement():
     for dt in (0.1, 0.05, 0.025):
         res = fr.solve(prm, t_end=2.0 * ts, level=0, dt=dt * ts)
         a = res.a / acr
-        tv[dt] = np.sum(np.abs(np.diff(a))) - abs(a[-1] - a[0])   # 0 for a monotone a(t)
+        tv[dt] = np.sum(np.abs(np.diff(a))) - abs(a[-1] - a[0])  # 0 for a monotone a(t)
         a_end[dt] = a[-1]
     assert all(v <= 1e-12 for v in tv.values()), f"a(t) zigzags: {tv}"
     d1, d2 = a_end[0.1] - a_end[0.05], a_end[0.05] - a_end[0.025]
@@ -134,6 +142,7 @@ def test_fe_no_oscillation_growth_under_dt_refinement():
 
 def test_fe_settles_small_a0():
     from bie_solver import steady_radius
+
     prm = prm_for(2.0)
     res = fr.solve(prm, t_end=50 * prm.time_scale, level=0, dt=0.1 * prm.time_scale)
     check_result(res, prm)
@@ -146,6 +155,7 @@ def test_fe_settles_small_a0():
 @pytest.mark.parametrize("a0", [2.0, 5.0])
 def test_fe_settling_improves_with_level(a0):
     from bie_solver import steady_radius
+
     prm = prm_for(a0)
     err = {}
     for level in (0, 1):
@@ -164,8 +174,7 @@ def test_fe_domain_size(monkeypatch, r_out):
     prm = prm_for(5.0)
     ts, ah = prm.time_scale, prm.hertz_radius
     spy = Spy(monkeypatch, prm.load, prm.hertz_approach)
-    res = fr.solve(prm, t_end=1.0 * ts, level=0, dt=0.05 * ts, r_out=r_out * ah,
-                   z_out=r_out * ah)
+    res = fr.solve(prm, t_end=1.0 * ts, level=0, dt=0.05 * ts, r_out=r_out * ah, z_out=r_out * ah)
     check_result(res, prm)
     spy.check()
 
@@ -188,6 +197,7 @@ def test_fe_element_aspect_ratio(monkeypatch, r_extra):
 @pytest.mark.parametrize("growth", [1.2, 4.0])
 def test_fe_far_field_grading(monkeypatch, growth):
     from fem_reference import model
+
     if not hasattr(model, "GROWTH"):
         pytest.skip("fem_reference.model has no GROWTH")
     monkeypatch.setattr(model, "GROWTH", growth)
@@ -200,12 +210,24 @@ def test_fe_far_field_grading(monkeypatch, growth):
 
 
 # ---------------------------------------------------------------------- failure modes
-@pytest.mark.parametrize("field, value", [
-    ("E", math.nan), ("E", -1.0), ("nu", 0.5), ("nu", math.inf), ("alpha", -1e-6),
-    ("conductivity", 0.0), ("diffusivity", math.nan), ("friction", -0.1),
-    ("speed", math.inf), ("load", 0.0), ("radius", math.nan), ("load", "1e5"),
-    ("E", True),
-])
+@pytest.mark.parametrize(
+    "field, value",
+    [
+        ("E", math.nan),
+        ("E", -1.0),
+        ("nu", 0.5),
+        ("nu", math.inf),
+        ("alpha", -1e-6),
+        ("conductivity", 0.0),
+        ("diffusivity", math.nan),
+        ("friction", -0.1),
+        ("speed", math.inf),
+        ("load", 0.0),
+        ("radius", math.nan),
+        ("load", "1e5"),
+        ("E", True),
+    ],
+)
 def test_bad_parameters_are_input_errors(field, value):
     kw = parameters_for_a0(2.0)
     kw[field] = value
@@ -217,17 +239,26 @@ def test_bad_parameters_are_input_errors(field, value):
         fr.Parameters(**kw)
 
 
-@pytest.mark.parametrize("kw, name", [
-    ({"t_end": math.nan}, "t_end"), ({"t_end": -1.0}, "t_end"), ({"t_end": math.inf}, "t_end"),
-    ({"dt": math.nan}, "dt"), ({"dt": 0.0}, "dt"), ({"dt": -1.0}, "dt"),
-    ({"level": 7}, "level"), ({"level": -1}, "level"), ({"level": 1.0}, "level"),
-    ({"pressure_times": [math.nan]}, "pressure_times"),
-    ({"pressure_times": [1e9]}, "pressure_times"),
-    ({"temperature_radii": [math.nan]}, "temperature_radii"),
-    ({"temperature_radii": [-1.0]}, "temperature_radii"),
-    ({"scheme": "rk4"}, "scheme"),
-    ({"dt": 1e-9}, "dt"),                       # 1e9 steps: refused before any work
-])
+@pytest.mark.parametrize(
+    "kw, name",
+    [
+        ({"t_end": math.nan}, "t_end"),
+        ({"t_end": -1.0}, "t_end"),
+        ({"t_end": math.inf}, "t_end"),
+        ({"dt": math.nan}, "dt"),
+        ({"dt": 0.0}, "dt"),
+        ({"dt": -1.0}, "dt"),
+        ({"level": 7}, "level"),
+        ({"level": -1}, "level"),
+        ({"level": 1.0}, "level"),
+        ({"pressure_times": [math.nan]}, "pressure_times"),
+        ({"pressure_times": [1e9]}, "pressure_times"),
+        ({"temperature_radii": [math.nan]}, "temperature_radii"),
+        ({"temperature_radii": [-1.0]}, "temperature_radii"),
+        ({"scheme": "rk4"}, "scheme"),
+        ({"dt": 1e-9}, "dt"),  # 1e9 steps: refused before any work
+    ],
+)
 def test_bad_solve_arguments_are_input_errors(kw, name):
     prm = prm_for(2.0)
     args = {"t_end": 1.0 * prm.time_scale, "level": 0, **kw}
@@ -239,6 +270,7 @@ def test_bad_solve_arguments_are_input_errors(kw, name):
 def test_contact_leaving_the_candidates_is_named(monkeypatch):
     """Candidates cover 0.9 Hertz radii: the Hertz contact at t = 0 already leaves them."""
     from fem_reference import model
+
     monkeypatch.setattr(model, "CANDIDATES", 0.9)
     prm = prm_for(2.0)
     with pytest.raises(SolverError, match="last candidate node"):
@@ -248,27 +280,27 @@ def test_contact_leaving_the_candidates_is_named(monkeypatch):
 # a symmetric positive definite 3-node contact problem on which the full primal-dual
 # update cycles (found by a seeded random search); its unique solution, from the convex QP
 # min 1/2 l.S.l + o.l, l >= 0, sum l = 1: l = (0.82856, 0, 0.17144), Delta = -0.74467
-S_SPD = np.array([[1.063, -0.0004, -1.1673], [-0.0004, 1.2006, 0.2842],
-                  [-1.1673, 0.2842, 5.0967]])
+S_SPD = np.array([[1.063, -0.0004, -1.1673], [-0.0004, 1.2006, 0.2842], [-1.1673, 0.2842, 5.0967]])
 O_SPD = np.array([-1.4253, 0.3328, -0.6513])
 # a non-symmetric one (the thermal part makes S non-symmetric) on which the one-node
 # fallback cycles as well
-S_CHAT = np.array([[2.2246, 2.55, 1.4987], [1.4967, -0.0395, -0.3403],
-                   [-0.6086, 0.5327, -0.279]])
+S_CHAT = np.array([[2.2246, 2.55, 1.4987], [1.4967, -0.0395, -0.3403], [-0.6086, 0.5327, -0.279]])
 O_CHAT = np.array([1.1745, 1.067, -1.3021])
 
 
 def test_chattering_active_set_is_named():
     with pytest.raises(SolverError, match=r"chatters at step 7: nodes \[2\] \(r = 1.5 m\)"):
-        contact.active_set(S_CHAT, O_CHAT, 1.0, np.array([False, True, True]), 7,
-                           np.array([0.5, 1.0, 1.5]))
+        contact.active_set(
+            S_CHAT, O_CHAT, 1.0, np.array([False, True, True]), 7, np.array([0.5, 1.0, 1.5])
+        )
 
 
 def test_chattering_spd_problem_still_solved():
     """The full update cycles here; the one-node-at-a-time fallback must find the QP's
     unique solution instead of giving up."""
-    lam, delta, act, gap, its = contact.active_set(S_SPD, O_SPD, 1.0, np.zeros(3, bool), 7,
-                                                   np.arange(3.0))
+    lam, delta, act, gap, its = contact.active_set(
+        S_SPD, O_SPD, 1.0, np.zeros(3, bool), 7, np.arange(3.0)
+    )
     np.testing.assert_allclose(lam, [0.82855562, 0.0, 0.17144438], atol=1e-7)
     assert delta == pytest.approx(-0.7446724, abs=1e-6)
     assert gap[1] > 0 and act.tolist() == [True, False, True]
@@ -290,8 +322,7 @@ def test_too_large_dt_is_an_error_not_a_result():
 def test_dt_too_large_for_requested_accuracy():
     prm = prm_for(5.0)
     with pytest.raises(SolverError, match="dt"):
-        fr.solve(prm, t_end=1.0 * prm.time_scale, level=0, dt=0.5 * prm.time_scale,
-                 rtol=1e-3)
+        fr.solve(prm, t_end=1.0 * prm.time_scale, level=0, dt=0.5 * prm.time_scale, rtol=1e-3)
 
 
 def test_condition_estimate_reported():
@@ -305,6 +336,7 @@ def test_condition_bound_warning_provoked(monkeypatch):
     """Lowering the documented bound (solver.CONDITION_BOUND = 1e12) below what a normal
     run reaches must produce the warning, naming the condition number."""
     from fem_reference import solver
+
     prm = prm_for(5.0)
     res = fr.solve(prm, t_end=0.1 * prm.time_scale, level=0, dt=0.05 * prm.time_scale)
     monkeypatch.setattr(solver, "CONDITION_BOUND", 0.5 * res.stats["condition_max"])

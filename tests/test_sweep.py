@@ -1,4 +1,5 @@
 """Resumable sweeps: keys, atomic records, interrupted sweeps resumed without loss."""
+
 import json
 import os
 import subprocess
@@ -31,8 +32,8 @@ def interrupting(p):
 def test_key_is_canonical_and_sensitive():
     a = run_key("t", {"a0": 5, "dt": 0.1, "opts": (1, 2)}, "v1")
     assert a == run_key("t", {"opts": [1.0, 2.0], "dt": 0.1, "a0": 5.0}, "v1")
-    assert a != run_key("t", {"a0": 5, "dt": 0.1, "opts": (1, 2)}, "v2")      # code version
-    assert a != run_key("u", {"a0": 5, "dt": 0.1, "opts": (1, 2)}, "v1")      # task
+    assert a != run_key("t", {"a0": 5, "dt": 0.1, "opts": (1, 2)}, "v2")  # code version
+    assert a != run_key("u", {"a0": 5, "dt": 0.1, "opts": (1, 2)}, "v1")  # task
     assert a != run_key("t", {"a0": 5, "dt": 0.1000001, "opts": (1, 2)}, "v1")
     assert canonical({"flag": True}) != canonical({"flag": 1})
 
@@ -99,17 +100,17 @@ def test_duplicate_specs_run_once(tmp_path):
 
 def test_records_are_complete_json_and_temporaries_are_ignored(tmp_path):
     store = Store(tmp_path)
-    (store.runs / ".tmp-deadbeef.json").write_text('{"key": "trunc')   # killed, old name
-    (store.runs / ".k.json.0123456789abcdef.tmp").write_text('{"ke')   # killed, io's name
+    (store.runs / ".tmp-deadbeef.json").write_text('{"key": "trunc')  # killed, old name
+    (store.runs / ".k.json.0123456789abcdef.tmp").write_text('{"ke')  # killed, io's name
     key = run_key("t", {"x": 1}, "c")
     (store.runs / f"{key}.json").write_text('{"key": "' + key + '", "resu')  # corrupt
     CALLS.clear()
     FAIL.clear()
     rep = run_sweep(square, [{"x": 1}], tmp_path, code="c", task="t")
-    assert rep.ran == [0] and CALLS == [1]          # the corrupt record was rerun
+    assert rep.ran == [0] and CALLS == [1]  # the corrupt record was rerun
     rec = json.loads((store.runs / f"{key}.json").read_text())
     assert rec["result"]["y"] == 1 and rec["code"] == "c" and rec["params"] == {"x": 1.0}
-    assert [p.name for p in store.runs.iterdir()] == [f"{key}.json"]   # cleaned on opening
+    assert [p.name for p in store.runs.iterdir()] == [f"{key}.json"]  # cleaned on opening
 
 
 DRIVER = """
@@ -143,14 +144,24 @@ def test_killed_sweep_resumes_without_loss(tmp_path):
     script.write_text(textwrap.dedent(DRIVER.format(here=os.getcwd(), log=str(log))))
     store_dir = tmp_path / "store"
     env = dict(os.environ, KILL_AT="3")
-    p1 = subprocess.run([sys.executable, str(script), str(store_dir)], env=env,
-                        capture_output=True, text=True, timeout=120)
+    p1 = subprocess.run(
+        [sys.executable, str(script), str(store_dir)],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert p1.returncode == -9, p1.stderr
     assert log.read_text().split() == ["0", "1", "2", "3"]
-    assert len(Store(store_dir).keys()) == 3         # exactly the runs that finished
+    assert len(Store(store_dir).keys()) == 3  # exactly the runs that finished
     env["KILL_AT"] = "-1"
-    p2 = subprocess.run([sys.executable, str(script), str(store_dir)], env=env,
-                        capture_output=True, text=True, timeout=120)
+    p2 = subprocess.run(
+        [sys.executable, str(script), str(store_dir)],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert p2.returncode == 0, p2.stderr
     assert "3 already done, 3 run now, 0 failed" in p2.stdout
     assert log.read_text().split() == ["0", "1", "2", "3", "3", "4", "5"]
@@ -161,6 +172,7 @@ def test_killed_sweep_resumes_without_loss(tmp_path):
 def test_store_lists_code_versions_newest_first(tmp_path):
     run_sweep(square, [{"x": 1}], tmp_path, code="old")
     import time
-    time.sleep(1.1)                     # "finished" has one-second resolution
+
+    time.sleep(1.1)  # "finished" has one-second resolution
     run_sweep(square, [{"x": 2}], tmp_path, code="new")
     assert Store(tmp_path).code_versions() == ["new", "old"]

@@ -3,11 +3,12 @@
 Each raises ``argparse.ArgumentTypeError``; argparse prefixes the option's name, so a bad
 value becomes one line ``crosscheck X: error: argument --opt: must be ...`` and exit 2.
 """
+
 from __future__ import annotations
 
 import argparse
 import math
-from typing import Callable
+from collections.abc import Callable
 
 
 def positive_float(text: str) -> float:
@@ -15,7 +16,9 @@ def positive_float(text: str) -> float:
     try:
         v = float(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a positive finite number, got {text!r}") from None
+        raise argparse.ArgumentTypeError(
+            f"must be a positive finite number, got {text!r}"
+        ) from None
     if not math.isfinite(v) or v <= 0:
         raise argparse.ArgumentTypeError(f"must be a positive finite number (> 0), got {text!r}")
     return v
@@ -23,6 +26,7 @@ def positive_float(text: str) -> float:
 
 def float_in(lo: float, hi: float) -> Callable[[str], float]:
     """A finite number in the half-open range ``(lo, hi]``."""
+
     def parse(text: str) -> float:
         try:
             v = float(text)
@@ -31,6 +35,7 @@ def float_in(lo: float, hi: float) -> Callable[[str], float]:
         if not (math.isfinite(v) and lo < v <= hi):
             raise argparse.ArgumentTypeError(f"must be a number in ({lo:g}, {hi:g}], got {text!r}")
         return v
+
     return parse
 
 
@@ -42,8 +47,11 @@ def int_in(lo: int, hi: int | None = None) -> Callable[[str], int]:
         try:
             v = int(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"must be an integer {allowed}, got {text!r}") from None
+            raise argparse.ArgumentTypeError(
+                f"must be an integer {allowed}, got {text!r}"
+            ) from None
         if v < lo or (hi is not None and v > hi):
             raise argparse.ArgumentTypeError(f"must be an integer {allowed}, got {text!r}")
         return v
+
     return parse

@@ -9,6 +9,7 @@ exponents; writes ``bench.md``, ``bench.csv``, ``bench.json`` and
 ``figures/work_precision.png``. Runs go one after the other in this process (timings
 must not share the cores); ``--resume`` reuses stored runs of an interrupted bench.
 """
+
 from __future__ import annotations
 
 import cProfile
@@ -30,21 +31,36 @@ from comparison.sweep import Store
 
 
 def add_parser(sub):
-    p = sub.add_parser("bench", help="work-precision study (run time against error)",
-                       description=__doc__.split("\n\n")[0])
-    p.add_argument("--out", default="crosscheck-out/bench", metavar="DIR",
-                   help="output folder (default ./crosscheck-out/bench)")
+    p = sub.add_parser(
+        "bench",
+        help="work-precision study (run time against error)",
+        description=__doc__.split("\n\n")[0],
+    )
+    p.add_argument(
+        "--out",
+        default="crosscheck-out/bench",
+        metavar="DIR",
+        help="output folder (default ./crosscheck-out/bench)",
+    )
     p.add_argument("--quick", action="store_true", help="few, coarse runs (smoke test)")
-    p.add_argument("--cases", default=None,
-                   help="comma list of cases (default: all: a0=5,a0=2)")
+    p.add_argument("--cases", default=None, help="comma list of cases (default: all: a0=5,a0=2)")
     p.add_argument("--no-fem", action="store_true", help="BIE only")
-    p.add_argument("--resume", action="store_true",
-                   help="reuse runs stored by an earlier (interrupted) bench in DIR/store")
-    p.add_argument("--stored-code", action="store_true",
-                   help="with --resume: reuse the stored runs even if the solver code changed "
-                        "since (reanalysis of one earlier invocation)")
-    p.add_argument("--profile", action="store_true",
-                   help="profile the finest BIE fast run of the first case (DIR/profile.txt)")
+    p.add_argument(
+        "--resume",
+        action="store_true",
+        help="reuse runs stored by an earlier (interrupted) bench in DIR/store",
+    )
+    p.add_argument(
+        "--stored-code",
+        action="store_true",
+        help="with --resume: reuse the stored runs even if the solver code changed "
+        "since (reanalysis of one earlier invocation)",
+    )
+    p.add_argument(
+        "--profile",
+        action="store_true",
+        help="profile the finest BIE fast run of the first case (DIR/profile.txt)",
+    )
     return p
 
 
@@ -78,8 +94,11 @@ def independent_check(case: dict) -> dict | None:
     if not common.any():
         return None
     diff = np.abs(a1[i1][common] - a2[common]) / np.abs(a2[common])
-    return {"file": str(f.relative_to(root)), "nodes": int(common.sum()),
-            "max_rel_diff": float(diff.max())}
+    return {
+        "file": str(f.relative_to(root)),
+        "nodes": int(common.sum()),
+        "max_rel_diff": float(diff.max()),
+    }
 
 
 def run(args) -> int:
@@ -93,7 +112,7 @@ def run(args) -> int:
         raise SceneError("--stored-code needs --resume")
     store = out / "store"
     if store.exists() and not args.resume:
-        shutil.rmtree(store)          # fresh timings: every run measured in this invocation
+        shutil.rmtree(store)  # fresh timings: every run measured in this invocation
     cases = []
     for name in names:
         code = None
@@ -101,9 +120,16 @@ def run(args) -> int:
             versions = Store(store / name).code_versions()
             code = versions[0] if versions else None
         print(f"bench {name}: running serially ...", file=sys.stderr)
-        cases.append(workprecision.run_workprecision(
-            plans[name], store / name, make_executor("serial"), with_fem=not args.no_fem,
-            code=code, progress=lambda d, t, m: print(f"  [{d}/{t}] {m}", file=sys.stderr)))
+        cases.append(
+            workprecision.run_workprecision(
+                plans[name],
+                store / name,
+                make_executor("serial"),
+                with_fem=not args.no_fem,
+                code=code,
+                progress=lambda d, t, m: print(f"  [{d}/{t}] {m}", file=sys.stderr),
+            )
+        )
     for c in cases:
         c["reference"]["independent_check"] = independent_check(c)
     paths = workprecision.write_bench(cases, out)
@@ -111,13 +137,23 @@ def run(args) -> int:
     for c in cases:
         chk = c["reference"]["independent_check"]
         if chk:
-            print(f"reference a0={c['a0']:g} vs {chk['file']}: max rel diff {chk['max_rel_diff']:.2g} "
-                  f"on {chk['nodes']} common time levels")
+            print(
+                f"reference a0={c['a0']:g} vs {chk['file']}: max rel diff {chk['max_rel_diff']:.2g} "
+                f"on {chk['nodes']} common time levels"
+            )
     if args.profile:
         plan = plans[names[0]]
         dt, rings = plan.fast[-1]
-        spec = {"solver": "bie-fast", "a0": plan.a0, "t_end": plan.t_end, "dt": dt,
-                "rings": rings, "times": [], "pressure_times": [], "temperature": False}
+        spec = {
+            "solver": "bie-fast",
+            "a0": plan.a0,
+            "t_end": plan.t_end,
+            "dt": dt,
+            "rings": rings,
+            "times": [],
+            "pressure_times": [],
+            "temperature": False,
+        }
         text = profile_case(spec, out / "profile.txt")
         print("\n".join(text.splitlines()[:45]))
     print(f"written: {', '.join(str(p) for p in paths.values())}")

@@ -9,6 +9,7 @@ with status 2 and one line naming the option, before the solver runs: ``--a0`` h
 range of the scenes and of ``crosscheck fem``, and a ``--json`` path that cannot be
 written (a directory, a file on the way, a folder without write permission) is rejected.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -24,29 +25,53 @@ _rings = int_in(2)
 
 
 def add_parser(sub):
-    p = sub.add_parser("bie", help="run the integral-equation solver for one a0",
-                       description=__doc__.split("\n\n")[0])
-    p.add_argument("--a0", type=_a0, default=5.0,
-                   help=f"Hertz radius a(0)/a_cr, in ({A0_RANGE[0]:g}, {A0_RANGE[1]:g}] "
-                        "(default 5)")
-    p.add_argument("--t-end", dest="t_end", type=positive_float, default=3.0,
-                   help="final time in k t / a_cr^2 (> 0; default 3)")
-    p.add_argument("--method", choices=sorted(bie_solver.METHODS), default="fast",
-                   help="scheme (default fast)")
-    p.add_argument("--dt", type=positive_float, default=None,
-                   help="time step (> 0; default: the scheme's own)")
-    p.add_argument("--rings", type=_rings, default=None,
-                   help="number of rings (>= 2; default: the scheme's own)")
-    p.add_argument("--json", dest="json_file", default=None, metavar="FILE",
-                   help="write the result as JSON to FILE")
+    p = sub.add_parser(
+        "bie",
+        help="run the integral-equation solver for one a0",
+        description=__doc__.split("\n\n")[0],
+    )
+    p.add_argument(
+        "--a0",
+        type=_a0,
+        default=5.0,
+        help=f"Hertz radius a(0)/a_cr, in ({A0_RANGE[0]:g}, {A0_RANGE[1]:g}] (default 5)",
+    )
+    p.add_argument(
+        "--t-end",
+        dest="t_end",
+        type=positive_float,
+        default=3.0,
+        help="final time in k t / a_cr^2 (> 0; default 3)",
+    )
+    p.add_argument(
+        "--method", choices=sorted(bie_solver.METHODS), default="fast", help="scheme (default fast)"
+    )
+    p.add_argument(
+        "--dt", type=positive_float, default=None, help="time step (> 0; default: the scheme's own)"
+    )
+    p.add_argument(
+        "--rings",
+        type=_rings,
+        default=None,
+        help="number of rings (>= 2; default: the scheme's own)",
+    )
+    p.add_argument(
+        "--json",
+        dest="json_file",
+        default=None,
+        metavar="FILE",
+        help="write the result as JSON to FILE",
+    )
     return p
 
 
 def _summary(res, args) -> str:
     t, a, b = res.t, res.a, res.b
     st = res.stats
-    lines = [f"bie:{res.method}  a0 = {res.a0:g}  t_end = {t[-1]:g} (time unit k t / a_cr^2, "
-             f"length a_cr)"]
+    lines = [
+        f"bie:{res.method}  a0 = {res.a0:g}  t_end = {t[-1]:g} (time unit k t / a_cr^2, "
+        f"length a_cr)"
+    ]
     lines.append("      t        a(t)      b(t)    T(0,t)/T0")
     tc = res.temperature.get(0.0)
     for tq in np.linspace(0.0, t[-1], 5):
@@ -55,14 +80,19 @@ def _summary(res, args) -> str:
         lines.append(f"  {t[i]:7.3f}  {a[i]:9.5f}  {b[i]:8.5f}  {tv}")
     if np.any(b > 0):
         on = t[b > 0]
-        lines.append(f"  centre open (b > 0) for t in [{on[0]:.3g}, {on[-1]:.3g}], "
-                     f"max b = {b.max():.4g}")
+        lines.append(
+            f"  centre open (b > 0) for t in [{on[0]:.3g}, {on[-1]:.3g}], max b = {b.max():.4g}"
+        )
     for te, kind, r in st.get("events", []):
         i = int(np.argmin(np.abs(t - te)))
-        region = " U ".join(f"[{lo:.4g}, {hi:.4g}]" for lo, hi in res.regions[min(i + 1, t.size - 1)])
+        region = " U ".join(
+            f"[{lo:.4g}, {hi:.4g}]" for lo, hi in res.regions[min(i + 1, t.size - 1)]
+        )
         lines.append(f"  event t = {te:.4f}: {kind} at r = {r:.4g} -> {region}")
-    lines.append(f"  run time {st.get('wall_s', float('nan')):.2f} s, steps {st.get('steps')}, "
-                 f"rings {st.get('rings')}")
+    lines.append(
+        f"  run time {st.get('wall_s', float('nan')):.2f} s, steps {st.get('steps')}, "
+        f"rings {st.get('rings')}"
+    )
     if args.json_file:
         lines.append(f"  wrote {args.json_file}")
     return "\n".join(lines)
@@ -70,8 +100,14 @@ def _summary(res, args) -> str:
 
 def run(args) -> int:
     path = None if args.json_file is None else check_output_file(args.json_file, "--json")
-    res = bie_solver.solve(a0=args.a0, t_end=args.t_end, method=args.method, dt=args.dt,
-                           rings=args.rings, temperature_radii=(0.0,))
+    res = bie_solver.solve(
+        a0=args.a0,
+        t_end=args.t_end,
+        method=args.method,
+        dt=args.dt,
+        rings=args.rings,
+        temperature_radii=(0.0,),
+    )
     if path is not None:
         path.parent.mkdir(parents=True, exist_ok=True)
         write_json(path, res.to_json())

@@ -14,6 +14,7 @@ them with ``res.write_vtk`` (times in s there; the files state both units).  Inv
 values, and ``--json``/``--vtk`` paths that cannot be written, exit with status 2 and one
 line naming the option before the solver runs.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -31,21 +32,50 @@ _level = int_in(0, 6)
 
 
 def add_parser(sub):
-    p = sub.add_parser("fem", help="run the finite-element reference for one a0",
-                       description=__doc__.split("\n\n")[0])
-    p.add_argument("--a0", type=_a0, default=5.0,
-                   help=f"Hertz radius a(0)/a_cr, in ({A0_RANGE[0]:g}, {A0_RANGE[1]:g}] "
-                        "(default 5)")
-    p.add_argument("--t-end", dest="t_end", type=positive_float, default=3.0,
-                   help="final time in k t / a_cr^2 (> 0; default 3)")
-    p.add_argument("--level", type=_level, default=2,
-                   help="mesh level 0..6, each halves every element (default 2)")
-    p.add_argument("--dt", type=positive_float, default=None,
-                   help="time step in k t / a_cr^2 (> 0; default 0.02 at level 2, halved per level)")
-    p.add_argument("--json", dest="json_file", default=None, metavar="FILE",
-                   help="write the series as JSON to FILE")
-    p.add_argument("--vtk", dest="vtk_dir", default=None, metavar="DIR",
-                   help="also write the fields (T, u, stresses) as a .pvd/.vtu series to DIR")
+    p = sub.add_parser(
+        "fem",
+        help="run the finite-element reference for one a0",
+        description=__doc__.split("\n\n")[0],
+    )
+    p.add_argument(
+        "--a0",
+        type=_a0,
+        default=5.0,
+        help=f"Hertz radius a(0)/a_cr, in ({A0_RANGE[0]:g}, {A0_RANGE[1]:g}] (default 5)",
+    )
+    p.add_argument(
+        "--t-end",
+        dest="t_end",
+        type=positive_float,
+        default=3.0,
+        help="final time in k t / a_cr^2 (> 0; default 3)",
+    )
+    p.add_argument(
+        "--level",
+        type=_level,
+        default=2,
+        help="mesh level 0..6, each halves every element (default 2)",
+    )
+    p.add_argument(
+        "--dt",
+        type=positive_float,
+        default=None,
+        help="time step in k t / a_cr^2 (> 0; default 0.02 at level 2, halved per level)",
+    )
+    p.add_argument(
+        "--json",
+        dest="json_file",
+        default=None,
+        metavar="FILE",
+        help="write the series as JSON to FILE",
+    )
+    p.add_argument(
+        "--vtk",
+        dest="vtk_dir",
+        default=None,
+        metavar="DIR",
+        help="also write the fields (T, u, stresses) as a .pvd/.vtu series to DIR",
+    )
     return p
 
 
@@ -76,8 +106,9 @@ def to_json(run: FemRun, a0: float) -> dict:
         "T_center": _series(d["T_center"]) if d["T_center"] is not None else None,
         "regions": [[[lo, hi] for lo, hi in reg] for reg in d.get("regions", [])],
         "events": [[t, kind, r] for t, kind, r in d.get("events", [])],
-        "pressure": {f"{t:g}": {"r": _series(r), "p": _series(p)}
-                     for t, (r, p) in d["pressure"].items()},
+        "pressure": {
+            f"{t:g}": {"r": _series(r), "p": _series(p)} for t, (r, p) in d["pressure"].items()
+        },
         "pressure_unit": "P / a_cr^2",
         "temperature_unit": "T0",
         "scales": {k: float(v) for k, v in d["scales"].items()},
@@ -88,12 +119,16 @@ def to_json(run: FemRun, a0: float) -> dict:
             "b_m": _series(res.b),
             "approach_m": _series(res.approach),
             "T_center_K": _series(res.temperature[0.0]) if 0.0 in res.temperature else None,
-            "pressure_Pa": {f"{t:g}": {"r_m": _series(r), "p_Pa": _series(p)}
-                            for t, (r, p) in res.pressure.items()},
-            "regions_m": [[[float(lo), float(hi)] for lo, hi in reg]
-                          for reg in getattr(res, "regions", [])],
-            "events_s_m": [[float(t), kind, float(r)] for t, kind, r in
-                           res.stats.get("events", [])],
+            "pressure_Pa": {
+                f"{t:g}": {"r_m": _series(r), "p_Pa": _series(p)}
+                for t, (r, p) in res.pressure.items()
+            },
+            "regions_m": [
+                [[float(lo), float(hi)] for lo, hi in reg] for reg in getattr(res, "regions", [])
+            ],
+            "events_s_m": [
+                [float(t), kind, float(r)] for t, kind, r in res.stats.get("events", [])
+            ],
         },
         "stats": jsonable(d["stats"]),
     }
@@ -101,27 +136,39 @@ def to_json(run: FemRun, a0: float) -> dict:
 
 def _summary(doc: dict, args) -> str:
     t, a, b, T = (np.asarray(doc[k], float) for k in ("t", "a", "b", "T_center"))
-    lines = [(f"fem: a0 = {args.a0:g}  level {args.level}  t_end = {t[-1]:g} "
-              "(time unit k t / a_cr^2, length a_cr)"),
-             "      t        a(t)      b(t)    T(0,t)/T0"]
+    lines = [
+        (
+            f"fem: a0 = {args.a0:g}  level {args.level}  t_end = {t[-1]:g} "
+            "(time unit k t / a_cr^2, length a_cr)"
+        ),
+        "      t        a(t)      b(t)    T(0,t)/T0",
+    ]
     for tq in np.linspace(0.0, t[-1], 5):
         i = int(np.argmin(np.abs(t - tq)))
         lines.append(f"  {t[i]:7.3f}  {a[i]:9.5f}  {b[i]:8.5f}  {T[i]:10.5f}")
     for te, kind, r in doc["events"]:
         lines.append(f"  event t = {te:.4f}: {kind} at r = {r:.4g}")
     st = doc["stats"]
-    lines.append(f"  run time {st['wall_s']:.2f} s, steps {st['steps']}, unknowns "
-                 f"{st['unknowns']}, contact nodes {st['contact_nodes']}, factorisations "
-                 f"{st['factorisations']}")
+    lines.append(
+        f"  run time {st['wall_s']:.2f} s, steps {st['steps']}, unknowns "
+        f"{st['unknowns']}, contact nodes {st['contact_nodes']}, factorisations "
+        f"{st['factorisations']}"
+    )
     return "\n".join(lines)
 
 
 def run(args) -> int:
     json_path = None if args.json_file is None else check_output_file(args.json_file, "--json")
     vtk_dir = None if args.vtk_dir is None else check_output_dir(args.vtk_dir, "--vtk")
-    fem = run_fem(args.t_end, a0=args.a0, level=args.level, dt=args.dt, temperature_radii=[0.0],
-                  pressure_times=[t for t in PRESSURE_TIMES if t <= args.t_end],
-                  fields_at=list(np.linspace(0.0, args.t_end, 5)) if vtk_dir else [])
+    fem = run_fem(
+        args.t_end,
+        a0=args.a0,
+        level=args.level,
+        dt=args.dt,
+        temperature_radii=[0.0],
+        pressure_times=[t for t in PRESSURE_TIMES if t <= args.t_end],
+        fields_at=list(np.linspace(0.0, args.t_end, 5)) if vtk_dir else [],
+    )
     doc = to_json(fem, args.a0)
     if json_path is not None:
         json_path.parent.mkdir(parents=True, exist_ok=True)

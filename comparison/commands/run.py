@@ -6,6 +6,7 @@ runs into ``./crosscheck-out/quick/``. Each scene writes into ``DIR/<scene name>
 compare), 1 a tolerance missed (the summary and the report say which and by how much),
 2 bad input, 3 a solver failure (set by :mod:`comparison.cli`).
 """
+
 from __future__ import annotations
 
 import os
@@ -21,16 +22,26 @@ from comparison.scenes import resolve_scene
 
 def add_parser(sub):
     p = sub.add_parser(
-        "run", help="run scenes: both solvers, metrics, verification report",
+        "run",
+        help="run scenes: both solvers, metrics, verification report",
         description="Run scenes (a .toml path or a shipped name; none: quick): the solvers "
-                    "compute only what the outputs need; writes DIR/<name>/results.json, "
-                    "report.html, report.md, figures/ (and vtk/ when asked). Exit status: 0 "
-                    "every tolerance met, 1 a tolerance missed (the summary says which and by "
-                    "how much), 2 bad input, 3 a solver failure.")
-    p.add_argument("scenes", nargs="*", metavar="SCENE",
-                   help="a .toml path or a shipped scene name (default: quick)")
-    p.add_argument("--out", default="crosscheck-out", metavar="DIR",
-                   help="output folder; each scene goes to DIR/<name>/ (default ./crosscheck-out)")
+        "compute only what the outputs need; writes DIR/<name>/results.json, "
+        "report.html, report.md, figures/ (and vtk/ when asked). Exit status: 0 "
+        "every tolerance met, 1 a tolerance missed (the summary says which and by "
+        "how much), 2 bad input, 3 a solver failure.",
+    )
+    p.add_argument(
+        "scenes",
+        nargs="*",
+        metavar="SCENE",
+        help="a .toml path or a shipped scene name (default: quick)",
+    )
+    p.add_argument(
+        "--out",
+        default="crosscheck-out",
+        metavar="DIR",
+        help="output folder; each scene goes to DIR/<name>/ (default ./crosscheck-out)",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress display")
     add_executor_arguments(p)
     return p
@@ -46,8 +57,10 @@ def _run_one(task: tuple) -> dict:
 def _summary(outcome) -> str:
     r = outcome.results
     v = r["verdict"]
-    lines = [f"{r['scene']['name']}: {v['overall'].upper()}  "
-             f"({r['timing']['total_wall_s']:.1f} s) -> {outcome.out_dir}"]
+    lines = [
+        f"{r['scene']['name']}: {v['overall'].upper()}  "
+        f"({r['timing']['total_wall_s']:.1f} s) -> {outcome.out_dir}"
+    ]
     for key, c in v["checks"].items():
         if c["pass"] is None:
             lines.append(f"  {key}: not measured")
@@ -55,8 +68,11 @@ def _summary(outcome) -> str:
         val = c["value"] if isinstance(c["value"], str) else f"{c['value']:.4g}"
         tol = c["tolerance"] if isinstance(c["tolerance"], str) else f"{c['tolerance']:.4g}"
         state = "ok" if c["pass"] else "FAILED"
-        by = f" (exceeds the tolerance by {100 * c['excess']:.3g}%)" \
-            if c["pass"] is False and isinstance(c.get("excess"), float) else ""
+        by = (
+            f" (exceeds the tolerance by {100 * c['excess']:.3g}%)"
+            if c["pass"] is False and isinstance(c.get("excess"), float)
+            else ""
+        )
         at = f" at {c['where']}" if c.get("where") else ""
         lines.append(f"  {key}: {val}{at} vs tolerance {tol}: {state}{by}")
     return "\n".join(lines)
@@ -64,14 +80,16 @@ def _summary(outcome) -> str:
 
 def run(args) -> int:
     specs = args.scenes or ["quick"]
-    scenes = [resolve_scene(s) for s in specs]   # all validated before anything runs
+    scenes = [resolve_scene(s) for s in specs]  # all validated before anything runs
     names = [s.name for s in scenes]
     dup = {n for n in names if names.count(n) > 1}
     if dup:
-        raise SceneError(f"scene names must be unique in one run (output folders), "
-                         f"repeated: {', '.join(sorted(dup))}")
+        raise SceneError(
+            f"scene names must be unique in one run (output folders), "
+            f"repeated: {', '.join(sorted(dup))}"
+        )
     out = Path(args.out)
-    for folder in [out] + [out / n for n in names]:   # before any scene runs
+    for folder in [out] + [out / n for n in names]:  # before any scene runs
         check_output_dir(folder, "--out")
     if len(scenes) == 1 or getattr(args, "serial", False):
         code = 0
@@ -95,7 +113,9 @@ def run(args) -> int:
                 print(oc.value["summary"], file=sys.stdout)
                 code = max(code, oc.value["exit_code"])
             else:
-                print(f"{name}: FAILED to run: {oc.error.splitlines()[0] if oc.error else '?'}",
-                      file=sys.stdout)
+                print(
+                    f"{name}: FAILED to run: {oc.error.splitlines()[0] if oc.error else '?'}",
+                    file=sys.stdout,
+                )
                 code = max(code, 3)
     return code

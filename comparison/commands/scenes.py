@@ -6,6 +6,7 @@ differ::
 
     crosscheck scenes --schema > docs/scenes.md
 """
+
 from __future__ import annotations
 
 from comparison.scenes import A0_RANGE, REQUIRED, SCHEMA, SCHEMA_RULES, shipped_scenes
@@ -37,18 +38,34 @@ temperature_rel = 0.02
 pressure_rel_l2 = 0.05
 """
 
-_KINDS = {"number": "number", "integer": "integer", "boolean": "boolean", "string": "string",
-          "numbers": "array of numbers", "table": "table or false"}
-_NEED = {"required": "required", "optional": "optional", "si": "required with SI physics",
-         "a0": "required unless [material] + [loading]"}
+_KINDS = {
+    "number": "number",
+    "integer": "integer",
+    "boolean": "boolean",
+    "string": "string",
+    "numbers": "array of numbers",
+    "table": "table or false",
+}
+_NEED = {
+    "required": "required",
+    "optional": "optional",
+    "si": "required with SI physics",
+    "a0": "required unless [material] + [loading]",
+}
 
 
 def add_parser(sub):
-    p = sub.add_parser("scenes", help="list the shipped scenes (--schema: the scene format)",
-                       description="List the shipped scenes (run one with `crosscheck run NAME`), "
-                                   "or print the scene schema as Markdown (docs/scenes.md).")
-    p.add_argument("--schema", action="store_true",
-                   help="print every scene key (type, unit, default, range) as Markdown")
+    p = sub.add_parser(
+        "scenes",
+        help="list the shipped scenes (--schema: the scene format)",
+        description="List the shipped scenes (run one with `crosscheck run NAME`), "
+        "or print the scene schema as Markdown (docs/scenes.md).",
+    )
+    p.add_argument(
+        "--schema",
+        action="store_true",
+        help="print every scene key (type, unit, default, range) as Markdown",
+    )
     return p
 
 
@@ -81,8 +98,10 @@ def _allowed(key) -> str:
         return "any string"
     if key.kind == "integer":
         return f"[{_bound(key.lo)}, {_bound(key.hi)}]"
-    rng = (f"{'(' if key.lo_open else '['}{_bound(key.lo)}, {_bound(key.hi)}"
-           f"{')' if key.hi_open else ']'}")
+    rng = (
+        f"{'(' if key.lo_open else '['}{_bound(key.lo)}, {_bound(key.hi)}"
+        f"{')' if key.hi_open else ']'}"
+    )
     return f"each in {rng}, distinct" if key.kind == "numbers" else rng
 
 
@@ -116,8 +135,10 @@ def schema_markdown() -> str:
         "|---|---|---|---|---|---|---|",
     ]
     for key in SCHEMA:
-        lines.append(f"| `{key.label}` | {_KINDS[key.kind]} | {key.unit} | {_default(key)} | "
-                     f"{_allowed(key)} | {_NEED[key.need]} | {key.doc} |")
+        lines.append(
+            f"| `{key.label}` | {_KINDS[key.kind]} | {key.unit} | {_default(key)} | "
+            f"{_allowed(key)} | {_NEED[key.need]} | {key.doc} |"
+        )
     lines += ["", "## Rules between keys", ""]
     lines += [f"- {rule}" for rule in SCHEMA_RULES]
     lines += [
@@ -156,6 +177,8 @@ def run(args) -> int:
     width = max(len(n) for n in sc)
     for name, s in sc.items():
         solvers = "+".join(k for k in ("bie", "fem") if getattr(s.solvers, k) is not None)
-        print(f"{name:<{width}}  a0={s.physics.a0:<5g} t_end={s.t_end:<4g} [{solvers}]  "
-              f"{s.description}")
+        print(
+            f"{name:<{width}}  a0={s.physics.a0:<5g} t_end={s.t_end:<4g} [{solvers}]  "
+            f"{s.description}"
+        )
     return 0

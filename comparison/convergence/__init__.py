@@ -22,16 +22,38 @@ least-squares fit on the finest levels and the Celik et al. (2008) GCI of the th
 finest. :func:`agreement` states whether BIE and FE extrapolated values agree within their
 GCI bands. Output (:func:`write_outputs`): CSV, Markdown, JSON and log-log plots.
 """
+
 from __future__ import annotations
 
 from comparison.convergence.analysis import P_BOUNDS, RANGE_SAFETY, agreement, analyse
 from comparison.convergence.cases import CASE_RUNNERS, case_code_version, quantities, run_case
 from comparison.convergence.ladders import Ladder, LadderPlan, build_ladders
-from comparison.convergence.report import (COLUMNS, agreement_text, markdown_table,
-                                           plot_ladders, write_outputs)
+from comparison.convergence.report import (
+    COLUMNS,
+    agreement_text,
+    markdown_table,
+    plot_ladders,
+    write_outputs,
+)
 from comparison.convergence.study import Study, run_study
 
-__all__ = ["CASE_RUNNERS", "run_case", "case_code_version", "quantities", "Ladder", "LadderPlan",
-           "build_ladders", "RANGE_SAFETY", "P_BOUNDS", "analyse", "agreement", "Study",
-           "run_study", "COLUMNS", "markdown_table", "agreement_text", "plot_ladders",
-           "write_outputs"]
+__all__ = [
+    "CASE_RUNNERS",
+    "run_case",
+    "case_code_version",
+    "quantities",
+    "Ladder",
+    "LadderPlan",
+    "build_ladders",
+    "RANGE_SAFETY",
+    "P_BOUNDS",
+    "analyse",
+    "agreement",
+    "Study",
+    "run_study",
+    "COLUMNS",
+    "markdown_table",
+    "agreement_text",
+    "plot_ladders",
+    "write_outputs",
+]

@@ -3,10 +3,12 @@
 Part of :mod:`comparison.convergence`. :func:`analyse` turns one ladder's values of one
 quantity into a table row; :func:`agreement` compares the BIE and FE rows.
 """
+
 from __future__ import annotations
 
 import math
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -37,8 +39,14 @@ def analyse(h: Sequence[float], phi: Sequence[float], n_fit: int | None = None) 
     phi = np.asarray(phi, float)
     order = np.argsort(h)
     h, phi = h[order], phi[order]
-    row: dict[str, Any] = {"levels": int(h.size), "h_fine": float(h[0]), "phi_fine": float(phi[0]),
-                           "h": h.tolist(), "phi": phi.tolist(), "note": ""}
+    row: dict[str, Any] = {
+        "levels": int(h.size),
+        "h_fine": float(h[0]),
+        "phi_fine": float(phi[0]),
+        "h": h.tolist(),
+        "phi": phi.tolist(),
+        "note": "",
+    }
     n_fit = min(h.size, 4) if n_fit is None else n_fit
     try:
         ls = least_squares_order(h, phi, n=n_fit, p_bounds=P_BOUNDS)
@@ -46,18 +54,39 @@ def analyse(h: Sequence[float], phi: Sequence[float], n_fit: int | None = None) 
         if math.isfinite(ls.p) and (ls.p <= P_BOUNDS[0] * 1.001 or ls.p >= P_BOUNDS[1] * 0.999):
             row["note"] = f"p_ls on its search bound {P_BOUNDS}: no power law"
     except GCIError as exc:
-        row.update(p_ls=math.nan, phi_ext_ls=math.nan, C_ls=math.nan, rms_ls=math.nan,
-                   n_fit=0, note=str(exc))
+        row.update(
+            p_ls=math.nan,
+            phi_ext_ls=math.nan,
+            C_ls=math.nan,
+            rms_ls=math.nan,
+            n_fit=0,
+            note=str(exc),
+        )
     try:
         g = celik_gci(h[:3], phi[:3])
         band_celik = g.band if math.isfinite(g.gci_fine21) else math.nan
-        row.update(p_celik=g.p, behaviour=g.behaviour, phi_ext21=g.phi_ext21, e_a21=g.e_a21,
-                   e_ext21=g.e_ext21, gci21=g.gci_fine21, asymptotic=g.asymptotic_ratio,
-                   band_celik=band_celik)
+        row.update(
+            p_celik=g.p,
+            behaviour=g.behaviour,
+            phi_ext21=g.phi_ext21,
+            e_a21=g.e_a21,
+            e_ext21=g.e_ext21,
+            gci21=g.gci_fine21,
+            asymptotic=g.asymptotic_ratio,
+            band_celik=band_celik,
+        )
     except GCIError as exc:
-        row.update(p_celik=math.nan, behaviour="error", phi_ext21=math.nan, e_a21=math.nan,
-                   e_ext21=math.nan, gci21=math.nan, asymptotic=math.nan, band_celik=math.nan,
-                   note=str(exc))
+        row.update(
+            p_celik=math.nan,
+            behaviour="error",
+            phi_ext21=math.nan,
+            e_a21=math.nan,
+            e_ext21=math.nan,
+            gci21=math.nan,
+            asymptotic=math.nan,
+            band_celik=math.nan,
+            note=str(exc),
+        )
     if row["behaviour"] == "monotone":
         row.update(value=row["phi_ext21"], band=row["band_celik"], band_rule="GCI")
     elif row["behaviour"] == "error":
@@ -65,8 +94,11 @@ def analyse(h: Sequence[float], phi: Sequence[float], n_fit: int | None = None) 
     else:
         spread = RANGE_SAFETY * float(np.ptp(phi[:3]))
         bc = row["band_celik"]
-        row.update(value=float(phi[0]), band=max(spread, bc) if math.isfinite(bc) else spread,
-                   band_rule="range")
+        row.update(
+            value=float(phi[0]),
+            band=max(spread, bc) if math.isfinite(bc) else spread,
+            band_rule="range",
+        )
     return row
 
 
@@ -86,20 +118,31 @@ def agreement(rows: list[dict]) -> list[dict]:
     for r in rows:
         if not math.isfinite(r.get("band", math.nan)):
             continue
-        fam = "fem" if r["solver"] == "fem" else ("bie" if r["solver"].startswith("bie") else r["solver"])
+        fam = (
+            "fem"
+            if r["solver"] == "fem"
+            else ("bie" if r["solver"].startswith("bie") else r["solver"])
+        )
         groups.setdefault((fam, r["quantity"]), []).append(r)
     by: dict[tuple, dict] = {}
     for key, rs in groups.items():
         together = [r for r in rs if r["vary"] in _TOGETHER]
         if together:
             r = max(together, key=lambda x: x["band"])
-            by[key] = {"value": r["value"], "band": r["band"], "rule": r["band_rule"],
-                       "ladder": f'{r["solver"]}:{r["vary"]}'}
+            by[key] = {
+                "value": r["value"],
+                "band": r["band"],
+                "rule": r["band_rule"],
+                "ladder": f"{r['solver']}:{r['vary']}",
+            }
         else:
             r = max(rs, key=lambda x: x["band"])
-            by[key] = {"value": r["value"], "band": float(sum(x["band"] for x in rs)),
-                       "rule": "sum of " + "+".join(x["band_rule"] for x in rs),
-                       "ladder": "+".join(f'{x["solver"]}:{x["vary"]}' for x in rs)}
+            by[key] = {
+                "value": r["value"],
+                "band": float(sum(x["band"] for x in rs)),
+                "rule": "sum of " + "+".join(x["band_rule"] for x in rs),
+                "ladder": "+".join(f"{x['solver']}:{x['vary']}" for x in rs),
+            }
     out = []
     for (fam, q), rb in sorted(by.items()):
         if fam != "bie" or ("fem", q) not in by:
@@ -107,9 +150,20 @@ def agreement(rows: list[dict]) -> list[dict]:
         rf = by[("fem", q)]
         diff = abs(rb["value"] - rf["value"])
         allowed = rb["band"] + rf["band"]
-        out.append({"quantity": q, "bie": rb["value"], "bie_band": rb["band"],
-                    "bie_rule": rb["rule"], "bie_ladder": rb["ladder"],
-                    "fem": rf["value"], "fem_band": rf["band"], "fem_rule": rf["rule"],
-                    "fem_ladder": rf["ladder"],
-                    "difference": diff, "allowed": allowed, "agree": bool(diff <= allowed)})
+        out.append(
+            {
+                "quantity": q,
+                "bie": rb["value"],
+                "bie_band": rb["band"],
+                "bie_rule": rb["rule"],
+                "bie_ladder": rb["ladder"],
+                "fem": rf["value"],
+                "fem_band": rf["band"],
+                "fem_rule": rf["rule"],
+                "fem_ladder": rf["ladder"],
+                "difference": diff,
+                "allowed": allowed,
+                "agree": bool(diff <= allowed),
+            }
+        )
     return out

@@ -4,6 +4,7 @@ Part of :mod:`comparison.convergence` (the spec format and the studied quantitie
 described there). :data:`CASE_RUNNERS` maps a solver name to its runner; :func:`run_case`
 is the sweep task; :func:`case_code_version` is the code version its stored runs carry.
 """
+
 from __future__ import annotations
 
 import math
@@ -23,8 +24,11 @@ __all__ = ["CASE_RUNNERS", "case_code_version", "quantities", "run_case"]
 # ------------------------------------------------------------------------------- cases
 def _stats(stats: dict) -> dict:
     """The scalar counters (the per-step series and events stay out of the store)."""
-    return {k: v for k, v in jsonable(stats or {}).items()
-            if isinstance(v, (int, float, str, bool)) or v is None}
+    return {
+        k: v
+        for k, v in jsonable(stats or {}).items()
+        if isinstance(v, (int, float, str, bool)) or v is None
+    }
 
 
 def _pack(t, a, b, T_center, pressure: dict, stats: dict, wanted_p: Sequence[float]) -> dict:
@@ -35,29 +39,59 @@ def _pack(t, a, b, T_center, pressure: dict, stats: dict, wanted_p: Sequence[flo
             k = float(keys[np.argmin(np.abs(keys - tp))])
             r, p = pressure[k]
             peaks[repr(float(tp))] = float(np.max(p))
-    return jsonable({"t": np.asarray(t, float), "a": np.asarray(a, float),
-                     "b": np.asarray(b, float),
-                     "T_center": None if T_center is None else np.asarray(T_center, float),
-                     "p_peak": peaks, "stats": _stats(stats)})
+    return jsonable(
+        {
+            "t": np.asarray(t, float),
+            "a": np.asarray(a, float),
+            "b": np.asarray(b, float),
+            "T_center": None if T_center is None else np.asarray(T_center, float),
+            "p_peak": peaks,
+            "stats": _stats(stats),
+        }
+    )
 
 
 def _run_bie(spec: dict) -> dict:
     method = spec["solver"].split("-", 1)[1]
-    res = bie_solver.solve(spec["a0"], spec["t_end"], method=method, dt=spec.get("dt"),
-                           rings=spec.get("rings"),
-                           pressure_times=tuple(spec.get("pressure_times", ())),
-                           temperature_radii=(0.0,) if spec.get("temperature") else ())
-    return _pack(res.t, res.a, res.b, res.temperature.get(0.0), res.pressure, res.stats,
-                 spec.get("pressure_times", ()))
+    res = bie_solver.solve(
+        spec["a0"],
+        spec["t_end"],
+        method=method,
+        dt=spec.get("dt"),
+        rings=spec.get("rings"),
+        pressure_times=tuple(spec.get("pressure_times", ())),
+        temperature_radii=(0.0,) if spec.get("temperature") else (),
+    )
+    return _pack(
+        res.t,
+        res.a,
+        res.b,
+        res.temperature.get(0.0),
+        res.pressure,
+        res.stats,
+        spec.get("pressure_times", ()),
+    )
 
 
 def _run_fem(spec: dict) -> dict:
-    run = adapters.run_fem(spec["t_end"], a0=spec["a0"], level=spec["level"], dt=spec.get("dt"),
-                           pressure_times=spec.get("pressure_times", ()),
-                           temperature_radii=(0.0,) if spec.get("temperature") else ())
+    run = adapters.run_fem(
+        spec["t_end"],
+        a0=spec["a0"],
+        level=spec["level"],
+        dt=spec.get("dt"),
+        pressure_times=spec.get("pressure_times", ()),
+        temperature_radii=(0.0,) if spec.get("temperature") else (),
+    )
     d = run.data
-    return _pack(d["t"], d["a"], d["b"], d["T_center"], d["pressure"], d["stats"],
-                 spec.get("pressure_times", ()))
+    return _pack(
+        d["t"],
+        d["a"],
+        d["b"],
+        d["T_center"],
+        d["pressure"],
+        d["stats"],
+        spec.get("pressure_times", ()),
+    )
 
 
 def _run_synthetic(spec: dict) -> dict:
@@ -79,23 +113,39 @@ def _run_synthetic(spec: dict) -> dict:
     a[0] = a0
     c = lam * dt / 2.0
     if spec.get("variant") == "paper":
-        for k in range(n):        # implicit Euler: the first-order, slower-converging variant
+        for k in range(n):  # implicit Euler: the first-order, slower-converging variant
             a[k + 1] = (a[k] + lam * dt * a_inf) / (1.0 + lam * dt)
     else:
         for k in range(n):
             a[k + 1] = ((1.0 - c) * a[k] + 2.0 * c * a_inf) / (1.0 + c)
     T = np.concatenate([[0.0], np.cumsum(0.5 * dt * ((a0 - a[1:]) + (a0 - a[:-1])))]) * 0.01
-    pressure = {float(tp): (np.array([0.0]), np.array([3.0 / (2.0 * math.pi * np.interp(tp, t, a) ** 2)]))
-                for tp in spec.get("pressure_times", ())}
-    stats = {"wall_s": time.perf_counter() - t0, "steps": n, "rings": spec["rings"],
-             "unknowns": spec["rings"]}
-    return _pack(t, a, np.zeros_like(a), T if spec.get("temperature") else None, pressure,
-                 stats, spec.get("pressure_times", ()))
+    pressure = {
+        float(tp): (np.array([0.0]), np.array([3.0 / (2.0 * math.pi * np.interp(tp, t, a) ** 2)]))
+        for tp in spec.get("pressure_times", ())
+    }
+    stats = {
+        "wall_s": time.perf_counter() - t0,
+        "steps": n,
+        "rings": spec["rings"],
+        "unknowns": spec["rings"],
+    }
+    return _pack(
+        t,
+        a,
+        np.zeros_like(a),
+        T if spec.get("temperature") else None,
+        pressure,
+        stats,
+        spec.get("pressure_times", ()),
+    )
 
 
 #: solver name -> case runner (module-level functions: picklable for process pools/Dask)
 CASE_RUNNERS: dict[str, Callable[[dict], dict]] = {
-    "bie-fast": _run_bie, "bie-paper": _run_bie, "fem": _run_fem, "synthetic": _run_synthetic,
+    "bie-fast": _run_bie,
+    "bie-paper": _run_bie,
+    "fem": _run_fem,
+    "synthetic": _run_synthetic,
 }
 
 

@@ -4,11 +4,12 @@ Part of :mod:`comparison.convergence`. A :class:`LadderPlan` holds the coarsest 
 and the refinement; :func:`build_ladders` turns it into :class:`Ladder` objects whose
 ``specs`` are case specs for :func:`comparison.convergence.cases.run_case`.
 """
+
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Sequence
 
 __all__ = ["Ladder", "LadderPlan", "build_ladders"]
 
@@ -57,9 +58,13 @@ class LadderPlan:
 
     n_levels: int = 4
     ratio: float = 2.0
-    bie: dict = field(default_factory=lambda: {
-        "bie-fast": (0.1, 5, math.sqrt(2.0)), "bie-paper": (0.1, 10, 2.0),
-        "synthetic": (0.25, 4, 2.0)})
+    bie: dict = field(
+        default_factory=lambda: {
+            "bie-fast": (0.1, 5, math.sqrt(2.0)),
+            "bie-paper": (0.1, 10, 2.0),
+            "synthetic": (0.25, 4, 2.0),
+        }
+    )
     fem_level0: int = 0
     fem_dt0: float = 0.08
     fem_dt_level: int | None = None
@@ -77,6 +82,7 @@ class LadderPlan:
 def _grid_multiple(times: Sequence[float], t_end: float) -> int:
     """Smallest m such that every time in ``times`` is a node of any grid of m*j steps."""
     from fractions import Fraction
+
     m = 1
     for tq in times:
         den = Fraction(float(tq) / float(t_end)).limit_denominator(1000).denominator
@@ -84,26 +90,39 @@ def _grid_multiple(times: Sequence[float], t_end: float) -> int:
     return m
 
 
-def _dt_levels(dt0: float, plan: LadderPlan, t_end: float,
-               times: Sequence[float] = ()) -> list[float]:
+def _dt_levels(
+    dt0: float, plan: LadderPlan, t_end: float, times: Sequence[float] = ()
+) -> list[float]:
     """dt of each level: t_end an integer number of steps, the chosen times on the grid
     (no interpolation error in ``a(t=X)``), refined by ``plan.ratio`` per level."""
     m = _grid_multiple(times, t_end)
     n0 = m * max(1, math.ceil(t_end / dt0 / m - 1e-9))
     out = []
     for k in range(plan.n_levels):
-        n = n0 * plan.ratio ** k
+        n = n0 * plan.ratio**k
         n = int(round(n)) if abs(n - round(n)) < 1e-9 else int(math.ceil(n / m) * m)
         out.append(t_end / n)
     return out
 
 
-def build_ladders(a0: float, t_end: float, solvers: Sequence[str], plan: LadderPlan, *,
-                  times: Sequence[float] = (), pressure_times: Sequence[float] = (),
-                  temperature: bool = True) -> list[Ladder]:
+def build_ladders(
+    a0: float,
+    t_end: float,
+    solvers: Sequence[str],
+    plan: LadderPlan,
+    *,
+    times: Sequence[float] = (),
+    pressure_times: Sequence[float] = (),
+    temperature: bool = True,
+) -> list[Ladder]:
     """Ladders for each solver: each resolution parameter alone, then all together."""
-    base = {"a0": float(a0), "t_end": float(t_end), "times": [float(x) for x in times],
-            "pressure_times": [float(x) for x in pressure_times], "temperature": temperature}
+    base = {
+        "a0": float(a0),
+        "t_end": float(t_end),
+        "times": [float(x) for x in times],
+        "pressure_times": [float(x) for x in pressure_times],
+        "temperature": temperature,
+    }
     r, n = plan.ratio, plan.n_levels
     ladders: list[Ladder] = []
     for solver in solvers:
@@ -116,25 +135,35 @@ def build_ladders(a0: float, t_end: float, solvers: Sequence[str], plan: LadderP
             dt_fix = dts[-1] if plan.fem_level_dt is None else plan.fem_level_dt
             mk = lambda dt, lv: dict(base, solver="fem", dt=dt, level=lv)  # noqa: E731
             ladders.append(Ladder("fem", "dt", [mk(d, lv_fix) for d in dts], dts))
-            ladders.append(Ladder("fem", "level", [mk(dt_fix, lv) for lv in levels],
-                                  [2.0 ** -lv for lv in levels]))
+            ladders.append(
+                Ladder(
+                    "fem", "level", [mk(dt_fix, lv) for lv in levels], [2.0**-lv for lv in levels]
+                )
+            )
             if plan.together and plan.fem_together:
-                ladders.append(Ladder("fem", "dt+level", [mk(d, lv) for d, lv in zip(dts, levels)],
-                                      dts))
+                ladders.append(
+                    Ladder("fem", "dt+level", [mk(d, lv) for d, lv in zip(dts, levels)], dts)
+                )
         else:
             if solver not in plan.bie:
                 raise ValueError(f"no ladder settings for solver {solver!r}")
             dt0, rings0, rr = plan.bie[solver]
             dts = _dt_levels(dt0, plan, t_end, times)
-            rings = [int(round(rings0 * rr ** k)) for k in range(n)]
+            rings = [int(round(rings0 * rr**k)) for k in range(n)]
             if len(set(rings)) < n:
-                raise ValueError(f"{solver}: rings ladder {rings} repeats a level; "
-                                 f"use a larger rings0 or rings ratio")
+                raise ValueError(
+                    f"{solver}: rings ladder {rings} repeats a level; "
+                    f"use a larger rings0 or rings ratio"
+                )
             mk = lambda dt, nr: dict(base, solver=solver, dt=dt, rings=nr)  # noqa: E731
             ladders.append(Ladder(solver, "dt", [mk(d, rings[-1]) for d in dts], dts))
-            ladders.append(Ladder(solver, "rings", [mk(dts[-1], nr) for nr in rings],
-                                  [1.0 / nr for nr in rings]))
+            ladders.append(
+                Ladder(
+                    solver, "rings", [mk(dts[-1], nr) for nr in rings], [1.0 / nr for nr in rings]
+                )
+            )
             if plan.together:
-                ladders.append(Ladder(solver, "dt+rings",
-                                      [mk(d, nr) for d, nr in zip(dts, rings)], dts))
+                ladders.append(
+                    Ladder(solver, "dt+rings", [mk(d, nr) for d, nr in zip(dts, rings)], dts)
+                )
     return ladders

@@ -3,6 +3,7 @@
 Part of :mod:`comparison.convergence`. :func:`write_outputs` writes everything of a
 :class:`~comparison.convergence.study.Study`.
 """
+
 from __future__ import annotations
 
 import csv
@@ -20,9 +21,30 @@ __all__ = ["COLUMNS", "agreement_text", "markdown_table", "plot_ladders", "write
 
 
 # ------------------------------------------------------------------------------ output
-COLUMNS = ["solver", "vary", "quantity", "levels", "h_fine", "phi_fine", "n_fit", "p_ls",
-           "phi_ext_ls", "rms_ls", "p_celik", "behaviour", "phi_ext21", "e_a21", "e_ext21",
-           "gci21", "asymptotic", "value", "band", "band_rule", "wall_s_fine", "note"]
+COLUMNS = [
+    "solver",
+    "vary",
+    "quantity",
+    "levels",
+    "h_fine",
+    "phi_fine",
+    "n_fit",
+    "p_ls",
+    "phi_ext_ls",
+    "rms_ls",
+    "p_celik",
+    "behaviour",
+    "phi_ext21",
+    "e_a21",
+    "e_ext21",
+    "gci21",
+    "asymptotic",
+    "value",
+    "band",
+    "band_rule",
+    "wall_s_fine",
+    "note",
+]
 
 
 def _fmt(v) -> str:
@@ -35,8 +57,9 @@ def _fmt(v) -> str:
 
 def markdown_table(rows: list[dict], columns: Sequence[str] = COLUMNS) -> str:
     head = "| " + " | ".join(columns) + " |\n|" + "---|" * len(columns) + "\n"
-    return head + "".join("| " + " | ".join(_fmt(r.get(c, "")) for c in columns) + " |\n"
-                          for r in rows)
+    return head + "".join(
+        "| " + " | ".join(_fmt(r.get(c, "")) for c in columns) + " |\n" for r in rows
+    )
 
 
 def agreement_text(agree: list[dict]) -> str:
@@ -45,21 +68,26 @@ def agreement_text(agree: list[dict]) -> str:
     lines = []
     for a in agree:
         verdict = "agree" if a["agree"] else "DISAGREE"
-        lines.append(f"- {a['quantity']}: BIE {a['bie']:.7g} ± {a['bie_band']:.2g} "
-                     f"({a['bie_ladder']}, {a['bie_rule']}), FE {a['fem']:.7g} ± "
-                     f"{a['fem_band']:.2g} ({a['fem_ladder']}, {a['fem_rule']}): "
-                     f"|diff| = {a['difference']:.2g} vs allowed "
-                     f"{a['allowed']:.2g} -> {verdict}")
+        lines.append(
+            f"- {a['quantity']}: BIE {a['bie']:.7g} ± {a['bie_band']:.2g} "
+            f"({a['bie_ladder']}, {a['bie_rule']}), FE {a['fem']:.7g} ± "
+            f"{a['fem_band']:.2g} ({a['fem_ladder']}, {a['fem_rule']}): "
+            f"|diff| = {a['difference']:.2g} vs allowed "
+            f"{a['allowed']:.2g} -> {verdict}"
+        )
     n_ok = sum(a["agree"] for a in agree)
-    lines.append(f"\n{n_ok} of {len(agree)} quantities agree within the sum of their bands "
-                 "(GCI: Richardson value ± Celik GCI on a monotone ladder; range: finest "
-                 "value ± 1.25 x the spread of the three finest levels otherwise).")
+    lines.append(
+        f"\n{n_ok} of {len(agree)} quantities agree within the sum of their bands "
+        "(GCI: Richardson value ± Celik GCI on a monotone ladder; range: finest "
+        "value ± 1.25 x the spread of the three finest levels otherwise)."
+    )
     return "\n".join(lines)
 
 
 def plot_ladders(rows: list[dict], folder: Path) -> list[Path]:
     """One log-log figure per quantity: |phi - phi_ext| against h with the fitted slope."""
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
@@ -77,9 +105,9 @@ def plot_ladders(rows: list[dict], folder: Path) -> list[Path]:
             ok = err > 0
             if ok.sum() < 2:
                 continue
-            line, = ax.loglog(h[ok], err[ok], "o", label=f"{r['solver']}:{r['vary']} p={p:.2f}")
+            (line,) = ax.loglog(h[ok], err[ok], "o", label=f"{r['solver']}:{r['vary']} p={p:.2f}")
             hh = np.geomspace(h.min(), h.max(), 20)
-            ax.loglog(hh, abs(C) * hh ** p, "-", color=line.get_color(), lw=0.8)
+            ax.loglog(hh, abs(C) * hh**p, "-", color=line.get_color(), lw=0.8)
             drawn = True
         if not drawn:
             plt.close(fig)
@@ -98,13 +126,17 @@ def plot_ladders(rows: list[dict], folder: Path) -> list[Path]:
     return paths
 
 
-def write_outputs(study: Study, out: Path, *, title: str = "Convergence study",
-                  plots: bool = True) -> dict[str, Path]:
+def write_outputs(
+    study: Study, out: Path, *, title: str = "Convergence study", plots: bool = True
+) -> dict[str, Path]:
     """convergence.csv, convergence.md, convergence.json and figures/convergence_*.png."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    paths = {"csv": out / "convergence.csv", "md": out / "convergence.md",
-             "json": out / "convergence.json"}
+    paths = {
+        "csv": out / "convergence.csv",
+        "md": out / "convergence.md",
+        "json": out / "convergence.json",
+    }
     with open(paths["csv"], "w", newline="", encoding="utf-8") as fh:
         w = csv.DictWriter(fh, fieldnames=COLUMNS, extrasaction="ignore")
         w.writeheader()
@@ -113,26 +145,43 @@ def write_outputs(study: Study, out: Path, *, title: str = "Convergence study",
     figs = plot_ladders(study.rows, out / "figures") if plots else []
     ladder_lines = "\n".join(
         f"- `{lad.label}`: h = {', '.join(f'{x:.4g}' for x in lad.h)}; "
-        + "; ".join(", ".join(f"{k}={s[k]:.4g}" if isinstance(s[k], float) else f"{k}={s[k]}"
-                              for k in ("dt", "rings", "level") if s.get(k) is not None)
-                    for s in lad.specs)
-        for lad in study.ladders)
-    md = (f"# {title}\n\n{study.sweep_summary}\n\n## Ladders (coarse to fine)\n\n{ladder_lines}\n\n"
-          "## Observed orders and GCI\n\n"
-          "p_ls: least-squares fit phi = phi_ext + C h^p on the finest levels (n_fit); "
-          "p_celik, phi_ext21, e_a21, e_ext21, gci21, asymptotic: Celik et al. (2008) on the "
-          "three finest levels (asymptotic ~ 1 in the asymptotic range).\n\n"
-          + markdown_table(study.rows)
-          + "\n## BIE vs FE within GCI\n\n" + agreement_text(study.agreement) + "\n")
+        + "; ".join(
+            ", ".join(
+                f"{k}={s[k]:.4g}" if isinstance(s[k], float) else f"{k}={s[k]}"
+                for k in ("dt", "rings", "level")
+                if s.get(k) is not None
+            )
+            for s in lad.specs
+        )
+        for lad in study.ladders
+    )
+    md = (
+        f"# {title}\n\n{study.sweep_summary}\n\n## Ladders (coarse to fine)\n\n{ladder_lines}\n\n"
+        "## Observed orders and GCI\n\n"
+        "p_ls: least-squares fit phi = phi_ext + C h^p on the finest levels (n_fit); "
+        "p_celik, phi_ext21, e_a21, e_ext21, gci21, asymptotic: Celik et al. (2008) on the "
+        "three finest levels (asymptotic ~ 1 in the asymptotic range).\n\n"
+        + markdown_table(study.rows)
+        + "\n## BIE vs FE within GCI\n\n"
+        + agreement_text(study.agreement)
+        + "\n"
+    )
     if study.failures:
         md += "\n## Failed runs\n\n" + "\n".join(f"- {v}" for v in study.failures.values()) + "\n"
     if figs:
         md += "\n## Figures\n\n" + "\n".join(f"![{p.stem}](figures/{p.name})" for p in figs) + "\n"
     paths["md"].write_text(md, encoding="utf-8")
-    write_json(paths["json"], {
-        "rows": study.rows, "agreement": study.agreement, "summary": study.sweep_summary,
-        "failures": study.failures,
-        "ladders": [asdict(lad) for lad in study.ladders]}, nonfinite="text")
+    write_json(
+        paths["json"],
+        {
+            "rows": study.rows,
+            "agreement": study.agreement,
+            "summary": study.sweep_summary,
+            "failures": study.failures,
+            "ladders": [asdict(lad) for lad in study.ladders],
+        },
+        nonfinite="text",
+    )
     for i, p in enumerate(figs):
         paths[f"figure{i}"] = p
     return paths

@@ -5,6 +5,7 @@ Part of :mod:`comparison.convergence`. :func:`run_study` runs the cases of
 :mod:`~comparison.convergence.ladders` and analyses them with
 :mod:`~comparison.convergence.analysis`; the result is a :class:`Study`.
 """
+
 from __future__ import annotations
 
 import math
@@ -30,8 +31,9 @@ class Study:
     records: dict = field(default_factory=dict)
 
 
-def run_study(ladders: list[Ladder], store, executor=None, *, code: str | None = None,
-              progress=None) -> Study:
+def run_study(
+    ladders: list[Ladder], store, executor=None, *, code: str | None = None, progress=None
+) -> Study:
     """Run every case of ``ladders`` through one resumable sweep and analyse the ladders."""
     specs: list[dict] = []
     index: dict[str, int] = {}
@@ -40,14 +42,21 @@ def run_study(ladders: list[Ladder], store, executor=None, *, code: str | None =
             index.setdefault(canonical(s), len(specs))
             if index[canonical(s)] == len(specs):
                 specs.append(s)
-    rep = run_sweep(run_case, specs, store, executor, code=case_code_version() if code is None
-                    else code, task="convergence:run_case", progress=progress)
+    rep = run_sweep(
+        run_case,
+        specs,
+        store,
+        executor,
+        code=case_code_version() if code is None else code,
+        task="convergence:run_case",
+        progress=progress,
+    )
     failures = {i: rep.errors[i] for i in rep.failed}
     rows: list[dict] = []
     for lad in ladders:
         res = [rep.results[index[canonical(s)]] for s in lad.specs]
         if any(r is None for r in res):
-            continue                          # a failed level: no order from this ladder
+            continue  # a failed level: no order from this ladder
         qs = [quantities(r, s) for r, s in zip(res, lad.specs)]
         names = [k for k in qs[-1] if all(k in q for q in qs)]
         for name in names:

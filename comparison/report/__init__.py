@@ -3,6 +3,7 @@
 Everything is drawn from the results dict that the runner writes to ``results.json``, so
 the report cannot show a number the results file does not hold.
 """
+
 from __future__ import annotations
 
 import os
@@ -17,12 +18,15 @@ from comparison.report.markdown import render_markdown
 __all__ = ["write_report"]
 
 #: captions of renderings produced by fem_reference.render (file stem -> caption)
-RENDER_CAPTIONS = {"T": "FE temperature field near the contact (last requested time).",
-                   "von_mises": "FE von Mises stress near the contact (last requested time)."}
+RENDER_CAPTIONS = {
+    "T": "FE temperature field near the contact (last requested time).",
+    "von_mises": "FE von Mises stress near the contact (last requested time).",
+}
 
 
-def write_report(res: dict[str, Any], out_dir: str | os.PathLike,
-                 extra_images: list[Path] = ()) -> list[Path]:
+def write_report(
+    res: dict[str, Any], out_dir: str | os.PathLike, extra_images: list[Path] = ()
+) -> list[Path]:
     """Write ``figures/*.png``, ``report.html`` and ``report.md`` into ``out_dir``.
 
     ``extra_images`` (e.g. the FE renderings) are embedded after the figures.
@@ -36,12 +40,17 @@ def write_report(res: dict[str, Any], out_dir: str | os.PathLike,
     figs = make_figures(res, out_dir / "figures")
     for p in extra_images:
         stem = Path(p).stem
-        field = stem.rsplit("_t", 1)[0]          # render_views names files "<field>_t<time>"
+        field = stem.rsplit("_t", 1)[0]  # render_views names files "<field>_t<time>"
         cap = RENDER_CAPTIONS.get(field, f"FE rendering {stem}.")
         figs.append((stem, cap, Path(p)))
     res.setdefault("report", {})["figures"] = [
-        {"key": k, "caption": c, "file": Path(p).resolve().relative_to(out_dir.resolve()).as_posix()}
-        for k, c, p in figs]
+        {
+            "key": k,
+            "caption": c,
+            "file": Path(p).resolve().relative_to(out_dir.resolve()).as_posix(),
+        }
+        for k, c, p in figs
+    ]
     html_path, md_path = out_dir / "report.html", out_dir / "report.md"
     atomic_write(html_path, render_html(res, figs))
     atomic_write(md_path, render_markdown(res, figs, out_dir))

@@ -4,6 +4,7 @@ Every axis states its unit; time is ``k t / a_cr^2`` throughout (docs/errata.md,
 the paper's law ``a0 - 0.425 t`` holds in ``4 k t / a_cr^2``, so it is drawn as
 ``a0 - 1.7 t`` here).
 """
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -13,15 +14,20 @@ import numpy as np
 
 #: the paper's linear law converted to k t / a_cr^2 (0.425 per 4 k t / a_cr^2)
 PAPER_SLOPE = -0.425 * 4.0
-STYLE = {"bie": ("C0", "-", "BIE"), "fem": ("C3", "--", "FE"),
-         "hertz_shape": ("C2", "-.", "Hertz-shape model")}
+STYLE = {
+    "bie": ("C0", "-", "BIE"),
+    "fem": ("C3", "--", "FE"),
+    "hertz_shape": ("C2", "-.", "Hertz-shape model"),
+}
 T_LABEL = r"time  $k\,t/a_{cr}^2$"
 
 
 def _plt():
     import matplotlib
+
     matplotlib.use("Agg", force=True)
     import matplotlib.pyplot as plt
+
     return plt
 
 
@@ -47,15 +53,25 @@ def radius_figure(res: dict[str, Any], path: Path) -> Path:
         c, ls, name = STYLE.get(lab, ("k", ":", lab))
         ax.plot(s["t"], s["a"], color=c, ls=ls, lw=1.6, label=f"{name}: a(t)")
         if s.get("b") is not None and np.max(s["b"]) > 0:
-            ax.plot(s["t"], s["b"], color=c, ls=ls, lw=1.0, alpha=0.8, label=f"{name}: b(t) (inner)")
+            ax.plot(
+                s["t"], s["b"], color=c, ls=ls, lw=1.0, alpha=0.8, label=f"{name}: b(t) (inner)"
+            )
     _annulus_inset(ax, res)
     tl = np.linspace(0, t_end, 200)
     law = a0 + PAPER_SLOPE * tl
     keep = law > 0
-    ax.plot(tl[keep], law[keep], color="0.3", ls=":", lw=1.2,
-            label=r"paper's law $a_0 - 0.425\,(4kt/a_{cr}^2) = a_0 - 1.7\,t$")
-    a_inf = next((c["measured"] for c in res.get("claims", [])
-                  if c["source"] == "bie_solver.steady_radius"), None)
+    ax.plot(
+        tl[keep],
+        law[keep],
+        color="0.3",
+        ls=":",
+        lw=1.2,
+        label=r"paper's law $a_0 - 0.425\,(4kt/a_{cr}^2) = a_0 - 1.7\,t$",
+    )
+    a_inf = next(
+        (c["measured"] for c in res.get("claims", []) if c["source"] == "bie_solver.steady_radius"),
+        None,
+    )
     if a_inf is not None:
         ax.axhline(a_inf, color="0.5", lw=0.8, ls="--", label=f"steady radius {a_inf:.4f}")
     amax = max(max(s["a"]) for s in res["series"].values())
@@ -71,8 +87,11 @@ def radius_figure(res: dict[str, Any], path: Path) -> Path:
 
 def _annulus_inset(ax, res: dict[str, Any]) -> None:
     """Zoom on b(t) in the annulus window (lower left, where a(t) is still large)."""
-    open_t = [np.asarray(s["t"])[np.asarray(s["b"]) > 0] for s in res["series"].values()
-              if s.get("b") is not None]
+    open_t = [
+        np.asarray(s["t"])[np.asarray(s["b"]) > 0]
+        for s in res["series"].values()
+        if s.get("b") is not None
+    ]
     open_t = [x for x in open_t if len(x)]
     if not open_t:
         return
@@ -112,7 +131,7 @@ def pressure_figure(res: dict[str, Any], path: Path) -> Path | None:
             _, ls, name = STYLE.get(lab, ("k", ":", lab))
             ax.plot(r, p, color=col, ls=ls, lw=1.5, label=f"{name}, t = {float(key):.3g}")
             a_own = _radius_at(res["series"][lab], float(key))
-            ax2.plot(r / a_own, p * np.pi * a_own ** 2, color=col, ls=ls, lw=1.5)
+            ax2.plot(r / a_own, p * np.pi * a_own**2, color=col, ls=ls, lw=1.5)
             nz = np.nonzero(p > 0)[0]
             if len(nz):
                 rmax = max(rmax, r[nz[-1]])
@@ -121,8 +140,14 @@ def pressure_figure(res: dict[str, Any], path: Path) -> Path | None:
         a_ref = _radius_at(res["series"]["bie"], tq) if "bie" in res["series"] else support
         if a_ref:
             rr = np.linspace(0, a_ref, 200)
-            ax.plot(rr, hertz_pressure(rr, a_ref), color=col, ls=":", lw=1.0,
-                    label=f"Hertz, same load, a = {a_ref:.3f}")
+            ax.plot(
+                rr,
+                hertz_pressure(rr, a_ref),
+                color=col,
+                ls=":",
+                lw=1.0,
+                label=f"Hertz, same load, a = {a_ref:.3f}",
+            )
     a0 = res["parameters"]["a0"]
     rr = np.linspace(0, a0, 200)
     ax.plot(rr, hertz_pressure(rr, a0), color="0.6", lw=0.8, label=f"Hertz at t = 0 (a = {a0:g})")
@@ -158,8 +183,15 @@ def temperature_figure(res: dict[str, Any], path: Path) -> Path | None:
     for lab, temps in have.items():
         c, ls, name = STYLE.get(lab, ("k", ":", lab))
         for i, (r, T) in enumerate(sorted(temps.items(), key=lambda kv: float(kv[0]))):
-            ax.plot(res["series"][lab]["t"], T, color=c, ls=ls, lw=1.5, alpha=1 - 0.25 * i,
-                    label=f"{name}, r = {float(r):g}")
+            ax.plot(
+                res["series"][lab]["t"],
+                T,
+                color=c,
+                ls=ls,
+                lw=1.5,
+                alpha=1 - 0.25 * i,
+                label=f"{name}, r = {float(r):g}",
+            )
     ax.set_xlabel(T_LABEL)
     ax.set_ylabel(r"surface temperature  $T/T_0$")
     ax.set_title("Surface temperature (centre: T(0,t)/T0)")
@@ -178,23 +210,37 @@ def radius_error_figure(res: dict[str, Any], path: Path) -> Path | None:
     n = 2 if temps else 1
     fig, axes = plt.subplots(n, 1, figsize=(7.0, 3.0 * n + 0.4), sharex=True, squeeze=False)
     ax = axes[0, 0]
-    ax.plot(m["grid_t"], 100 * np.asarray(m["signed_rel_diff"]), color="C3", lw=1.4,
-            label="(a_FE - a_BIE) / a_BIE")
+    ax.plot(
+        m["grid_t"],
+        100 * np.asarray(m["signed_rel_diff"]),
+        color="C3",
+        lw=1.4,
+        label="(a_FE - a_BIE) / a_BIE",
+    )
     _tolerance_band(ax, res["tolerances"].get("radius_rel"), m["grid_t"][0])
     ax.set_ylabel("a(t) difference  [%]")
-    ax.set_title(f"Radius difference: max {100 * m['max_rel']:.3g}%, RMS {100 * m['rms_rel']:.3g}%",
-                 fontsize=10)
+    ax.set_title(
+        f"Radius difference: max {100 * m['max_rel']:.3g}%, RMS {100 * m['rms_rel']:.3g}%",
+        fontsize=10,
+    )
     ax.legend(fontsize=8)
     if temps:
         ax2 = axes[1, 0]
         for r, e in temps.items():
-            ax2.plot(e["judged_t"], 100 * np.asarray(e["judged_signed_rel"]), lw=1.4,
-                     marker=".", ms=3, label=f"(T_FE - T_BIE) / T_BIE, r = {r}")
+            ax2.plot(
+                e["judged_t"],
+                100 * np.asarray(e["judged_signed_rel"]),
+                lw=1.4,
+                marker=".",
+                ms=3,
+                label=f"(T_FE - T_BIE) / T_BIE, r = {r}",
+            )
         _tolerance_band(ax2, res["tolerances"].get("temperature_rel"), m["grid_t"][0])
         worst = max(e["max_rel"] for e in temps.values())
         ax2.set_ylabel("T difference  [%]")
-        ax2.set_title(f"Temperature difference where T is not tiny: max {100 * worst:.3g}%",
-                      fontsize=10)
+        ax2.set_title(
+            f"Temperature difference where T is not tiny: max {100 * worst:.3g}%", fontsize=10
+        )
         ax2.legend(fontsize=8)
     for a in axes[:, 0]:
         a.axhline(0, color="k", lw=0.5)
@@ -213,8 +259,14 @@ def _tolerance_band(ax, tol: float | None, t0: float) -> None:
 
 
 #: marker per event kind on the contact map (filled: BIE, open: FE)
-EVENT_MARKERS = {"centre-opens": "^", "centre-closes": "v", "ring-separates": "D",
-                 "contact-appears": "P", "interval-vanishes": "X", "merge": "s"}
+EVENT_MARKERS = {
+    "centre-opens": "^",
+    "centre-closes": "v",
+    "ring-separates": "D",
+    "contact-appears": "P",
+    "interval-vanishes": "X",
+    "merge": "s",
+}
 
 
 def _runs(regions: list) -> list[tuple[int, int]]:
@@ -233,7 +285,7 @@ def _run_tracks(t: np.ndarray, regions: list, i0: int, i1: int):
     over the times nearer to it than to another level, as the metrics sample it)."""
     lo = t[i0] - 0.5 * (t[i0] - t[i0 - 1]) if i0 > 0 else t[i0]
     hi = t[i1] + 0.5 * (t[i1 + 1] - t[i1]) if i1 + 1 < len(t) else t[i1]
-    tt = np.concatenate([[lo], t[i0:i1 + 1], [hi]])
+    tt = np.concatenate([[lo], t[i0 : i1 + 1], [hi]])
     e = np.array([[x for iv in regions[i] for x in iv] for i in range(i0, i1 + 1)])
     return tt, np.vstack([e[:1], e, e[-1:]])
 
@@ -243,8 +295,7 @@ def _shade_regions(ax, s: dict, color: str, label: str) -> None:
     for i0, i1 in _runs(s["regions"]):
         tt, e = _run_tracks(t, s["regions"], i0, i1)
         for k in range(0, e.shape[1], 2):
-            ax.fill_between(tt, e[:, k], e[:, k + 1], color=color, alpha=0.35, lw=0,
-                            label=label)
+            ax.fill_between(tt, e[:, k], e[:, k + 1], color=color, alpha=0.35, lw=0, label=label)
             label = None
 
 
@@ -259,8 +310,9 @@ def _outline_regions(ax, s: dict, color: str, label: str) -> None:
             off[1:] |= off[:-1].copy()
             off[:-1] |= e[1:, k] > 0
             if off.any():
-                ax.plot(tt, np.where(off, e[:, k], np.nan), color=color, ls="--", lw=1.3,
-                        label=label)
+                ax.plot(
+                    tt, np.where(off, e[:, k], np.nan), color=color, ls="--", lw=1.3, label=label
+                )
                 label = None
 
 
@@ -273,9 +325,19 @@ def _event_markers(ax, series: dict) -> None:
                 continue
             te, re_ = zip(*ev)
             filled = lab == "bie"
-            ax.plot(te, re_, ls="none", marker=marker, ms=7, clip_on=False,
-                    mfc=c if filled else "none", mec="k" if filled else c, mew=1.2,
-                    zorder=6, label=f"{name} event: {kind}")
+            ax.plot(
+                te,
+                re_,
+                ls="none",
+                marker=marker,
+                ms=7,
+                clip_on=False,
+                mfc=c if filled else "none",
+                mec="k" if filled else c,
+                mew=1.2,
+                zorder=6,
+                label=f"{name} event: {kind}",
+            )
 
 
 def contact_map_figure(res: dict[str, Any], path: Path) -> Path | None:
@@ -284,8 +346,9 @@ def contact_map_figure(res: dict[str, Any], path: Path) -> Path | None:
     r in a_cr against t in k t/a_cr^2; each interval of each level is drawn. The legend
     sits outside the axes so that it hides no part of the region.
     """
-    have = {lab: s for lab, s in res["series"].items()
-            if lab in ("bie", "fem") and s.get("regions")}
+    have = {
+        lab: s for lab, s in res["series"].items() if lab in ("bie", "fem") and s.get("regions")
+    }
     if not have:
         return None
     plt = _plt()
@@ -300,10 +363,16 @@ def contact_map_figure(res: dict[str, Any], path: Path) -> Path | None:
     ax.set_ylim(0, 1.05 * rmax)
     ax.set_xlabel(T_LABEL)
     ax.set_ylabel(r"radius  $r/a_{cr}$")
-    derived = [f"{STYLE[lab][2]}: {s['provenance']['regions']}" for lab, s in have.items()
-               if s.get("provenance", {}).get("regions", "solver") != "solver"]
-    ax.set_title(f"Contact map, a0 = {res['parameters']['a0']:g}" +
-                 ("\n(regions " + "; ".join(derived) + ")" if derived else ""), fontsize=10)
+    derived = [
+        f"{STYLE[lab][2]}: {s['provenance']['regions']}"
+        for lab, s in have.items()
+        if s.get("provenance", {}).get("regions", "solver") != "solver"
+    ]
+    ax.set_title(
+        f"Contact map, a0 = {res['parameters']['a0']:g}"
+        + ("\n(regions " + "; ".join(derived) + ")" if derived else ""),
+        fontsize=10,
+    )
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     return _save(fig, path)
@@ -311,23 +380,46 @@ def contact_map_figure(res: dict[str, Any], path: Path) -> Path | None:
 
 #: figure key -> (function, file name, caption)
 FIGURES = {
-    "radius": (radius_figure, "radius.png",
-               ("Contact radius a(t) and inner radius b(t) from both solvers, the Hertz-shape "
-                "model and the paper's linear law in k t/a_cr^2.")),
-    "pressure": (pressure_figure, "pressure.png",
-                 ("Contact pressure p(r) at the requested times (solid BIE, dashed FE), with the "
-                  "Hertz profile of the same load on the BIE radius (dotted).")),
-    "temperature": (temperature_figure, "temperature.png",
-                    "Surface temperature T/T0 at the requested radii."),
-    "radius_error": (radius_error_figure, "radius_error.png",
-                     ("Relative difference of a(t) between the solvers over time (and of T where "
-                      "it is judged), with the tolerances.")),
-    "contact_map": (contact_map_figure, "contact_map.png",
-                    ("Contact map: where the surface is in contact, radius r/a_cr against time "
-                     "k t/a_cr^2. Shaded: the BIE's contact region (every interval of every "
-                     "level); dashed: the FE's region edges; markers: topology events of each "
-                     "solver (filled BIE, open FE). A white hole at small r is a separated "
-                     "centre, a white band inside the shading a separated ring.")),
+    "radius": (
+        radius_figure,
+        "radius.png",
+        (
+            "Contact radius a(t) and inner radius b(t) from both solvers, the Hertz-shape "
+            "model and the paper's linear law in k t/a_cr^2."
+        ),
+    ),
+    "pressure": (
+        pressure_figure,
+        "pressure.png",
+        (
+            "Contact pressure p(r) at the requested times (solid BIE, dashed FE), with the "
+            "Hertz profile of the same load on the BIE radius (dotted)."
+        ),
+    ),
+    "temperature": (
+        temperature_figure,
+        "temperature.png",
+        "Surface temperature T/T0 at the requested radii.",
+    ),
+    "radius_error": (
+        radius_error_figure,
+        "radius_error.png",
+        (
+            "Relative difference of a(t) between the solvers over time (and of T where "
+            "it is judged), with the tolerances."
+        ),
+    ),
+    "contact_map": (
+        contact_map_figure,
+        "contact_map.png",
+        (
+            "Contact map: where the surface is in contact, radius r/a_cr against time "
+            "k t/a_cr^2. Shaded: the BIE's contact region (every interval of every "
+            "level); dashed: the FE's region edges; markers: topology events of each "
+            "solver (filled BIE, open FE). A white hole at small r is a separated "
+            "centre, a white band inside the shading a separated ring."
+        ),
+    ),
 }
 
 

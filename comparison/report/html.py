@@ -1,4 +1,5 @@
 """Self-contained HTML report: tables and base64-embedded PNG figures, no external files."""
+
 from __future__ import annotations
 
 import base64
@@ -17,11 +18,18 @@ img{max-width:100%}pre{background:#f6f6f6;padding:.5em;font-size:85%;overflow-x:
 
 def _table(t: Table) -> str:
     title, head, rows = t
-    out = [f"<h2>{html.escape(title)}</h2>", "<table>", "<tr>" +
-           "".join(f"<th>{html.escape(h)}</th>" for h in head) + "</tr>"]
+    out = [
+        f"<h2>{html.escape(title)}</h2>",
+        "<table>",
+        "<tr>" + "".join(f"<th>{html.escape(h)}</th>" for h in head) + "</tr>",
+    ]
     for r in rows:
-        cells = "".join(f'<td class="{html.escape(c)}">{html.escape(c)}</td>'
-                        if c in ("PASS", "FAIL") else f"<td>{html.escape(c)}</td>" for c in r)
+        cells = "".join(
+            f'<td class="{html.escape(c)}">{html.escape(c)}</td>'
+            if c in ("PASS", "FAIL")
+            else f"<td>{html.escape(c)}</td>"
+            for c in r
+        )
         out.append(f"<tr>{cells}</tr>")
     if not rows:
         out.append(f'<tr><td colspan="{len(head)}">none</td></tr>')
@@ -31,9 +39,11 @@ def _table(t: Table) -> str:
 
 def _img(path: Path, caption: str) -> str:
     data = base64.b64encode(Path(path).read_bytes()).decode("ascii")
-    return (f'<figure><img alt="{html.escape(Path(path).stem)}" '
-            f'src="data:image/png;base64,{data}"><figcaption>{html.escape(caption)}'
-            f"</figcaption></figure>")
+    return (
+        f'<figure><img alt="{html.escape(Path(path).stem)}" '
+        f'src="data:image/png;base64,{data}"><figcaption>{html.escape(caption)}'
+        f"</figcaption></figure>"
+    )
 
 
 def render_html(res: dict[str, Any], figures: list[tuple[str, str, Path]]) -> str:
@@ -41,23 +51,35 @@ def render_html(res: dict[str, Any], figures: list[tuple[str, str, Path]]) -> st
     sc = res["scene"]
     v = res["verdict"]
     failed = ", ".join(v["failed"]) or "none"
-    parts = [(f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>crosscheck: "
-              f"{html.escape(sc['name'])}</title><style>{CSS}</style></head><body>"),
-             f"<h1>Verification report: {html.escape(sc['name'])}</h1>",
-             f"<p>{html.escape(sc['description'])}</p>",
-             (f"<p>Overall verdict: <b class='{'FAIL' if v['overall'] == 'fail' else 'PASS'}'>"
-              f"{html.escape(v['overall'].upper())}</b> (failed: {html.escape(failed)}). "
-              f"Units: time {html.escape(res['units']['time'])}, length a_cr, pressure P/a_cr^2, "
-              f"temperature T0.</p>")]
+    parts = [
+        (
+            f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>crosscheck: "
+            f"{html.escape(sc['name'])}</title><style>{CSS}</style></head><body>"
+        ),
+        f"<h1>Verification report: {html.escape(sc['name'])}</h1>",
+        f"<p>{html.escape(sc['description'])}</p>",
+        (
+            f"<p>Overall verdict: <b class='{'FAIL' if v['overall'] == 'fail' else 'PASS'}'>"
+            f"{html.escape(v['overall'].upper())}</b> (failed: {html.escape(failed)}). "
+            f"Units: time {html.escape(res['units']['time'])}, length a_cr, pressure P/a_cr^2, "
+            f"temperature T0.</p>"
+        ),
+    ]
     tables = all_tables(res)
     parts += [_table(t) for t in tables[:3]]
     parts.append("<h2>Figures</h2>")
     parts += [_img(p, cap) for _, cap, p in figures]
     parts += [_table(t) for t in tables[3:]]
-    parts.append("<h2>Units and rules</h2><ul>" +
-                 "".join(f"<li>{html.escape(n)}</li>" for n in notes(res)) + "</ul>")
+    parts.append(
+        "<h2>Units and rules</h2><ul>"
+        + "".join(f"<li>{html.escape(n)}</li>" for n in notes(res))
+        + "</ul>"
+    )
     parts.append("<h2>Scene file</h2><pre>" + html.escape(sc.get("text", "")) + "</pre>")
-    parts.append("<h2>Versions</h2><pre>" + html.escape(
-        "\n".join(f"{k}: {val}" for k, val in res["versions"].items())) + "</pre>")
+    parts.append(
+        "<h2>Versions</h2><pre>"
+        + html.escape("\n".join(f"{k}: {val}" for k, val in res["versions"].items()))
+        + "</pre>"
+    )
     parts.append("</body></html>")
     return "\n".join(parts)

@@ -36,6 +36,7 @@ maps it through :func:`comparison.mapping.parameters_for_a0` (steel-like materia
 (The loader lives in the package ``__init__`` because the shipped ``.toml`` files and the
 code that reads them share the import name ``comparison.scenes``.)
 """
+
 from __future__ import annotations
 
 import math
@@ -101,8 +102,13 @@ TOLERANCE_RANGES: dict[str, tuple[str, float, float]] = {
 A0_RANGE = (0.05, 100.0)
 
 #: SI ranges (open below; nu also open above): wide enough for any real material/loading
-_MATERIAL = {"E": (0.0, 1e13), "nu": (0.0, 0.5), "alpha": (0.0, 1e-2),
-             "conductivity": (0.0, 1e4), "diffusivity": (0.0, 1.0)}
+_MATERIAL = {
+    "E": (0.0, 1e13),
+    "nu": (0.0, 0.5),
+    "alpha": (0.0, 1e-2),
+    "conductivity": (0.0, 1e4),
+    "diffusivity": (0.0, 1.0),
+}
 _LOADING = {"friction": (0.0, 2.0), "speed": (0.0, 1e3), "load": (0.0, 1e9), "radius": (0.0, 1e3)}
 
 
@@ -168,82 +174,251 @@ class Key:
 
 
 _T = "k t / a_cr^2"
-_SI_UNITS = {"E": "Pa", "nu": "-", "alpha": "1/K", "conductivity": "W/(m K)",
-             "diffusivity": "m^2/s", "friction": "-", "speed": "m/s", "load": "N", "radius": "m"}
-_SI_DOCS = {"E": "Young's modulus of the elastic body", "nu": "Poisson ratio",
-            "alpha": "linear thermal expansion coefficient",
-            "conductivity": "thermal conductivity lambda",
-            "diffusivity": "thermal diffusivity k = lambda / (rho c)",
-            "friction": "Coulomb friction coefficient f (> 0: without heating a_cr is infinite)",
-            "speed": "sliding speed V", "load": "normal force P",
-            "radius": "radius of curvature R of the body's surface"}
-_TOL_UNITS = {"inner_radius_abs": "a_cr", "approach_abs": "Delta(0)", "region_count": "levels",
-              "edge_abs": "a_cr", "event_time_steps": "time steps"}
+_SI_UNITS = {
+    "E": "Pa",
+    "nu": "-",
+    "alpha": "1/K",
+    "conductivity": "W/(m K)",
+    "diffusivity": "m^2/s",
+    "friction": "-",
+    "speed": "m/s",
+    "load": "N",
+    "radius": "m",
+}
+_SI_DOCS = {
+    "E": "Young's modulus of the elastic body",
+    "nu": "Poisson ratio",
+    "alpha": "linear thermal expansion coefficient",
+    "conductivity": "thermal conductivity lambda",
+    "diffusivity": "thermal diffusivity k = lambda / (rho c)",
+    "friction": "Coulomb friction coefficient f (> 0: without heating a_cr is infinite)",
+    "speed": "sliding speed V",
+    "load": "normal force P",
+    "radius": "radius of curvature R of the body's surface",
+}
+_TOL_UNITS = {
+    "inner_radius_abs": "a_cr",
+    "approach_abs": "Delta(0)",
+    "region_count": "levels",
+    "edge_abs": "a_cr",
+    "event_time_steps": "time steps",
+}
 
 
 def _tolerance_key(name: str) -> Key:
     kind, lo, hi = TOLERANCE_RANGES.get(name, ("number", 0.0, 10.0))
-    return Key("tolerances", name, kind, _TOL_UNITS.get(name, "-"), None, lo, hi,
-               lo_open=kind == "number", default_text="not judged", doc=TOLERANCE_KEYS[name])
+    return Key(
+        "tolerances",
+        name,
+        kind,
+        _TOL_UNITS.get(name, "-"),
+        None,
+        lo,
+        hi,
+        lo_open=kind == "number",
+        default_text="not judged",
+        doc=TOLERANCE_KEYS[name],
+    )
 
 
 #: every key of the scene format, in the order of docs/scenes.md
 SCHEMA: tuple[Key, ...] = (
-    Key("scene", "name", "string", "-", None, default_text="the file name without .toml",
-        doc="scene name: output folder and report title; a plain name (no '/', not '.x')"),
+    Key(
+        "scene",
+        "name",
+        "string",
+        "-",
+        None,
+        default_text="the file name without .toml",
+        doc="scene name: output folder and report title; a plain name (no '/', not '.x')",
+    ),
     Key("scene", "description", "string", "-", "", doc="one line shown by `crosscheck scenes`"),
-    Key("physics", "a0", "number", "-", REQUIRED, *A0_RANGE, need="a0",
-        doc="a(0) / a_cr, the Hertz radius over the critical radius (the one physical input)"),
-    *(Key("material", k, "number", _SI_UNITS[k], REQUIRED, lo, hi, hi_open=(k == "nu"),
-          need="si", doc=_SI_DOCS[k]) for k, (lo, hi) in _MATERIAL.items()),
-    *(Key("loading", k, "number", _SI_UNITS[k], REQUIRED, lo, hi, need="si", doc=_SI_DOCS[k])
-      for k, (lo, hi) in _LOADING.items()),
-    Key("time", "t_end", "number", _T, REQUIRED, 0.0, 100.0, need="required",
-        doc="end of the simulated time span (it starts at the Hertz state, t = 0)"),
-    Key("solvers", "bie", "table", "-", None, default_text="not run",
-        doc="run the integral-equation solver with the settings of [solvers.bie]"),
-    Key("solvers", "fem", "table", "-", None, default_text="not run",
-        doc="run the finite-element model with the settings of [solvers.fem]"),
-    Key("solvers", "hertz_shape", "boolean", "-", False,
-        doc="also run the Hertz-shape approximate model (bie_solver.hertz_shape)"),
-    Key("solvers.bie", "method", "string", "-", "fast", choices=tuple(sorted(BIE_METHODS)),
-        doc="BIE scheme (docs/methods.md)"),
-    Key("solvers.bie", "dt", "number", _T, None, 0.0, "t_end",
-        default_text="the scheme's (docs/methods.md)", doc="BIE time step"),
-    Key("solvers.bie", "rings", "integer", "-", None, 2, 20000,
+    Key(
+        "physics",
+        "a0",
+        "number",
+        "-",
+        REQUIRED,
+        *A0_RANGE,
+        need="a0",
+        doc="a(0) / a_cr, the Hertz radius over the critical radius (the one physical input)",
+    ),
+    *(
+        Key(
+            "material",
+            k,
+            "number",
+            _SI_UNITS[k],
+            REQUIRED,
+            lo,
+            hi,
+            hi_open=(k == "nu"),
+            need="si",
+            doc=_SI_DOCS[k],
+        )
+        for k, (lo, hi) in _MATERIAL.items()
+    ),
+    *(
+        Key("loading", k, "number", _SI_UNITS[k], REQUIRED, lo, hi, need="si", doc=_SI_DOCS[k])
+        for k, (lo, hi) in _LOADING.items()
+    ),
+    Key(
+        "time",
+        "t_end",
+        "number",
+        _T,
+        REQUIRED,
+        0.0,
+        100.0,
+        need="required",
+        doc="end of the simulated time span (it starts at the Hertz state, t = 0)",
+    ),
+    Key(
+        "solvers",
+        "bie",
+        "table",
+        "-",
+        None,
+        default_text="not run",
+        doc="run the integral-equation solver with the settings of [solvers.bie]",
+    ),
+    Key(
+        "solvers",
+        "fem",
+        "table",
+        "-",
+        None,
+        default_text="not run",
+        doc="run the finite-element model with the settings of [solvers.fem]",
+    ),
+    Key(
+        "solvers",
+        "hertz_shape",
+        "boolean",
+        "-",
+        False,
+        doc="also run the Hertz-shape approximate model (bie_solver.hertz_shape)",
+    ),
+    Key(
+        "solvers.bie",
+        "method",
+        "string",
+        "-",
+        "fast",
+        choices=tuple(sorted(BIE_METHODS)),
+        doc="BIE scheme (docs/methods.md)",
+    ),
+    Key(
+        "solvers.bie",
+        "dt",
+        "number",
+        _T,
+        None,
+        0.0,
+        "t_end",
         default_text="the scheme's (docs/methods.md)",
-        doc="fast: basis functions per disk (the solver accepts at most 40); paper: rings"),
-    Key("solvers.fem", "level", "integer", "-", 2, 0, 6,
-        doc="mesh level; each level halves every element"),
-    Key("solvers.fem", "dt", "number", _T, None, 0.0, "t_end",
-        default_text="0.02 * 2^(2 - level)", doc="FE time step"),
+        doc="BIE time step",
+    ),
+    Key(
+        "solvers.bie",
+        "rings",
+        "integer",
+        "-",
+        None,
+        2,
+        20000,
+        default_text="the scheme's (docs/methods.md)",
+        doc="fast: basis functions per disk (the solver accepts at most 40); paper: rings",
+    ),
+    Key(
+        "solvers.fem",
+        "level",
+        "integer",
+        "-",
+        2,
+        0,
+        6,
+        doc="mesh level; each level halves every element",
+    ),
+    Key(
+        "solvers.fem",
+        "dt",
+        "number",
+        _T,
+        None,
+        0.0,
+        "t_end",
+        default_text="0.02 * 2^(2 - level)",
+        doc="FE time step",
+    ),
     Key("outputs", "radius", "boolean", "-", True, doc="compare a(t) and b(t)"),
-    Key("outputs", "pressure_times", "numbers", _T, (), 0.0, "t_end", lo_open=False,
-        default_text="[] (none)", doc="times of the p(r) snapshots"),
-    Key("outputs", "temperature_radii", "numbers", "a_cr", (), 0.0, 100.0, lo_open=False,
-        default_text="[] (no temperature)", doc="radii where T(r, t) is computed"),
+    Key(
+        "outputs",
+        "pressure_times",
+        "numbers",
+        _T,
+        (),
+        0.0,
+        "t_end",
+        lo_open=False,
+        default_text="[] (none)",
+        doc="times of the p(r) snapshots",
+    ),
+    Key(
+        "outputs",
+        "temperature_radii",
+        "numbers",
+        "a_cr",
+        (),
+        0.0,
+        100.0,
+        lo_open=False,
+        default_text="[] (no temperature)",
+        doc="radii where T(r, t) is computed",
+    ),
     Key("outputs", "vtk", "boolean", "-", False, doc="write the FE fields as VTK (needs fem)"),
-    Key("outputs", "vtk_times", "numbers", _T, (), 0.0, "t_end",
-        default_text="[] (t_end only)", doc="times of the VTK snapshots (needs vtk = true)"),
+    Key(
+        "outputs",
+        "vtk_times",
+        "numbers",
+        _T,
+        (),
+        0.0,
+        "t_end",
+        default_text="[] (t_end only)",
+        doc="times of the VTK snapshots (needs vtk = true)",
+    ),
     Key("outputs", "report", "boolean", "-", True, doc="write report.html, report.md, figures"),
     *(_tolerance_key(k) for k in TOLERANCE_KEYS),
 )
 
 #: rules that involve more than one key (checked by the validator, listed in docs/scenes.md)
 SCHEMA_RULES: tuple[str, ...] = (
-    ("Give either `[physics].a0` or both `[material]` and `[loading]` (all nine SI keys), "
-     "not both; with SI physics, a0 = a(0)/a_cr is derived from them and must lie in "
-     f"({A0_RANGE[0]:g}, {A0_RANGE[1]:g}]."),
+    (
+        "Give either `[physics].a0` or both `[material]` and `[loading]` (all nine SI keys), "
+        "not both; with SI physics, a0 = a(0)/a_cr is derived from them and must lie in "
+        f"({A0_RANGE[0]:g}, {A0_RANGE[1]:g}]."
+    ),
     "At least one solver: `[solvers].bie`, `[solvers].fem` or `hertz_shape = true`.",
-    ("`[outputs].vtk = true` needs `[solvers].fem` (only the FE model has fields); "
-     "`[outputs].vtk_times` needs `vtk = true`."),
+    (
+        "`[outputs].vtk = true` needs `[solvers].fem` (only the FE model has fields); "
+        "`[outputs].vtk_times` needs `vtk = true`."
+    ),
     "Arrays must not repeat a value; they are stored sorted.",
     "Unknown sections and keys are errors; every error is one line naming the file and the key.",
 )
 
 #: the sections of the top level, in file order
-SECTIONS: tuple[str, ...] = ("scene", "physics", "material", "loading", "time", "solvers",
-                             "outputs", "tolerances")
+SECTIONS: tuple[str, ...] = (
+    "scene",
+    "physics",
+    "material",
+    "loading",
+    "time",
+    "solvers",
+    "outputs",
+    "tolerances",
+)
 
 
 def _spec(section: str) -> dict[str, Key]:
@@ -354,31 +529,42 @@ class _Ctx:
     def fail(self, key: str, msg: str) -> SceneError:
         return SceneError(f"{self.source}: {key}: {msg}")
 
-    def table(self, data: dict, section: str, allowed: set[str], *, required: set[str] = frozenset()):
+    def table(
+        self, data: dict, section: str, allowed: set[str], *, required: set[str] = frozenset()
+    ):
         if not isinstance(data, dict):
             raise self.fail(f"[{section}]", f"must be a table, got {type(data).__name__}")
         for k in data:
             if k not in allowed:
-                raise self.fail(f"[{section}].{k}",
-                                f"unknown key (allowed: {', '.join(sorted(allowed))})")
+                raise self.fail(
+                    f"[{section}].{k}", f"unknown key (allowed: {', '.join(sorted(allowed))})"
+                )
         for k in sorted(required):
             if k not in data:
                 raise self.fail(f"[{section}].{k}", "missing (required)")
         return data
 
-    def number(self, key: str, value, lo: float, hi: float, *, lo_open=True, hi_open=False) -> float:
+    def number(
+        self, key: str, value, lo: float, hi: float, *, lo_open=True, hi_open=False
+    ) -> float:
         rng = f"{'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}"
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise self.fail(key, f"must be a number in {rng}, got {type(value).__name__} {value!r}")
         v = float(value)
-        ok = math.isfinite(v) and (v > lo if lo_open else v >= lo) and (v < hi if hi_open else v <= hi)
+        ok = (
+            math.isfinite(v)
+            and (v > lo if lo_open else v >= lo)
+            and (v < hi if hi_open else v <= hi)
+        )
         if not ok:
             raise self.fail(key, f"must be a finite number in {rng}, got {value!r}")
         return v
 
     def integer(self, key: str, value, lo: int, hi: int) -> int:
         if isinstance(value, bool) or not isinstance(value, int):
-            raise self.fail(key, f"must be an integer in [{lo}, {hi}], got {type(value).__name__} {value!r}")
+            raise self.fail(
+                key, f"must be an integer in [{lo}, {hi}], got {type(value).__name__} {value!r}"
+            )
         if not lo <= value <= hi:
             raise self.fail(key, f"must be an integer in [{lo}, {hi}], got {value!r}")
         return value
@@ -395,9 +581,13 @@ class _Ctx:
             raise self.fail(key, f"must be one of {', '.join(choices)}, got {value!r}")
         return value
 
-    def number_list(self, key: str, value, lo: float, hi: float, *, lo_open: bool) -> tuple[float, ...]:
+    def number_list(
+        self, key: str, value, lo: float, hi: float, *, lo_open: bool
+    ) -> tuple[float, ...]:
         if not isinstance(value, list):
-            raise self.fail(key, f"must be an array of numbers, got {type(value).__name__} {value!r}")
+            raise self.fail(
+                key, f"must be an array of numbers, got {type(value).__name__} {value!r}"
+            )
         out = [self.number(f"{key}[{i}]", v, lo, hi, lo_open=lo_open) for i, v in enumerate(value)]
         if len(set(out)) != len(out):
             raise self.fail(key, f"must not repeat values, got {value!r}")
@@ -407,8 +597,9 @@ class _Ctx:
         """Table ``[section]`` checked against the keys of :data:`SCHEMA` (and its required ones)."""
         spec = _spec(section)
         need = {"required", "a0"} | ({"si"} if si else set())
-        return self.table(data, section, set(spec),
-                          required={k for k, v in spec.items() if v.need in need})
+        return self.table(
+            data, section, set(spec), required={k for k, v in spec.items() if v.need in need}
+        )
 
     def check(self, key: Key, tab: dict, t_end: float | None = None):
         """Value of ``key`` in ``tab`` (its default when absent), checked as :data:`SCHEMA` says."""
@@ -417,8 +608,9 @@ class _Ctx:
         value = tab[key.name]
         hi = t_end if key.hi == "t_end" else key.hi
         if key.kind == "number":
-            return self.number(key.label, value, key.lo, hi, lo_open=key.lo_open,
-                               hi_open=key.hi_open)
+            return self.number(
+                key.label, value, key.lo, hi, lo_open=key.lo_open, hi_open=key.hi_open
+            )
         if key.kind == "integer":
             return self.integer(key.label, value, int(key.lo), int(hi))
         if key.kind == "boolean":
@@ -430,13 +622,23 @@ class _Ctx:
         raise AssertionError(f"no check for kind {key.kind!r}")  # pragma: no cover
 
 
-def a0_from_si(E: float, nu: float, alpha: float, conductivity: float, diffusivity: float,
-               friction: float, speed: float, load: float, radius: float) -> float:
+def a0_from_si(
+    E: float,
+    nu: float,
+    alpha: float,
+    conductivity: float,
+    diffusivity: float,
+    friction: float,
+    speed: float,
+    load: float,
+    radius: float,
+) -> float:
     """Dimensionless Hertz radius ``a(0)/a_cr`` from SI parameters (docs/formulation.md,
     "Scales"; the formulas of :mod:`comparison.mapping`). ``diffusivity`` [m^2/s] does not
     enter (it sets the time scale only) and is accepted so a ``[material]`` table fits."""
-    return (mapping.hertz_radius(E, nu, load, radius)
-            / mapping.critical_radius(E, nu, alpha, conductivity, friction, speed))
+    return mapping.hertz_radius(E, nu, load, radius) / mapping.critical_radius(
+        E, nu, alpha, conductivity, friction, speed
+    )
 
 
 def _physics(cx: _Ctx, doc: dict) -> Physics:
@@ -457,8 +659,10 @@ def _physics(cx: _Ctx, doc: dict) -> Physics:
         vals[sec] = {k: cx.check(key, tab) for k, key in _spec(sec).items()}
     a0 = a0_from_si(**vals["material"], **vals["loading"])
     if not (A0_RANGE[0] < a0 <= A0_RANGE[1]):
-        raise cx.fail("[material]/[loading]",
-                      f"give a0 = a(0)/a_cr = {a0:.4g}, outside ({A0_RANGE[0]:g}, {A0_RANGE[1]:g}]")
+        raise cx.fail(
+            "[material]/[loading]",
+            f"give a0 = a(0)/a_cr = {a0:.4g}, outside ({A0_RANGE[0]:g}, {A0_RANGE[1]:g}]",
+        )
     return Physics(a0=a0, material=vals["material"], loading=vals["loading"])
 
 
@@ -468,8 +672,9 @@ def _solvers(cx: _Ctx, doc: dict, t_end: float) -> Solvers:
     for name, cls in (("bie", BieSettings), ("fem", FemSettings)):
         if name in tab and tab[name] is not False:
             sub = cx.section(tab[name], f"solvers.{name}")
-            settings[name] = cls(**{k: cx.check(key, sub, t_end)
-                                    for k, key in _spec(f"solvers.{name}").items()})
+            settings[name] = cls(
+                **{k: cx.check(key, sub, t_end) for k, key in _spec(f"solvers.{name}").items()}
+            )
     hs = cx.check(_spec("solvers")["hertz_shape"], tab)
     if not settings and not hs:
         raise cx.fail("[solvers]", "no solver requested (give bie, fem or hertz_shape = true)")
@@ -511,10 +716,20 @@ def parse_scene(text: str, source: str = "<scene>") -> Scene:
     if outputs.vtk and solvers.fem is None:
         raise cx.fail("[outputs].vtk", "needs the FE solver ([solvers].fem): only it has fields")
     tol = cx.section(doc.get("tolerances", {}), "tolerances")
-    tolerances = Tolerances({k: cx.check(key, tol) for k, key in _spec("tolerances").items()
-                             if k in tol})
-    return Scene(name=name, description=description, source=source, physics=physics,
-                 t_end=t_end, solvers=solvers, outputs=outputs, tolerances=tolerances, text=text)
+    tolerances = Tolerances(
+        {k: cx.check(key, tol) for k, key in _spec("tolerances").items() if k in tol}
+    )
+    return Scene(
+        name=name,
+        description=description,
+        source=source,
+        physics=physics,
+        t_end=t_end,
+        solvers=solvers,
+        outputs=outputs,
+        tolerances=tolerances,
+        text=text,
+    )
 
 
 # ---------------------------------------------------------------------------- shipped ones
