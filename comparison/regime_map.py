@@ -413,7 +413,7 @@ def _refine(study: MapStudy, rounds: int, store, executor, code, progress) -> No
             study.refined.append(dict(p, threshold=name))
             b["refined"] = b.get("refined", 0) + 1
             if p["result"] is None:
-                b["refine_stop"] = f"probe failed at a0 = {p['a0']:.4g}: {p['error']}"
+                b["refine_stop"] = f"probe failed at a0 = {p['a0']:.4g}: {_short(p['error'])}"
             elif p["a0"] in (b["lo"], b["hi"]):
                 b["refine_stop"] = "bracket narrower than 4 significant digits"
             else:
@@ -686,7 +686,8 @@ def _plain_ticks(ax, which: str) -> None:
     for name in which:
         axis = ax.xaxis if name == "x" else ax.yaxis
         lo, hi = sorted(ax.get_xlim() if name == "x" else ax.get_ylim())
-        ticks = [m * 10.0 ** e for e in range(-3, 4) for m in (1, 2, 5) if lo <= m * 10.0 ** e <= hi]
+        steps = [m * 10.0 ** e for e in range(-3, 4) for m in (1, 2, 5)]
+        ticks = [v for v in steps if lo <= v <= hi]
         axis.set_major_locator(FixedLocator(ticks))
         axis.set_major_formatter(fmt)
         axis.set_minor_formatter(NullFormatter())
@@ -747,9 +748,10 @@ def _definitions(study: MapStudy) -> list[str]:
         (f"Settled: from that level on, every level of the run is a disk within "
         f"{100 * st['tol']:g}% of bie_solver.steady_radius(a0)."),
         (f"Strategy ({st['strategy']}): first t_end 1.15 x (+0.25) the settle time measured "
-        f"once near that a0 (SETTLE_GUESS); if not settled, a power-law fit of |a - a_s| on the tail "
-        f"predicts the settle time and the run is redone to 1.2 times that (>= 1.5 x the last "
-        f"t_end); then to t_max = {st['t_max']:g}. The attempts column lists the t_end used."),
+        f"once near that a0 (SETTLE_GUESS); if not settled, a power-law fit of |a - a_s| on "
+        f"the tail predicts the settle time and the run is redone to 1.2 times that "
+        f"(>= 1.5 x the last t_end); then to t_max = {st['t_max']:g}. The attempts column "
+        "lists the t_end used."),
         ("Thresholds: 'centre opens' = some level is an annulus or annuli; 'separated ring' = "
         "some level has two or more intervals; 'two annuli' = two or more intervals with the "
         "centre open. Bracketed between neighbouring map points (assuming every larger a0 "
@@ -765,7 +767,8 @@ def _definitions(study: MapStudy) -> list[str]:
 
 def _cost_text(study: MapStudy) -> str:
     walls = [p["wall_s"] for p in study.points if p["wall_s"]]
-    return (f"Wall time of this invocation {study.wall_s:.1f} s ({study.settings.get('executor', '')}); "
+    how = study.settings.get("executor", "")
+    return (f"Wall time of this invocation {study.wall_s:.1f} s ({how}); "
             f"BIE map: {study.summary}; sum of the run times {sum(walls):.1f} s, longest "
             f"{max(walls, default=0.0):.1f} s. Stored runs are reused when the solver code is "
             f"unchanged ({study.settings['code']}).")
