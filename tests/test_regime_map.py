@@ -235,8 +235,12 @@ def test_write_map_figure_tables_and_pages(tmp_path):
 
 
 # ------------------------------------------------------------------------ the CLI
-def test_map_command_tiny_and_resumed(tmp_path, capsys):
+def test_map_command_tiny_and_resumed(tmp_path, capsys, monkeypatch):
+    import comparison.convergence
     from comparison.cli import main
+    # a fixed code version: a solver source edited between the two calls (by someone else
+    # working in the tree) would otherwise make the second call recompute
+    monkeypatch.setattr(comparison.convergence, "case_code_version", lambda: "cli-test")
     argv = ["map", "--points", "3", "--a0-max", "1", "--t-max", "0.5", "--no-fem", "--serial",
             "--out", str(tmp_path)]
     assert main(argv) == 0
