@@ -33,20 +33,23 @@ def add_parser(sub):
                        description=__doc__.split("\n\n")[0])
     p.add_argument("--out", default="crosscheck-out/map", metavar="DIR",
                    help="output folder (default ./crosscheck-out/map)")
-    p.add_argument("--points", type=int_in(*POINTS_RANGE), default=rm.POINTS,
+    p.add_argument("--points", metavar="N", type=int_in(*POINTS_RANGE), default=rm.POINTS,
                    help=f"number of log-spaced a0, {POINTS_RANGE[0]}..{POINTS_RANGE[1]} "
                         f"(default {rm.POINTS})")
-    p.add_argument("--a0-min", dest="a0_min", type=float_in(*A0_RANGE), default=rm.A0_MIN,
+    p.add_argument("--a0-min", metavar="X", dest="a0_min",
+                   type=float_in(*A0_RANGE), default=rm.A0_MIN,
                    help=f"smallest a0, in ({A0_RANGE[0]:g}, {A0_RANGE[1]:g}] "
                         f"(default {rm.A0_MIN:g})")
-    p.add_argument("--a0-max", dest="a0_max", type=float_in(*A0_RANGE), default=rm.A0_MAX,
+    p.add_argument("--a0-max", metavar="Y", dest="a0_max",
+                   type=float_in(*A0_RANGE), default=rm.A0_MAX,
                    help=f"largest a0, in ({A0_RANGE[0]:g}, {A0_RANGE[1]:g}] "
                         f"(default {rm.A0_MAX:g})")
-    p.add_argument("--t-max", dest="t_max", type=float_in(*T_MAX_RANGE), default=rm.T_MAX,
+    p.add_argument("--t-max", metavar="T", dest="t_max",
+                   type=float_in(*T_MAX_RANGE), default=rm.T_MAX,
                    help=f"last time in k t / a_cr^2, in ({T_MAX_RANGE[0]:g}, "
                         f"{T_MAX_RANGE[1]:g}] (default {rm.T_MAX:g})")
     p.add_argument("--no-fem", action="store_true", help="no FE spot-checks")
-    p.add_argument("--refine", type=int_in(*REFINE_RANGE), default=0,
+    p.add_argument("--refine", metavar="N", type=int_in(*REFINE_RANGE), default=0,
                    help=f"bisection rounds per threshold, {REFINE_RANGE[0]}..{REFINE_RANGE[1]} "
                         "(default 0: brackets between map points)")
     add_executor_arguments(p)
