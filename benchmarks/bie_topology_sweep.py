@@ -4,7 +4,8 @@ Runs ``bie_solver.solve(a0, t_end=15, dt=dt)`` over the grid of the contact-regi
 (a0 from 0.3 to 50, dt from 0.005 to 0.1 and the default) in a process pool and prints,
 per run: status, wall time, the topologies visited, the events, min pressure and gap
 against their tolerances (levels accepted at the resolution limit of a fresh separation,
-``stats["unresolved_levels"]``, are held to that limit and counted) and the load error.  It then checks that the event sequence is
+``stats["unresolved_levels"]``, are held to that limit and counted) and the load error.  It then
+checks that the event sequence is
 the same for neighbouring step sizes and that each event time agrees within two steps
 (the larger of the two).  It measures and prints; ``tests/test_stress_bie_topology.py``
 asserts the same criteria.

@@ -5,7 +5,8 @@
 Prints, per FE level: wall time (and per phase), unknowns, contact nodes, steps, the maximum
 relative difference of a(t) and of T(0, t) (t >= 0.3, where T is not tiny) against
 ``bie_solver.solve(a0, t_end, method="fast")`` on the FE time grid (BIE interpolated
-linearly), and the relative L2 difference of p(r) at t = 0.5, 1, 2, and the relative error of T(0, t) at
+linearly), and the relative L2 difference of p(r) at t = 0.5, 1, 2, and the relative error of T(0,
+t) at
 the first three FE steps against a BIE run at a quarter of the FE step (the frictional
 flux is switched on at t = 0 and T grows like sqrt(t); see ``fem_reference.heat.step_plan``;
 the 1-D asymptote ``8 sqrt(t) / (pi^1.5 a0^2)`` is not the reference here: p(0) grows as
@@ -98,8 +99,10 @@ def main(argv=None) -> None:
             l2.append(_l2(np.asarray(rf), np.asarray(pf), np.asarray(rb), np.asarray(pb)))
         s = res.stats
         print(
-            f"{level:5d}  {s['wall_s']:6.1f}  {s['wall_setup_s']:5.1f}  {s['wall_precompute_s']:7.1f}"
-            f"  {s['wall_steps_s']:7.1f}  {s['unknowns']:6d}  {s['contact_nodes']:5d}  {s['steps']:5d}"
+            f"{level:5d}  {s['wall_s']:6.1f}  {s['wall_setup_s']:5.1f}  "
+            f"{s['wall_precompute_s']:7.1f}"
+            f"  {s['wall_steps_s']:7.1f}  {s['unknowns']:6d}  {s['contact_nodes']:5d}  "
+            f"{s['steps']:5d}"
             f"  {rel.max():9.2e}  {t[rel.argmax()]:5.2f}  {relT.max():9.2e}  "
             + "  ".join(f"{x:.2e}" for x in l2)
             + "  "

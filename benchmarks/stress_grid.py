@@ -75,7 +75,7 @@ def fem_checks(res, prm, level):
     for name in ("a", "b", "approach", "force", "multiplier_min"):
         if not np.all(np.isfinite(getattr(res, name))):
             bad.append(f"{name} not finite")
-    for r, T in res.temperature.items():
+    for _r, T in res.temperature.items():
         if not np.all(np.isfinite(T)):
             bad.append("T not finite")
     eq = float(np.max(np.abs(res.force / prm.load - 1)))

@@ -195,5 +195,5 @@ def solve(
 
 
 # At the end: these modules import from the package (constants, Result)
-from .hertz_model import hertz_shape
-from .steady import critical_eigenvalue, steady_radius
+from .hertz_model import hertz_shape  # noqa: E402
+from .steady import critical_eigenvalue, steady_radius  # noqa: E402

@@ -62,7 +62,8 @@ def dt_error_estimate(fine, coarse, coarser, order: int) -> tuple[float, float]:
     """Estimated max relative error of ``fine.a`` from companion runs at 2 dt and 4 dt.
 
     Richardson with the observed order: ``p = log2(max|a_2dt - a_4dt| / max|a_dt - a_2dt|)``
-    less half an order of margin, clamped to ``[1, order]`` (the square-root initial layer lowers the order on short
+    less half an order of margin, clamped to ``[1, order]`` (the square-root initial layer lowers
+    the order on short
     spans below the design order), then ``err ~ SAFETY max|a_dt - a_2dt| / (2^p - 1)``.
 
     Returns

@@ -4,7 +4,8 @@
 docs/formulation.md, "Scales"), so every scheme must use the same value, not the computed
 ``bie_solver.critical_eigenvalue() = 1.5660051``
 (docs/methods.md, "The steady eigenproblem").  ``C_T`` is the coefficient of the thermal
-term of the dimensionless contact equation (docs/errata.md, erratum 4).  ``fem_reference`` keeps its own copy of
+term of the dimensionless contact equation (docs/errata.md, erratum 4).  ``fem_reference`` keeps
+its own copy of
 ``BETA``: the two solvers do not import each other.
 """
 

@@ -10,7 +10,8 @@ of rings, the ring pressures ``p`` (zero off ``S``) and the approach ``Delta0`` 
 The rule (section 2 of the paper): solve with the current ``S``, drop every ring with
 negative pressure, add every candidate midpoint that interpenetrates, repeat until nothing
 changes.  A repeated active set means chattering: the rule is then retried once changing
-only one ring per iteration (most negative pressure first); if that cycles too a :class:`SolverError` names the
+only one ring per iteration (most negative pressure first); if that cycles too a
+:class:`SolverError` names the
 step and the rings.
 """
 

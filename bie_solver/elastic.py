@@ -24,7 +24,8 @@ __all__ = ["disk_potential", "ring_displacement"]
 
 
 def disk_potential(r, a) -> np.ndarray:
-    """``F0(r, a) = ∫_0^a L(r, s) ds = (1/2) ∫∫_{|s|<a} dA / rho``: surface potential of a uniform unit disk load.
+    """``F0(r, a) = ∫_0^a L(r, s) ds = (1/2) ∫∫_{|s|<a} dA / rho``: surface potential of a uniform
+    unit disk load.
 
     Parameters
     ----------

@@ -447,7 +447,8 @@ def solve_fast(
     """Fast scheme; see the module docstring.
 
     Extra options: ``xi_near`` (end of the history grid, default ``max(20, 6.5/sqrt(dt))``),
-    ``xi_far`` (end of the current-interval grid, default ``min(320, 600 / a)``), ``xi_panel`` (panel width
+    ``xi_far`` (end of the current-interval grid, default ``min(320, 600 / a)``), ``xi_panel``
+    (panel width
     of the 10-point Gauss rule on the near grid, default ``12 / (a0 + r_max)``, about two
     periods of the fastest oscillation ``cos(xi (a0 + r_max))`` per panel), ``far_panel``
     (far-grid panel times ``a``, default 5), ``tol`` (relative edge tolerance)."""

@@ -14,7 +14,8 @@ the lag ``L``: :func:`lag_weights` tabulates it once per run.  The lag-0 (curren
 weights come from closed forms of ``int_0^u erfc(xi sqrt v) v^m dv`` (series for small
 argument, no cancellation); older intervals are smooth in ``s = sqrt(v)`` and are integrated
 by Gauss-Legendre in ``s``.  Every weight of lag ``L >= 1`` carries the factor
-``exp(-xi^2 L dt)``; entries with ``xi^2 L dt > 41.4`` (below 1e-18) are dropped and :func:`cutoffs` gives, per lag,
+``exp(-xi^2 L dt)``; entries with ``xi^2 L dt > 41.4`` (below 1e-18) are dropped and
+:func:`cutoffs` gives, per lag,
 how many leading xi nodes are nonzero, so a history sum over ``n`` steps costs
 ``O(K sqrt(n))`` multiply-adds instead of ``O(K n)``.
 """

@@ -328,7 +328,7 @@ def _new_radius(
 ) -> tuple[float, int]:
     """Safeguarded Newton for ``a_{k+1}`` from the start ``x``: the root of
     ``x^-3 - rhs - coef A^-4 Omega(A, h)``, ``A = (a_k + x) / 2``; returns ``(x, iterations)``."""
-    for it in range(1, 60):
+    for it in range(1, 60):  # noqa: B007 - returned after the loop
         am_ = 0.5 * (a_k + x)
         om = float(_omega(np.array(am_), np.array(h)))
         res = x**-3 - rhs - coef * am_**-4 * om

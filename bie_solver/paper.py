@@ -7,7 +7,8 @@ detected); the pressure is constant on each ring and each time interval
 equilibrium (2.2) with the approach ``Delta0(t_l)`` as extra unknown:
 
     sum_i p_il [u_el(r_k; ring i) - c_T c(r_k; ring i; 0, dt)] - (3/(8 a0)) Delta0
-        = -(3/(8 a0)) r_k^2 / (2 a0^2) + c_T sum_{j<l} sum_i p_ij c(r_k; ring_i^(j); t_l-t_j, t_l-t_{j-1})
+        = -(3/(8 a0)) r_k^2 / (2 a0^2)
+          + c_T sum_{j<l} sum_i p_ij c(r_k; ring_i^(j); t_l-t_j, t_l-t_{j-1})
 
 with ``c_T = 1/(4 beta)``, ``beta = 1.566`` (:mod:`bie_solver.constants`; erratum 4: the
 paper's ``1.28 pi = 8 pi c_T`` is absorbed because ``c`` here is the plain defining

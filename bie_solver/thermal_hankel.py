@@ -1,10 +1,13 @@
-"""History sums of the thermal terms in Hankel space (docs/formulation.md, "Identities the solvers use").
+"""History sums of the thermal terms in Hankel space
+(docs/formulation.md, "Identities the solvers use").
 
 A ring ``[a1, a2]`` of unit pressure has ``xi p^(xi) = a2 J1(xi a2) - a1 J1(xi a1)``.  Heated
 during ``u in [u1, u2]`` (time since heating) it contributes at the field radius ``r``
 
-    c = ∫_0^inf J0(xi r) [xi p^(xi)] KD(xi) dxi,   KD = 16 pi [h(xi sqrt(u2)) - h(xi sqrt(u1))] / xi^2
-    T = ∫_0^inf J0(xi r) [xi p^(xi)] KT(xi) dxi,   KT = (8/3) [erf(xi sqrt(u2)) - erf(xi sqrt(u1))] / xi
+    c = ∫_0^inf J0(xi r) [xi p^(xi)] KD(xi) dxi,
+        KD = 16 pi [h(xi sqrt(u2)) - h(xi sqrt(u1))] / xi^2
+    T = ∫_0^inf J0(xi r) [xi p^(xi)] KT(xi) dxi,
+        KT = (8/3) [erf(xi sqrt(u2)) - erf(xi sqrt(u1))] / xi
 
 with ``h(W) = ∫_0^W w erfc(w) dw = W^2 erfc(W)/2 - W exp(-W^2)/(2 sqrt(pi)) + erf(W)/4``;
 ``c`` is the displacement coefficient of :mod:`bie_solver.thermal_kernels` and ``T`` is the
@@ -153,7 +156,7 @@ class HankelHistory:
         self.count += 1
 
     def _spectrum(self, kern: np.ndarray, kern0: np.ndarray | None) -> np.ndarray:
-        l = self.count  # history for the next time level t_{l+1}: lags 1..l
+        l = self.count  # noqa: E741 - the paper's level index; history for the next time level t_{l+1}: lags 1..l
         out = np.zeros(self.xi.size)
         if l:
             out += np.einsum("jx,jx->x", self._q[:l], kern[l - 1 :: -1][:l])

@@ -496,7 +496,8 @@ def region_metrics(ref: Series, test: Series) -> dict[str, Any]:
     m["where"] = {
         "count_mismatch": ""
         if first is None
-        else f"first at t = {first['t']:.4g}: {first['count_ref']} vs {first['count_test']} intervals",
+        else f"first at t = {first['t']:.4g}: {first['count_ref']} vs {first['count_test']} "
+        f"intervals",
         "edge_max_abs": _edge_where(m),
         "event_max_steps": _event_where(m, names),
     }

@@ -3,7 +3,8 @@
 Data flow: scene -> solver calls (the FE one through :func:`comparison.adapters.run_fem`,
 which converts to SI and back) -> dimensionless :class:`~comparison.metrics.Series` ->
 metrics + verdict -> report -> ``results.json``. ``results.json`` is written last and
-atomically (:func:`comparison.io.write_json`), after any stale ``results.json`` / ``report.*`` of an earlier run in the
+atomically (:func:`comparison.io.write_json`), after any stale ``results.json`` / ``report.*`` of
+an earlier run in the
 same folder was removed: a run that fails mid-way leaves no results file at all.
 
 What the scene does not need is not computed, and each omission is recorded in

@@ -12,7 +12,8 @@ Each run is keyed by a SHA-256 of the canonical JSON of ``{task, params, code}``
 The result of a run is written by the *calling* process as ``<store>/runs/<key>.json``
 by :func:`comparison.io.write_json` (a temporary file in the same folder and
 :func:`os.replace`, atomic on POSIX and Windows): a sweep killed at any moment leaves only
-complete records (plus at most a stray temporary file that is ignored and cleaned up). Rerunning the sweep loads what is done,
+complete records (plus at most a stray temporary file that is ignored and cleaned up). Rerunning
+the sweep loads what is done,
 runs only what is missing or failed, and loses nothing. Because results travel back to the
 caller, remote Dask workers need no shared file system.
 """

@@ -129,7 +129,8 @@ class Parameters:
 
     @property
     def a_cr(self) -> float:
-        """Critical radius pi lambda (1-nu) / (beta alpha mu f V (1+nu)) [m]; inf without heating."""
+        """Critical radius pi lambda (1-nu) / (beta alpha mu f V (1+nu)) [m]; inf without
+        heating."""
         denom = BETA * self.alpha * self.shear_modulus * self.heating * (1.0 + self.nu)
         if denom == 0.0:
             return math.inf

@@ -323,7 +323,8 @@ def test_annulus_basis_elastic_matches_quadrature():
 
 
 def test_a0_10_centre_separates_into_an_annulus():
-    """docs/verification.md: a0 = 10, the centre separates from ~3.7 to ~4.5, b up to ~0.64 near 4."""
+    """docs/verification.md: a0 = 10, the centre separates from ~3.7 to ~4.5, b up to ~0.64 near
+    4."""
     res = bie_solver.solve(
         a0=10.0, t_end=5.0, method="fast", dt=0.1, rings=10, pressure_times=(4.0,)
     )

@@ -310,7 +310,8 @@ def test_history_on_moving_grids_equals_sum_of_own_grid_coefficients():
 
 
 def test_uniform_disk_centre_temperature_is_carslaw_jaeger():
-    """Carslaw & Jaeger (docs/verification.md): T(0,t) = (16/3) p sqrt(t) [1/sqrt(pi) - ierfc(a / (2 sqrt(t)))]
+    """Carslaw & Jaeger (docs/verification.md): T(0,t) = (16/3) p sqrt(t) [1/sqrt(pi) - ierfc(a /
+    (2 sqrt(t)))]
     for a uniform flux p on a disk of radius a (T in T0, lengths a_cr, t in a_cr^2/k)."""
     ierfc = lambda x: np.exp(-x * x) / np.sqrt(np.pi) - x * special.erfc(x)
     for a, t in ((1.0, 0.01), (1.0, 1.0), (0.3, 5.0), (4.0, 2.0)):

@@ -84,7 +84,8 @@ def test_similarity_two_materials_same_a0():
 
 @pytest.mark.slow
 def test_a0_10_centre_separates_in_a_window():
-    """docs/verification.md: annulus from about t = 3.7 to 4.5, inner radius up to 0.64 a_cr near 4.0.
+    """docs/verification.md: annulus from about t = 3.7 to 4.5, inner radius up to 0.64 a_cr near
+    4.0.
 
     Measured at level 1: from 3.71 to 4.50, max b = 0.640 a_cr at t = 4.03.
     """

@@ -1,4 +1,5 @@
-"""Isothermal Hertz contact (friction 0) against the closed form (docs/verification.md, "Anchors")."""
+"""Isothermal Hertz contact (friction 0) against the closed form (docs/verification.md,
+"Anchors")."""
 
 from __future__ import annotations
 

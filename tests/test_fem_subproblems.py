@@ -1,4 +1,5 @@
-"""Heat-only and thermoelastic-distortion sub-problems against closed forms (docs/verification.md)."""
+"""Heat-only and thermoelastic-distortion sub-problems against closed forms
+(docs/verification.md)."""
 
 from __future__ import annotations
 

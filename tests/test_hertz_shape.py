@@ -200,7 +200,8 @@ def test_early_time_delta0_and_temperature():
     p0 = 3 / (2 * math.pi * a0**2)
     print(
         f"\nDelta0 {res.delta0[-1]:.10f} vs {delta_ref:.10f}; T(0) {res.temperature[0.0][-1]:.8f}"
-        f" vs {t_ref:.8f} (leading term {16 / (3 * math.sqrt(math.pi)) * p0 * math.sqrt(t_end):.8f})"
+        f" vs {t_ref:.8f} (leading term "
+        f"{16 / (3 * math.sqrt(math.pi)) * p0 * math.sqrt(t_end):.8f})"
     )
     assert res.delta0[-1] == pytest.approx(delta_ref, abs=1e-7)
     assert res.temperature[0.0][-1] == pytest.approx(t_ref, rel=1e-6)

@@ -48,7 +48,8 @@ materials = st.fixed_dictionaries(
 
 
 def si_for(a0: float, nu: float = 0.3, **m) -> fr.Parameters:
-    """SI parameters with dimensionless load ``a0`` (load from the scales of docs/formulation.md)."""
+    """SI parameters with dimensionless load ``a0`` (load from the scales of
+    docs/formulation.md)."""
     mu = m["E"] / (2 * (1 + nu))
     acr = (
         math.pi

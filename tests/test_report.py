@@ -95,7 +95,7 @@ def test_markdown_links_resolve(quick_run):
     md = (outcome.out_dir / "report.md").read_text()
     links = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", md)
     assert len(links) == len(res["report"]["figures"])
-    assert all((outcome.out_dir / l).is_file() for l in links)
+    assert all((outcome.out_dir / link).is_file() for link in links)
 
 
 def test_failed_check_is_named_with_its_excess(tmp_path):

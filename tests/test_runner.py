@@ -1,6 +1,7 @@
 """Runner: skips what a scene does not need, atomic results, exit codes, CLI.
 
-Most tests use small fake solvers with the public result contracts (docs/index.md, "Results"), so the
+Most tests use small fake solvers with the public result contracts (docs/index.md, "Results"), so
+the
 machinery is tested independently of the solvers' numerics; ``test_real_solvers_*`` use
 the real packages when they are there.
 """

@@ -177,7 +177,7 @@ def test_resolve_path_and_unknown_name(tmp_path):
 
 
 from hypothesis import given, settings  # noqa: E402
-from hypothesis import strategies as st
+from hypothesis import strategies as st  # noqa: E402
 
 _VALUES = st.one_of(
     st.none(),

@@ -55,7 +55,8 @@ def check_every_step(res, a0):
     assert np.all(pm >= -P_TOL * pscale), f"p < 0 at step {np.argmin(pm / pscale)}"
     hz = 3 / (8 * a0)
     assert gm.min() >= -GAP_TOL * hz, (
-        f"gap {gm.min() / hz:.3g} x Hertz approach at step {gm.argmin()} (t = {res.t[gm.argmin()]:.3g})"
+        f"gap {gm.min() / hz:.3g} x Hertz approach at step {gm.argmin()} (t = "
+        f"{res.t[gm.argmin()]:.3g})"
     )
     return {"eq": eq.max(), "pmin": float(np.min(pm / pscale)), "gap": gm.min() / hz}
 

@@ -3,7 +3,8 @@
 The grid of the contact-region issue is a0 from 0.3 to 50 (20 values) times dt from 0.005
 to 0.1 and the default (7 values), t_end = 15: about 45 minutes on 2 cores, which
 benchmarks/bie_topology_sweep.py runs and prints.  CI runs the subset below (every
-topology, the default step and its neighbours, about 10 minutes).  Criteria (the same as benchmarks/bie_topology_sweep.py prints):
+topology, the default step and its neighbours, about 10 minutes).  Criteria (the same as
+benchmarks/bie_topology_sweep.py prints):
 no SolverError; p >= 0 (to 1e-6 of the Hertz scale) and gap >= 0 (to twice the
 contact equation's residual between collocation points, the noise level of the gap) at
 every level; load equilibrium to 1e-10; the same event sequence for neighbouring step

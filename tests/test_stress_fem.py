@@ -60,7 +60,7 @@ class Spy:
 
     def check(self):
         assert self.records, "the spy saw no contact solve"
-        for step, lam, delta, act, gap, its in self.records:
+        for step, lam, delta, act, gap, _its in self.records:
             assert np.all(np.isfinite(lam)) and math.isfinite(delta), f"step {step}: non-finite"
             off_axis = self.r > 0
             assert np.all(lam[off_axis] >= 0), (
@@ -110,7 +110,7 @@ def test_fe_every_step(monkeypatch, a0, t_end, dt):
     # a(t) only shrinks for these a0 on this span; and no zigzag
     assert np.all(np.diff(res.a) <= 1e-12 * prm.hertz_radius)
     assert len(res.pressure) == 9
-    for tp, (r, p) in res.pressure.items():
+    for tp, (_r, p) in res.pressure.items():
         assert np.all(np.isfinite(p)) and np.all(p >= 0), f"t = {tp / ts:.3g}: p < 0"
 
 

@@ -138,7 +138,8 @@ def run(args) -> int:
         chk = c["reference"]["independent_check"]
         if chk:
             print(
-                f"reference a0={c['a0']:g} vs {chk['file']}: max rel diff {chk['max_rel_diff']:.2g} "
+                f"reference a0={c['a0']:g} vs {chk['file']}: "
+                f"max rel diff {chk['max_rel_diff']:.2g} "
                 f"on {chk['nodes']} common time levels"
             )
     if args.profile:

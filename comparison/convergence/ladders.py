@@ -155,7 +155,7 @@ def build_ladders(
                     f"{solver}: rings ladder {rings} repeats a level; "
                     f"use a larger rings0 or rings ratio"
                 )
-            mk = lambda dt, nr: dict(base, solver=solver, dt=dt, rings=nr)  # noqa: E731
+            mk = lambda dt, nr: dict(base, solver=solver, dt=dt, rings=nr)  # noqa: B023 - used at once
             ladders.append(Ladder(solver, "dt", [mk(d, rings[-1]) for d in dts], dts))
             ladders.append(
                 Ladder(

@@ -28,7 +28,8 @@ def render_markdown(
         sc["description"],
         "",
         (
-            f"Overall verdict: **{v['overall'].upper()}** (failed: {', '.join(v['failed']) or 'none'}). "
+            f"Overall verdict: **{v['overall'].upper()}** (failed: "
+            f"{', '.join(v['failed']) or 'none'}). "
             f"Units: time {res['units']['time']}, length a_cr, pressure P/a_cr^2, temperature T0."
         ),
         "",

@@ -282,7 +282,8 @@ def notes(res: dict[str, Any]) -> list[str]:
             "interpolated by monotone cubics (PCHIP; linear for b). a(t): |a_FE - a_BIE| / a_BIE."
         ),
         (
-            f"T(r,t): relative difference only where |T_ref| >= {T_TINY:g} max|T_ref| (T not tiny); "
+            f"T(r,t): relative difference only where |T_ref| >= {T_TINY:g} max|T_ref| "
+            "(T not tiny); "
             "the absolute difference over the peak is shown beside it."
         ),
         (
@@ -295,7 +296,8 @@ def notes(res: dict[str, Any]) -> list[str]:
         ),
         (
             "Delta0: compared as increments Delta0(t) - Delta0(0), and only with an approach_abs "
-            "tolerance (the half-space approach grows like ln t; the FE body has its own compliance)."
+            "tolerance (the half-space approach grows like ln t; the FE body has its own "
+            "compliance)."
         ),
         (
             "Contact regions: sorted disjoint intervals (r_in, r_out) per level [a_cr]. The "

@@ -594,7 +594,8 @@ class _Ctx:
         return tuple(sorted(out))
 
     def section(self, data, section: str, *, si: bool = False) -> dict:
-        """Table ``[section]`` checked against the keys of :data:`SCHEMA` (and its required ones)."""
+        """Table ``[section]`` checked against the keys of :data:`SCHEMA` (and its required
+        ones)."""
         spec = _spec(section)
         need = {"required", "a0"} | ({"si"} if si else set())
         return self.table(
