@@ -7,6 +7,7 @@ Same as ``crosscheck map`` (which prints the thresholds, the FE spot-checks and 
 time), then the event table of every a0 (``DIR/events.md``). Set
 ``OPENBLAS_NUM_THREADS=1`` on shared cores.
 """
+
 import sys
 from pathlib import Path
 
@@ -14,7 +15,7 @@ from comparison.cli import build_parser, main
 
 if __name__ == "__main__":
     argv = ["map", *sys.argv[1:]]
-    out = Path(build_parser().parse_args(argv).out)      # bad options exit 2 here
+    out = Path(build_parser().parse_args(argv).out)  # bad options exit 2 here
     code = main(argv)
     if (out / "events.md").is_file():
         print((out / "events.md").read_text(encoding="utf-8"))

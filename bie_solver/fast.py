@@ -288,7 +288,7 @@ class FastStepper:
         for attempt in range(MAX_ATTEMPTS):
             key = trial.key()
             seen[key] = seen.get(key, 0) + 1
-            if seen[key] > 2:
+            if seen[key] > 3:
                 if best is not None and best[0] <= UNRESOLVED:
                     self._accept_unresolved(n, best, found, solves0, attempt)
                     return

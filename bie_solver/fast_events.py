@@ -130,9 +130,11 @@ def open_separation(trial: Trial, v: Violation, t_e: float) -> tuple[Trial, str,
     """Region after negative pressure in interval ``v.index``.
 
     Inside the interval it separates (the centre opens, or a ring).  A negative zone that
-    reaches an edge next to a hole means that hole is closing (the edge would have to
-    pass through it): the hole is removed (the centre closes, or two intervals merge); one
-    that covers the whole interval means the interval vanishes.
+    reaches an edge next to a hole means the smooth-edge root found is on the wrong side:
+    a hole that is closing (its width fell over the last levels) is removed (the centre
+    closes, or two intervals merge); one that is opening (just born, or widening) is
+    widened past the negative zone.  A zone that covers the whole interval means the
+    interval vanishes.
     """
     x = trial.x
     r_in, r_out, i_in = interval_bounds(trial.central, x, v.index)
@@ -141,9 +143,14 @@ def open_separation(trial: Trial, v: Violation, t_e: float) -> tuple[Trial, str,
         return remove_feature(trial, "interval", i_in, i_in + 1)
     if v.at_left and not (trial.central and v.index == 0):
         hole = next(f for f in feats if f[2] == i_in)
+        if _opening(trial, hole):
+            return _moved(trial, i_in, min(v.hi + 0.5 * (v.hi - x[i_in]), 0.5 * (v.hi + r_out)))
         return remove_feature(trial, *hole)
     if v.at_right and v.index + 1 < trial.K:
         hole = next(f for f in feats if f[1] == i_in + 1)
+        if _opening(trial, hole):
+            k = i_in + 1
+            return _moved(trial, k, max(v.lo - 0.5 * (x[k] - v.lo), 0.5 * (v.lo + r_in)))
         return remove_feature(trial, *hole)
     width = r_out - r_in
     if trial.central and v.index == 0 and v.lo <= 0.0:
@@ -159,6 +166,24 @@ def open_separation(trial: Trial, v: Violation, t_e: float) -> tuple[Trial, str,
     xn = np.concatenate([x[:pos], [lo, hi], x[pos:]])
     tracks = trial.tracks[:pos] + [t1, t2] + trial.tracks[pos:]
     return Trial(trial.central, xn, tracks), "ring-separates", float(c)
+
+
+def _opening(trial: Trial, hole: tuple) -> bool:
+    """Whether a hole is opening: an edge born in this step or the width not falling."""
+    _, i, j = hole
+    tracks = [trial.tracks[k] for k in (i, j) if k >= 0]
+    if any(len(t.values) < 2 for t in tracks):
+        return True
+    lo = [trial.tracks[i].values[-2], trial.tracks[i].values[-1]] if i >= 0 else [0.0, 0.0]
+    hi = trial.tracks[j].values[-2:]
+    return hi[1] - lo[1] >= hi[0] - lo[0]
+
+
+def _moved(trial: Trial, k: int, value: float) -> tuple[Trial, str, float]:
+    """The same topology with edge ``k`` moved (not an event: ``"widen"``)."""
+    x = trial.x.copy()
+    x[k] = value
+    return Trial(trial.central, x, trial.tracks), "widen", float(value)
 
 
 def open_contact(trial: Trial, v: Violation, t_e: float) -> tuple[Trial, str, float]:

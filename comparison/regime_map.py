@@ -28,6 +28,7 @@ spot-checks (:func:`fem_run`) compare the topology sequence and event times at a
 Output (:func:`write_map`): ``regime_map.png``, ``events.csv``/``events.md``, ``map.md``,
 ``map.html`` and ``map.json``.
 """
+
 from __future__ import annotations
 
 import itertools
@@ -69,8 +70,14 @@ STRATEGY = "extend-v3"
 #: each threshold's feature is added), mesh level (level 1: 2-40 s per check, measured)
 FE_TARGETS, FE_LEVEL = (1.0, 3.0), 1
 #: event kinds of the solvers' contract, in plotting order
-EVENT_KINDS = ("centre-opens", "centre-closes", "ring-separates", "contact-appears",
-               "interval-vanishes", "merge")
+EVENT_KINDS = (
+    "centre-opens",
+    "centre-closes",
+    "ring-separates",
+    "contact-appears",
+    "interval-vanishes",
+    "merge",
+)
 
 
 # ------------------------------------------------------------------------ topology
@@ -112,8 +119,15 @@ def segments(t: Sequence[float], regions: Sequence) -> list[dict]:
             central, k = _shape(reg)
             if out:
                 out[-1]["t_stop"] = float(tn)
-            out.append({"topology": name, "intervals": k, "central": central,
-                        "t_start": float(tn), "t_stop": float(tn)})
+            out.append(
+                {
+                    "topology": name,
+                    "intervals": k,
+                    "central": central,
+                    "t_start": float(tn),
+                    "t_stop": float(tn),
+                }
+            )
     if out:
         out[-1]["t_stop"] = float(t[-1])
     return out
@@ -139,9 +153,23 @@ def settle_time(t, regions, a, a_steady: float, tol: float = TOL) -> float | Non
 #: of ``t_end``, every run is checked and extended if needed. From a0 = 26 on the annulus
 #: lives to t ~ 30 and the guess exceeds t_max = 40: those runs go to t_max at once (a
 #: second attempt would repeat the ring phase, 250-650 s on shared cores)
-SETTLE_GUESS = ((0.3, 0.13), (0.46, 0.43), (0.70, 1.35), (1.08, 3.72), (1.65, 7.93),
-                (2.04, 10.2), (3.13, 13.5), (4.79, 15.0), (7.34, 15.9), (11.2, 17.8),
-                (13.9, 20.2), (17.2, 21.6), (21.3, 24.9), (26.4, 38.3), (50.0, 36.2))
+SETTLE_GUESS = (
+    (0.3, 0.13),
+    (0.46, 0.43),
+    (0.70, 1.35),
+    (1.08, 3.72),
+    (1.65, 7.93),
+    (2.04, 10.2),
+    (3.13, 13.5),
+    (4.79, 15.0),
+    (7.34, 15.9),
+    (11.2, 17.8),
+    (13.9, 20.2),
+    (17.2, 21.6),
+    (21.3, 24.9),
+    (26.4, 38.3),
+    (50.0, 36.2),
+)
 
 
 def first_t_end(a0: float, t_max: float, tol: float = TOL) -> float:
@@ -209,6 +237,7 @@ def map_run(spec: dict) -> dict:
         (``t_end``, ``wall_s``, ``settled``) and ``wall_s`` (all attempts) [s].
     """
     import bie_solver
+
     a0, t_max, tol = float(spec["a0"]), float(spec["t_max"]), float(spec["tol"])
     a_s = float(bie_solver.steady_radius(a0))
     t_end, attempts = spec.get("t_first") or first_t_end(a0, t_max, tol), []
@@ -216,16 +245,27 @@ def map_run(spec: dict) -> dict:
         t0 = time.perf_counter()
         res = bie_solver.solve(a0, t_end)
         ts = settle_time(res.t, res.regions, res.a, a_s, tol)
-        attempts.append({"t_end": t_end, "wall_s": time.perf_counter() - t0,
-                         "settled": ts is not None})
+        attempts.append(
+            {"t_end": t_end, "wall_s": time.perf_counter() - t0, "settled": ts is not None}
+        )
         if ts is not None or t_end >= t_max:
             break
         t_end = t_max if len(attempts) >= 2 else _next_t_end(res, a_s, tol, t_end, t_max)
-    return {"a0": a0, "a_steady": a_s, "t": res.t.tolist(), "a": res.a.tolist(),
-            "segments": segments(res.t, res.regions), "events": _events(res.stats),
-            "settle_t": ts, "t_end": float(res.t[-1]), "a_final": float(res.a[-1]),
-            "rel_final": float(res.a[-1] / a_s - 1.0), "dt": float(res.stats.get("dt", 0.0)),
-            "attempts": attempts, "wall_s": sum(x["wall_s"] for x in attempts)}
+    return {
+        "a0": a0,
+        "a_steady": a_s,
+        "t": res.t.tolist(),
+        "a": res.a.tolist(),
+        "segments": segments(res.t, res.regions),
+        "events": _events(res.stats),
+        "settle_t": ts,
+        "t_end": float(res.t[-1]),
+        "a_final": float(res.a[-1]),
+        "rel_final": float(res.a[-1] / a_s - 1.0),
+        "dt": float(res.stats.get("dt", 0.0)),
+        "attempts": attempts,
+        "wall_s": sum(x["wall_s"] for x in attempts),
+    }
 
 
 def _regions_from_ab(a, b) -> list:
@@ -261,13 +301,23 @@ def fem_run(spec: dict) -> dict:
     regions = d.get("regions") or _regions_from_ab(d["a"], d["b"])
     segs = segments(d["t"], regions)
     events = d.get("events")
-    events = ([[float(e[0]), str(e[1]), float(e[2])] for e in events] if events is not None
-              else _events_from_segments(segs))
-    return {"t": d["t"].tolist(), "a": d["a"].tolist(), "b": d["b"].tolist(),
-            "segments": segs, "events": events, "regions_source": source,
-            "dt": float(d["t"][1] - d["t"][0]) if len(d["t"]) > 1 else 0.0,
-            "level": spec["level"], "unknowns": d["stats"].get("unknowns"),
-            "wall_s": float(d["stats"].get("wall_s", math.nan))}
+    events = (
+        [[float(e[0]), str(e[1]), float(e[2])] for e in events]
+        if events is not None
+        else _events_from_segments(segs)
+    )
+    return {
+        "t": d["t"].tolist(),
+        "a": d["a"].tolist(),
+        "b": d["b"].tolist(),
+        "segments": segs,
+        "events": events,
+        "regions_source": source,
+        "dt": float(d["t"][1] - d["t"][0]) if len(d["t"]) > 1 else 0.0,
+        "level": spec["level"],
+        "unknowns": d["stats"].get("unknowns"),
+        "wall_s": float(d["stats"].get("wall_s", math.nan)),
+    }
 
 
 # ------------------------------------------------------------------------ comparisons
@@ -303,13 +353,26 @@ def compare_fem(bie: dict, fem: dict) -> dict:
     for kind in EVENT_KINDS:
         tb = [e[0] for e in bie["events"] if e[1] == kind and e[0] <= t_stop]
         tf = [e[0] for e in fem["events"] if e[1] == kind]
-        pairs += [{"kind": kind, "t_bie": x, "t_fem": y,
-                   "agree": x is not None and y is not None and abs(x - y) <= step}
-                  for x, y in _pair(tb, tf)]
+        pairs += [
+            {
+                "kind": kind,
+                "t_bie": x,
+                "t_fem": y,
+                "agree": x is not None and y is not None and abs(x - y) <= step,
+            }
+            for x, y in _pair(tb, tf)
+        ]
     pairs.sort(key=lambda e: e["t_bie"] if e["t_bie"] is not None else e["t_fem"])
     ok = seq_b == seq_f and all(e["agree"] for e in pairs)
-    return {"sequence_bie": seq_b, "sequence_fem": seq_f, "sequence_agree": seq_b == seq_f,
-            "events": pairs, "step": step, "agree": bool(ok), "t_end": t_stop}
+    return {
+        "sequence_bie": seq_b,
+        "sequence_fem": seq_f,
+        "sequence_agree": seq_b == seq_f,
+        "events": pairs,
+        "step": step,
+        "agree": bool(ok),
+        "t_end": t_stop,
+    }
 
 
 # ------------------------------------------------------------------------- thresholds
@@ -342,19 +405,26 @@ def bracket(a0s: Sequence[float], has: Sequence[bool | None]) -> dict:
     hi = next((x for x, h in pts if h), None)
     below = [x for x, h in pts if h is False and (hi is None or x < hi)]
     lo = below[-1] if below else None
-    return {"lo": lo, "hi": hi,
-            "failed_between": [x for x, h in pts if h is None and (lo is None or x > lo)
-                               and (hi is None or x < hi)],
-            "absent_above": [x for x, h in pts if h is False and hi is not None and x > hi]}
+    return {
+        "lo": lo,
+        "hi": hi,
+        "failed_between": [
+            x for x, h in pts if h is None and (lo is None or x > lo) and (hi is None or x < hi)
+        ],
+        "absent_above": [x for x, h in pts if h is False and hi is not None and x > hi],
+    }
 
 
 def thresholds(points: Sequence[dict]) -> dict[str, dict]:
     """:func:`bracket` of every feature of :data:`FEATURES` over the map points
     (``{"a0", "result"}`` dicts, ``result`` None for a failed run)."""
     a0s = [p["a0"] for p in points]
-    return {name: bracket(a0s, [None if p["result"] is None else bool(f(p["result"]["segments"]))
-                                for p in points])
-            for name, f in FEATURES.items()}
+    return {
+        name: bracket(
+            a0s, [None if p["result"] is None else bool(f(p["result"]["segments"])) for p in points]
+        )
+        for name, f in FEATURES.items()
+    }
 
 
 # ------------------------------------------------------------------------------ study
@@ -363,10 +433,10 @@ class MapStudy:
     """Everything one ``crosscheck map`` produced (times in k t/a_cr^2, lengths a_cr)."""
 
     settings: dict
-    points: list                        # {"a0", "result" | None, "error", "wall_s"}
+    points: list  # {"a0", "result" | None, "error", "wall_s"}
     thresholds: dict
-    refined: list = field(default_factory=list)     # bisection points, same format
-    fem: list = field(default_factory=list)         # {"a0", "spec", "result", "error", "check"}
+    refined: list = field(default_factory=list)  # bisection points, same format
+    fem: list = field(default_factory=list)  # {"a0", "spec", "result", "error", "check"}
     summary: str = ""
     wall_s: float = 0.0
 
@@ -385,11 +455,19 @@ def _spec(a0: float, t_max: float, tol: float, t_first: float | None = None) -> 
 
 def _sweep(fn, specs, store, executor, code, progress, label):
     from comparison.sweep import run_sweep
-    rep = run_sweep(fn, specs, store, executor, code=code, task=f"regime_map:{label}",
-                    progress=progress)
-    return rep, [{"a0": s["a0"], "result": r, "error": rep.errors.get(i, ""),
-                  "wall_s": (rep.records[i] or {}).get("wall_s")}
-                 for i, (s, r) in enumerate(zip(specs, rep.results))]
+
+    rep = run_sweep(
+        fn, specs, store, executor, code=code, task=f"regime_map:{label}", progress=progress
+    )
+    return rep, [
+        {
+            "a0": s["a0"],
+            "result": r,
+            "error": rep.errors.get(i, ""),
+            "wall_s": (rep.records[i] or {}).get("wall_s"),
+        }
+        for i, (s, r) in enumerate(zip(specs, rep.results))
+    ]
 
 
 def _feature_time(res: dict, name: str) -> float:
@@ -400,14 +478,19 @@ def _refine(study: MapStudy, rounds: int, store, executor, code, progress) -> No
     """Geometric bisection of each bracket; a probe is one run to 1.5 times (plus 1) the
     time the feature first shows at ``hi``, where it would show if present."""
     for _ in range(rounds):
-        todo = {n: b for n, b in study.thresholds.items()
-                if b["lo"] and b["hi"] and not b.get("refine_stop")}
+        todo = {
+            n: b
+            for n, b in study.thresholds.items()
+            if b["lo"] and b["hi"] and not b.get("refine_stop")
+        }
         if not todo:
             return
         known = {p["a0"]: p["result"] for p in study.points + study.refined if p["result"]}
-        specs = [_spec(float(f"{math.sqrt(b['lo'] * b['hi']):.4g}"), t, study.settings["tol"], t)
-                 for n, b in todo.items()
-                 for t in [_round_up(1.5 * _feature_time(known[b["hi"]], n) + 1.0)]]
+        specs = [
+            _spec(float(f"{math.sqrt(b['lo'] * b['hi']):.4g}"), t, study.settings["tol"], t)
+            for n, b in todo.items()
+            for t in [_round_up(1.5 * _feature_time(known[b["hi"]], n) + 1.0)]
+        ]
         _, pts = _sweep(map_run, specs, store, executor, code, progress, "probe")
         for (name, b), p in zip(todo.items(), pts):
             study.refined.append(dict(p, threshold=name))
@@ -424,8 +507,9 @@ def _fem_points(points: list[dict], targets: Sequence[float], ths: dict) -> list
     """The map points nearest to ``targets`` and the first point showing each feature
     (there the FE has events to compare, not only a disk)."""
     ok = [p for p in points if p["result"] is not None]
-    chosen = {min(ok, key=lambda p: abs(math.log(p["a0"] / x)))["a0"] for x in targets} if ok \
-        else set()
+    chosen = (
+        {min(ok, key=lambda p: abs(math.log(p["a0"] / x)))["a0"] for x in targets} if ok else set()
+    )
     chosen |= {b["hi"] for b in ths.values() if b["hi"] is not None}
     return [p for p in ok if p["a0"] in chosen]
 
@@ -437,30 +521,49 @@ def _fem_t_end(res: dict) -> float:
 
 
 def _run_fem_checks(study, store, executor, code, progress, level) -> None:
-    pts = _fem_points(study.points + study.refined, study.settings["fem_targets"],
-                      study.thresholds)
+    pts = _fem_points(study.points + study.refined, study.settings["fem_targets"], study.thresholds)
     specs = [{"a0": p["a0"], "t_end": _fem_t_end(p["result"]), "level": level} for p in pts]
     if not specs:
         return
     _, out = _sweep(fem_run, specs, store, executor, code, progress, "fem")
     for p, s, o in zip(pts, specs, out):
         chk = compare_fem(p["result"], o["result"]) if o["result"] else None
-        study.fem.append({"a0": s["a0"], "spec": s, "result": o["result"], "error": o["error"],
-                          "check": chk, "wall_s": o["wall_s"]})
+        study.fem.append(
+            {
+                "a0": s["a0"],
+                "spec": s,
+                "result": o["result"],
+                "error": o["error"],
+                "check": chk,
+                "wall_s": o["wall_s"],
+            }
+        )
 
 
 def _add_steady(points: list[dict]) -> None:
     # a failed run stored no a_steady; the right panel still draws the curve there
     import bie_solver
+
     for p in points:
-        p["a_steady"] = (p["result"]["a_steady"] if p["result"] else
-                         float(bie_solver.steady_radius(p["a0"])))
+        p["a_steady"] = (
+            p["result"]["a_steady"] if p["result"] else float(bie_solver.steady_radius(p["a0"]))
+        )
 
 
-def run_map(a0s: Sequence[float], store, executor=None, *, t_max: float = T_MAX,
-            tol: float = TOL, fem: bool = True, fem_targets: Sequence[float] = FE_TARGETS,
-            fem_level: int = FE_LEVEL, refine: int = 0, code: str | None = None,
-            progress=None) -> MapStudy:
+def run_map(
+    a0s: Sequence[float],
+    store,
+    executor=None,
+    *,
+    t_max: float = T_MAX,
+    tol: float = TOL,
+    fem: bool = True,
+    fem_targets: Sequence[float] = FE_TARGETS,
+    fem_level: int = FE_LEVEL,
+    refine: int = 0,
+    code: str | None = None,
+    progress=None,
+) -> MapStudy:
     """Run the map (and the FE spot-checks, and ``refine`` bisection rounds).
 
     Parameters
@@ -481,16 +584,32 @@ def run_map(a0s: Sequence[float], store, executor=None, *, t_max: float = T_MAX,
         Code version in the keys; None: the solver sources and the SI mapping.
     """
     from comparison.convergence import case_code_version
+
     t0, store = time.perf_counter(), Path(store)
     code = case_code_version() if code is None else code
-    settings = {"a0": [float(x) for x in a0s], "t_max": t_max, "tol": tol, "fem": fem,
-                "fem_targets": list(fem_targets), "fem_level": fem_level, "refine": refine,
-                "strategy": STRATEGY, "code": code}
+    settings = {
+        "a0": [float(x) for x in a0s],
+        "t_max": t_max,
+        "tol": tol,
+        "fem": fem,
+        "fem_targets": list(fem_targets),
+        "fem_level": fem_level,
+        "refine": refine,
+        "strategy": STRATEGY,
+        "code": code,
+    }
     # largest a0 first: the costly runs start at once and the cheap ones fill the workers
     # afterwards instead of two long runs ending the map on their own
     order = sorted(a0s, reverse=True)
-    rep, pts = _sweep(map_run, [_spec(x, t_max, tol) for x in order], store / "bie", executor,
-                      code, progress, "map_run")
+    rep, pts = _sweep(
+        map_run,
+        [_spec(x, t_max, tol) for x in order],
+        store / "bie",
+        executor,
+        code,
+        progress,
+        "map_run",
+    )
     pts.sort(key=lambda p: p["a0"])
     _add_steady(pts)
     study = MapStudy(settings, pts, thresholds(pts), summary=rep.summary())
@@ -504,9 +623,15 @@ def run_map(a0s: Sequence[float], store, executor=None, *, t_max: float = T_MAX,
 
 # ------------------------------------------------------------------------------ output
 #: fixed colours of the common topologies (others get the next colour of tab10)
-COLOURS = {"disk": "#a6cee3", "annulus": "#fdbf6f", "disk+1 ring": "#b2df8a",
-           "disk+2 rings": "#33a02c", "2 annuli": "#fb9a99", "3 annuli": "#e31a1c",
-           "no contact": "#ffffff"}
+COLOURS = {
+    "disk": "#a6cee3",
+    "annulus": "#fdbf6f",
+    "disk+1 ring": "#b2df8a",
+    "disk+2 rings": "#33a02c",
+    "2 annuli": "#fb9a99",
+    "3 annuli": "#e31a1c",
+    "no contact": "#ffffff",
+}
 MARKERS = dict(zip(EVENT_KINDS, ("v", "^", "D", "o", "x", "s")))
 
 
@@ -520,6 +645,7 @@ def _short(error: str) -> str:
     """The error without its lists of tried regions, ``(kind: pressure ...; ...)`` (the full
     text is in 'Failed runs'); a parenthesis without a colon, ``(gap -7e-05)``, stays."""
     import re
+
     head = re.sub(r" \([^()]*:[^()]*\)", "", error)
     return head if len(head) <= 160 else head[:157] + "..."
 
@@ -532,21 +658,38 @@ def event_rows(study: MapStudy) -> list[dict]:
         if r is None:
             rows.append(dict(row, status=f"failed: {_short(p['error'])}"))
             continue
-        row.update(status="settled" if r["settle_t"] is not None else "not settled",
-                   topologies=" > ".join(s["topology"] for s in r["segments"]))
+        row.update(
+            status="settled" if r["settle_t"] is not None else "not settled",
+            topologies=" > ".join(s["topology"] for s in r["segments"]),
+        )
         for kind in EVENT_KINDS:
             row[kind] = "; ".join(_f(e[0], ".3f") for e in r["events"] if e[1] == kind)
-        row.update(settle_t=_f(r["settle_t"], ".3g"), t_end=_f(r["t_end"], ".3g"),
-                   a_final=_f(r["a_final"], ".5f"), a_steady=_f(r["a_steady"], ".5f"),
-                   rel_final_pct=_f(100 * r["rel_final"], ".3f"),
-                   attempts=" > ".join(_f(x["t_end"], ".3g") for x in r["attempts"]),
-                   wall_s=_f(r["wall_s"], ".3g"))
+        row.update(
+            settle_t=_f(r["settle_t"], ".3g"),
+            t_end=_f(r["t_end"], ".3g"),
+            a_final=_f(r["a_final"], ".5f"),
+            a_steady=_f(r["a_steady"], ".5f"),
+            rel_final_pct=_f(100 * r["rel_final"], ".3f"),
+            attempts=" > ".join(_f(x["t_end"], ".3g") for x in r["attempts"]),
+            wall_s=_f(r["wall_s"], ".3g"),
+        )
         rows.append(row)
     return rows
 
 
-EVENT_COLUMNS = ["a0", "status", "topologies", *EVENT_KINDS, "settle_t", "t_end", "a_final",
-                 "a_steady", "rel_final_pct", "attempts", "wall_s"]
+EVENT_COLUMNS = [
+    "a0",
+    "status",
+    "topologies",
+    *EVENT_KINDS,
+    "settle_t",
+    "t_end",
+    "a_final",
+    "a_steady",
+    "rel_final_pct",
+    "attempts",
+    "wall_s",
+]
 
 
 def threshold_rows(study: MapStudy) -> list[list[str]]:
@@ -559,12 +702,16 @@ def threshold_rows(study: MapStudy) -> list[list[str]]:
             where = f"at or below a0 = {_f(b['hi'])} (the first point already shows it)"
         else:
             where = f"{_f(b['lo'])} < a0* <= {_f(b['hi'])}"
-        notes = [f"bisection rounds {b['refined']}" if b.get("refined") else "",
-                 b.get("refine_stop", ""),
-                 "failed runs inside: " + ", ".join(map(_f, b["failed_between"]))
-                 if b["failed_between"] else "",
-                 "absent again at a0 = " + ", ".join(map(_f, b["absent_above"]))
-                 if b["absent_above"] else ""]
+        notes = [
+            f"bisection rounds {b['refined']}" if b.get("refined") else "",
+            b.get("refine_stop", ""),
+            "failed runs inside: " + ", ".join(map(_f, b["failed_between"]))
+            if b["failed_between"]
+            else "",
+            "absent again at a0 = " + ", ".join(map(_f, b["absent_above"]))
+            if b["absent_above"]
+            else "",
+        ]
         rows.append([name, where, "; ".join(n for n in notes if n) or "-"])
     return rows
 
@@ -573,16 +720,39 @@ def _fem_rows(study: MapStudy) -> list[list[str]]:
     rows = []
     for c in study.fem:
         if c["check"] is None:
-            rows.append([_f(c["a0"]), str(c["spec"]["level"]), _f(c["spec"]["t_end"]), "-",
-                         "-", "-", f"FE failed: {c['error']}", "-"])
+            rows.append(
+                [
+                    _f(c["a0"]),
+                    str(c["spec"]["level"]),
+                    _f(c["spec"]["t_end"]),
+                    "-",
+                    "-",
+                    "-",
+                    f"FE failed: {c['error']}",
+                    "-",
+                ]
+            )
             continue
         k = c["check"]
-        ev = "; ".join(f"{e['kind']} {_f(e['t_bie'], '.3f')} / {_f(e['t_fem'], '.3f')}"
-                       for e in k["events"]) or "none"
-        rows.append([_f(c["a0"]), str(c["spec"]["level"]), _f(k["t_end"], ".3g"),
-                     c["result"]["regions_source"], " > ".join(k["sequence_bie"]),
-                     " > ".join(k["sequence_fem"]), f"{ev} (step {k['step']:.3g})",
-                     "yes" if k["agree"] else "NO"])
+        ev = (
+            "; ".join(
+                f"{e['kind']} {_f(e['t_bie'], '.3f')} / {_f(e['t_fem'], '.3f')}"
+                for e in k["events"]
+            )
+            or "none"
+        )
+        rows.append(
+            [
+                _f(c["a0"]),
+                str(c["spec"]["level"]),
+                _f(k["t_end"], ".3g"),
+                c["result"]["regions_source"],
+                " > ".join(k["sequence_bie"]),
+                " > ".join(k["sequence_fem"]),
+                f"{ev} (step {k['step']:.3g})",
+                "yes" if k["agree"] else "NO",
+            ]
+        )
     return rows
 
 
@@ -597,20 +767,32 @@ def _column_edges(x: np.ndarray) -> np.ndarray:
 
 def _draw_columns(ax, pts: list[dict], t_top: float, colour) -> None:
     from matplotlib.patches import Rectangle
+
     edges = _column_edges(np.array([p["a0"] for p in pts]))
     for p, lo, hi in zip(pts, edges[:-1], edges[1:]):
         if p["result"] is None:
-            ax.add_patch(Rectangle((lo, 0.0), hi - lo, t_top, facecolor="0.85", hatch="//",
-                                   edgecolor="0.5", lw=0))
+            ax.add_patch(
+                Rectangle(
+                    (lo, 0.0), hi - lo, t_top, facecolor="0.85", hatch="//", edgecolor="0.5", lw=0
+                )
+            )
             continue
         for s in p["result"]["segments"]:
-            ax.add_patch(Rectangle((lo, s["t_start"]), hi - lo, s["t_stop"] - s["t_start"],
-                                   facecolor=colour(s["topology"]), lw=0))
+            ax.add_patch(
+                Rectangle(
+                    (lo, s["t_start"]),
+                    hi - lo,
+                    s["t_stop"] - s["t_start"],
+                    facecolor=colour(s["topology"]),
+                    lw=0,
+                )
+            )
 
 
 def _failure_time(error: str) -> float | None:
     """The time a SolverError names (``... at t = 6.35 ...``), if it names one."""
     import re
+
     m = re.search(r"at t = ([0-9.]+(?:e[-+]?\d+)?)", error or "")
     return float(m.group(1)) if m else None
 
@@ -621,24 +803,55 @@ def _draw_events(ax, pts: list[dict]) -> list:
     handles = []
     x = [p["a0"] for p in pts]
     for kind in EVENT_KINDS:
-        times = [[e[0] for e in p["result"]["events"] if e[1] == kind] if p["result"] else []
-                 for p in pts]
+        times = [
+            [e[0] for e in p["result"]["events"] if e[1] == kind] if p["result"] else []
+            for p in pts
+        ]
         if not any(times):
             continue
         ax.plot(x, [t[0] if t else np.nan for t in times], "-", color="k", lw=0.7, alpha=0.6)
         xs = [(a0, te) for a0, ts in zip(x, times) for te in ts]
-        handles.append(ax.plot(*zip(*xs), MARKERS[kind], color="k", mfc="none", ms=6,
-                               ls="none", label=f"event: {kind}")[0])
-    settle = [(p["a0"], p["result"]["settle_t"]) for p in pts
-              if p["result"] and p["result"]["settle_t"] is not None]
+        handles.append(
+            ax.plot(
+                *zip(*xs),
+                MARKERS[kind],
+                color="k",
+                mfc="none",
+                ms=6,
+                ls="none",
+                label=f"event: {kind}",
+            )[0]
+        )
+    settle = [
+        (p["a0"], p["result"]["settle_t"])
+        for p in pts
+        if p["result"] and p["result"]["settle_t"] is not None
+    ]
     if settle:
-        handles.append(ax.plot(*zip(*settle), "_", color="#6a3d9a", ms=12, mew=2, ls="none",
-                               label="settled: disk within tol of a_s")[0])
+        handles.append(
+            ax.plot(
+                *zip(*settle),
+                "_",
+                color="#6a3d9a",
+                ms=12,
+                mew=2,
+                ls="none",
+                label="settled: disk within tol of a_s",
+            )[0]
+        )
     fails = [(p["a0"], _failure_time(p["error"])) for p in pts if p["result"] is None]
     fails = [f for f in fails if f[1] is not None]
     if fails:
-        handles.append(ax.plot(*zip(*fails), "X", color="#d62728", ms=8, ls="none",
-                               label="solver stopped (SolverError) at t")[0])
+        handles.append(
+            ax.plot(
+                *zip(*fails),
+                "X",
+                color="#d62728",
+                ms=8,
+                ls="none",
+                label="solver stopped (SolverError) at t",
+            )[0]
+        )
     return handles
 
 
@@ -648,21 +861,38 @@ def _draw_radii(ax, ax2, pts: list[dict], tol: float) -> None:
     curve. The relative difference is linear within +-1% and logarithmic beyond."""
     x = [p["a0"] for p in pts]
     top = 1.15 * max(p["a_steady"] for p in pts)
-    ax.plot(x, [p["a_steady"] for p in pts], "-", color="k", lw=1.2,
-            label="steady radius (bie_solver.steady_radius)")
+    ax.plot(
+        x,
+        [p["a_steady"] for p in pts],
+        "-",
+        color="k",
+        lw=1.2,
+        label="steady radius (bie_solver.steady_radius)",
+    )
     for settled, style in ((True, "o"), (False, "s")):
         sel = [p for p in pts if p["result"] and (p["result"]["settle_t"] is not None) == settled]
         if not sel:
             continue
         a0s, af = [p["a0"] for p in sel], [p["result"]["a_final"] for p in sel]
         kw = {"mfc": "C0" if settled else "none", "color": "C0", "ms": 5, "clip_on": False}
-        ax.plot(a0s, np.minimum(af, top), style, **kw,
-                label="final a, settled" if settled else "final a at t_max, not settled")
+        ax.plot(
+            a0s,
+            np.minimum(af, top),
+            style,
+            **kw,
+            label="final a, settled" if settled else "final a at t_max, not settled",
+        )
         for xv, av, p in zip(a0s, af, sel):
             if av > top:
                 last = p["result"]["segments"][-1]["topology"]
-                ax.annotate(f"a = {av:.3g} ({last})", (xv, top), xytext=(-4, -12),
-                            textcoords="offset points", ha="right", fontsize=7)
+                ax.annotate(
+                    f"a = {av:.3g} ({last})",
+                    (xv, top),
+                    xytext=(-4, -12),
+                    textcoords="offset points",
+                    ha="right",
+                    fontsize=7,
+                )
         ax2.plot(a0s, [100 * p["result"]["rel_final"] for p in sel], style, **kw)
     for y in (-100 * tol, 100 * tol):
         ax2.axhline(y, color="0.5", ls="--", lw=0.8)
@@ -671,6 +901,7 @@ def _draw_radii(ax, ax2, pts: list[dict], tol: float) -> None:
     ax.legend(fontsize=8, loc="lower right")
     ax2.set_yscale("symlog", linthresh=1.0)
     from matplotlib.ticker import FuncFormatter
+
     ax2.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
     ax2.set_ylabel("a_final / a_s - 1 [%]")
     ax2.set_xlabel("a0 = a(0)/a_cr")
@@ -682,11 +913,12 @@ def _draw_radii(ax, ax2, pts: list[dict], tol: float) -> None:
 def _plain_ticks(ax, which: str) -> None:
     """Decimal labels at 1-2-5 steps on log axes (the default 3x10^-1 labels overlap)."""
     from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter
+
     fmt = FuncFormatter(lambda v, _: f"{v:g}")
     for name in which:
         axis = ax.xaxis if name == "x" else ax.yaxis
         lo, hi = sorted(ax.get_xlim() if name == "x" else ax.get_ylim())
-        steps = [m * 10.0 ** e for e in range(-3, 4) for m in (1, 2, 5)]
+        steps = [m * 10.0**e for e in range(-3, 4) for m in (1, 2, 5)]
         ticks = [v for v in steps if lo <= v <= hi]
         axis.set_major_locator(FixedLocator(ticks))
         axis.set_major_formatter(fmt)
@@ -696,16 +928,17 @@ def _plain_ticks(ax, which: str) -> None:
 def plot_map(study: MapStudy, path) -> Path:
     """Left: topology over (a0, t) with the event curves; right: steady and final radius."""
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib.patches import Patch
 
     pts = sorted(study.points, key=lambda p: p["a0"])
     # top: the longest run (a failed point's column is drawn to it as well)
-    t_top = max((p["result"]["t_end"] for p in pts if p["result"]),
-                default=study.settings["t_max"])
-    names = list(dict.fromkeys(s["topology"] for p in pts if p["result"]
-                               for s in p["result"]["segments"]))
+    t_top = max((p["result"]["t_end"] for p in pts if p["result"]), default=study.settings["t_max"])
+    names = list(
+        dict.fromkeys(s["topology"] for p in pts if p["result"] for s in p["result"]["segments"])
+    )
     extra = iter(plt.get_cmap("tab10").colors)
     colours = {n: COLOURS.get(n) or next(extra) for n in names}
     fig = plt.figure(figsize=(14, 6), layout="constrained")
@@ -717,16 +950,27 @@ def plot_map(study: MapStudy, path) -> Path:
         handles.append(Patch(facecolor="0.85", hatch="//", edgecolor="0.5", label="run failed"))
     handles += _draw_events(ax, pts)
     edges = _column_edges(np.array([p["a0"] for p in pts]))
-    ax.set(xscale="log", xlim=(edges[0], edges[-1]), ylim=(0.0, 1.02 * t_top),
-           xlabel="a0 = a(0)/a_cr", ylabel="t [k t / a_cr^2]",
-           title="contact topology over time (white: after the run's end)")
-    fig.legend(handles=handles, loc="outside lower center", ncol=min(len(handles), 6),
-               fontsize=8, title="left panel: topology (colour), events (markers)",
-               title_fontsize=8)
+    ax.set(
+        xscale="log",
+        xlim=(edges[0], edges[-1]),
+        ylim=(0.0, 1.02 * t_top),
+        xlabel="a0 = a(0)/a_cr",
+        ylabel="t [k t / a_cr^2]",
+        title="contact topology over time (white: after the run's end)",
+    )
+    fig.legend(
+        handles=handles,
+        loc="outside lower center",
+        ncol=min(len(handles), 6),
+        fontsize=8,
+        title="left panel: topology (colour), events (markers)",
+        title_fontsize=8,
+    )
     ax_r = fig.add_subplot(gs[0, 1])
     ax_d = fig.add_subplot(gs[1, 1], sharex=ax_r)
-    _draw_radii(ax_r, ax_d, [p for p in pts if p.get("a_steady") is not None],
-                study.settings["tol"])
+    _draw_radii(
+        ax_r, ax_d, [p for p in pts if p.get("a_steady") is not None], study.settings["tol"]
+    )
     ax_r.set_title("steady radius and final computed radius")
     ax_r.tick_params(labelbottom=False)
     for a, which in ((ax, "x"), (ax_d, "x")):
@@ -743,21 +987,30 @@ def _definitions(study: MapStudy) -> list[str]:
     st = study.settings
     return [
         "Units: time k t / a_cr^2, lengths a_cr; a0 = a(0)/a_cr (the Hertz radius).",
-        ("Topology of a time level, from the solver's region (sorted intervals (r_in, r_out), "
-        "r_in = 0 for a central disk): disk, annulus, disk+k ring(s), k annuli."),
-        (f"Settled: from that level on, every level of the run is a disk within "
-        f"{100 * st['tol']:g}% of bie_solver.steady_radius(a0)."),
-        (f"Strategy ({st['strategy']}): first t_end 1.15 x (+0.25) the settle time measured "
-        f"once near that a0 (SETTLE_GUESS); if not settled, a power-law fit of |a - a_s| on "
-        f"the tail predicts the settle time and the run is redone to 1.2 times that "
-        f"(>= 1.5 x the last t_end); then to t_max = {st['t_max']:g}. The attempts column "
-        "lists the t_end used."),
-        ("Thresholds: 'centre opens' = some level is an annulus or annuli; 'separated ring' = "
-        "some level has two or more intervals; 'two annuli' = two or more intervals with the "
-        "centre open. Bracketed between neighbouring map points (assuming every larger a0 "
-        "shows the feature; exceptions are listed)."),
-        "FE spot-checks: the map points nearest to a0 = " +
-        ", ".join(f"{x:g}" for x in st["fem_targets"]) + " and the first point showing each "
+        (
+            "Topology of a time level, from the solver's region (sorted intervals (r_in, r_out), "
+            "r_in = 0 for a central disk): disk, annulus, disk+k ring(s), k annuli."
+        ),
+        (
+            f"Settled: from that level on, every level of the run is a disk within "
+            f"{100 * st['tol']:g}% of bie_solver.steady_radius(a0)."
+        ),
+        (
+            f"Strategy ({st['strategy']}): first t_end 1.15 x (+0.25) the settle time measured "
+            f"once near that a0 (SETTLE_GUESS); if not settled, a power-law fit of |a - a_s| on "
+            f"the tail predicts the settle time and the run is redone to 1.2 times that "
+            f"(>= 1.5 x the last t_end); then to t_max = {st['t_max']:g}. The attempts column "
+            "lists the t_end used."
+        ),
+        (
+            "Thresholds: 'centre opens' = some level is an annulus or annuli; 'separated ring' = "
+            "some level has two or more intervals; 'two annuli' = two or more intervals with the "
+            "centre open. Bracketed between neighbouring map points (assuming every larger a0 "
+            "shows the feature; exceptions are listed)."
+        ),
+        "FE spot-checks: the map points nearest to a0 = "
+        + ", ".join(f"{x:g}" for x in st["fem_targets"])
+        + " and the first point showing each "
         f"feature, on mesh level {st['fem_level']}, "
         "through the BIE's last event plus 1 (at least t = 2). Events of one kind are paired "
         "by the nearest time and agree within one step of the coarser solver; an event only "
@@ -768,41 +1021,85 @@ def _definitions(study: MapStudy) -> list[str]:
 def _cost_text(study: MapStudy) -> str:
     walls = [p["wall_s"] for p in study.points if p["wall_s"]]
     how = study.settings.get("executor", "")
-    return (f"Wall time of this invocation {study.wall_s:.1f} s ({how}); "
-            f"BIE map: {study.summary}; sum of the run times {sum(walls):.1f} s, longest "
-            f"{max(walls, default=0.0):.1f} s. Stored runs are reused when the solver code is "
-            f"unchanged ({study.settings['code']}).")
+    return (
+        f"Wall time of this invocation {study.wall_s:.1f} s ({how}); "
+        f"BIE map: {study.summary}; sum of the run times {sum(walls):.1f} s, longest "
+        f"{max(walls, default=0.0):.1f} s. Stored runs are reused when the solver code is "
+        f"unchanged ({study.settings['code']})."
+    )
 
 
 def _blocks(study: MapStudy, figure: str) -> list[tuple]:
     st = study.settings
     failed = [f"a0 = {_f(p['a0'])}: {p['error']}" for p in study.points if p["result"] is None]
-    blocks = [("h1", "Regime map of the contact topology"),
-              ("p", (f"BIE fast scheme (defaults) at {len(st['a0'])} log-spaced a0 in "
-                    f"[{_f(min(st['a0']))}, {_f(max(st['a0']))}], until settled or t = "
-                    f"{st['t_max']:g}.")),
-              ("p", _cost_text(study)),
-              ("h2", "Thresholds (smallest a0 showing the feature)"),
-              ("table", ["feature", "bracket", "notes"], threshold_rows(study)),
-              ("img", figure, ("Left: topology over a0 and t (log axes), event times, settle "
-                              "time. Right: steady radius against a0 with the final radius of "
-                              "each run, and their relative difference.")),
-              ("h2", "Event times per a0 (k t / a_cr^2)"),
-              ("table", EVENT_COLUMNS, [[r.get(c, "") for c in EVENT_COLUMNS]
-                                        for r in event_rows(study)]),
-              ("h2", "Failed runs"), ("ul", failed or ["none"])]
+    blocks = [
+        ("h1", "Regime map of the contact topology"),
+        (
+            "p",
+            (
+                f"BIE fast scheme (defaults) at {len(st['a0'])} log-spaced a0 in "
+                f"[{_f(min(st['a0']))}, {_f(max(st['a0']))}], until settled or t = "
+                f"{st['t_max']:g}."
+            ),
+        ),
+        ("p", _cost_text(study)),
+        ("h2", "Thresholds (smallest a0 showing the feature)"),
+        ("table", ["feature", "bracket", "notes"], threshold_rows(study)),
+        (
+            "img",
+            figure,
+            (
+                "Left: topology over a0 and t (log axes), event times, settle "
+                "time. Right: steady radius against a0 with the final radius of "
+                "each run, and their relative difference."
+            ),
+        ),
+        ("h2", "Event times per a0 (k t / a_cr^2)"),
+        (
+            "table",
+            EVENT_COLUMNS,
+            [[r.get(c, "") for c in EVENT_COLUMNS] for r in event_rows(study)],
+        ),
+        ("h2", "Failed runs"),
+        ("ul", failed or ["none"]),
+    ]
     if study.refined:
-        blocks += [("h2", "Bisection probes"),
-                   ("table", ["threshold", "a0", "shows it", "error"],
-                    [[p["threshold"], _f(p["a0"]),
-                      "-" if p["result"] is None else
-                      ("yes" if FEATURES[p["threshold"]](p["result"]["segments"]) else "no"),
-                      p["error"] or "-"] for p in study.refined])]
+        blocks += [
+            ("h2", "Bisection probes"),
+            (
+                "table",
+                ["threshold", "a0", "shows it", "error"],
+                [
+                    [
+                        p["threshold"],
+                        _f(p["a0"]),
+                        "-"
+                        if p["result"] is None
+                        else ("yes" if FEATURES[p["threshold"]](p["result"]["segments"]) else "no"),
+                        p["error"] or "-",
+                    ]
+                    for p in study.refined
+                ],
+            ),
+        ]
     if st["fem"]:
-        blocks += [("h2", "FE spot-checks"),
-                   ("table", ["a0", "level", "t_end", "FE regions", "BIE topologies",
-                              "FE topologies", "events kind t_bie / t_fe", "agree"],
-                    _fem_rows(study))]
+        blocks += [
+            ("h2", "FE spot-checks"),
+            (
+                "table",
+                [
+                    "a0",
+                    "level",
+                    "t_end",
+                    "FE regions",
+                    "BIE topologies",
+                    "FE topologies",
+                    "events kind t_bie / t_fe",
+                    "agree",
+                ],
+                _fem_rows(study),
+            ),
+        ]
     return blocks + [("h2", "Definitions"), ("ul", _definitions(study))]
 
 
@@ -831,12 +1128,17 @@ def render_html(blocks: list[tuple], folder) -> str:
     """One self-contained page (the figure embedded as base64 PNG)."""
     import base64
     import html
+
     e = html.escape
-    out = [("<!DOCTYPE html><html><head><meta charset='utf-8'><title>crosscheck map</title>"
-           "<style>body{font-family:system-ui,sans-serif;max-width:1200px;margin:2em auto}"
-           "table{border-collapse:collapse;font-size:85%}td,th{border:1px solid #ccc;"
-           "padding:2px 6px;text-align:left}th{background:#f0f0f0}img{max-width:100%}"
-           "</style></head><body>")]
+    out = [
+        (
+            "<!DOCTYPE html><html><head><meta charset='utf-8'><title>crosscheck map</title>"
+            "<style>body{font-family:system-ui,sans-serif;max-width:1200px;margin:2em auto}"
+            "table{border-collapse:collapse;font-size:85%}td,th{border:1px solid #ccc;"
+            "padding:2px 6px;text-align:left}th{background:#f0f0f0}img{max-width:100%}"
+            "</style></head><body>"
+        )
+    ]
     for b in blocks:
         if b[0] in ("h1", "h2", "p"):
             out.append(f"<{b[0]}>{e(b[1])}</{b[0]}>")
@@ -844,25 +1146,40 @@ def render_html(blocks: list[tuple], folder) -> str:
             out.append("<ul>" + "".join(f"<li>{e(x)}</li>" for x in b[1]) + "</ul>")
         elif b[0] == "img":
             data = base64.b64encode((Path(folder) / b[1]).read_bytes()).decode("ascii")
-            out.append(f"<figure><img alt='regime map' src='data:image/png;base64,{data}'>"
-                       f"<figcaption>{e(b[2])}</figcaption></figure>")
+            out.append(
+                f"<figure><img alt='regime map' src='data:image/png;base64,{data}'>"
+                f"<figcaption>{e(b[2])}</figcaption></figure>"
+            )
         else:
-            out.append("<table><tr>" + "".join(f"<th>{e(h)}</th>" for h in b[1]) + "</tr>" +
-                       "".join("<tr>" + "".join(f"<td>{e(str(c))}</td>" for c in r) + "</tr>"
-                               for r in b[2]) + "</table>")
+            out.append(
+                "<table><tr>"
+                + "".join(f"<th>{e(h)}</th>" for h in b[1])
+                + "</tr>"
+                + "".join(
+                    "<tr>" + "".join(f"<td>{e(str(c))}</td>" for c in r) + "</tr>" for r in b[2]
+                )
+                + "</table>"
+            )
     return "\n".join(out + ["</body></html>"])
 
 
 def _json_doc(study: MapStudy) -> dict:
-    def strip(r):   # the series stay in the store; the JSON is the summary
+    def strip(r):  # the series stay in the store; the JSON is the summary
         return None if r is None else {k: v for k, v in r.items() if k not in ("t", "a", "b")}
-    return jsonable({"units": {"time": "k t / a_cr^2", "length": "a_cr"},
-                      "settings": study.settings, "summary": study.summary,
-                      "wall_s": study.wall_s, "thresholds": study.thresholds,
-                      "points": [dict(p, result=strip(p["result"])) for p in study.points],
-                      "refined": [dict(p, result=strip(p["result"])) for p in study.refined],
-                      "fem": [dict(c, result=strip(c["result"])) for c in study.fem]},
-                    nonfinite="text")
+
+    return jsonable(
+        {
+            "units": {"time": "k t / a_cr^2", "length": "a_cr"},
+            "settings": study.settings,
+            "summary": study.summary,
+            "wall_s": study.wall_s,
+            "thresholds": study.thresholds,
+            "points": [dict(p, result=strip(p["result"])) for p in study.points],
+            "refined": [dict(p, result=strip(p["result"])) for p in study.refined],
+            "fem": [dict(c, result=strip(c["result"])) for c in study.fem],
+        },
+        nonfinite="text",
+    )
 
 
 def write_map(study: MapStudy, out) -> dict:
@@ -870,19 +1187,26 @@ def write_map(study: MapStudy, out) -> dict:
     ``map.json`` in ``out``; returns their paths by name."""
     import csv
     import json
+
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    paths = {"figure": plot_map(study, out / "figures" / "regime_map.png"),
-             "csv": out / "events.csv", "events_md": out / "events.md", "md": out / "map.md",
-             "html": out / "map.html", "json": out / "map.json"}
+    paths = {
+        "figure": plot_map(study, out / "figures" / "regime_map.png"),
+        "csv": out / "events.csv",
+        "events_md": out / "events.md",
+        "md": out / "map.md",
+        "html": out / "map.html",
+        "json": out / "map.json",
+    }
     rows = event_rows(study)
     with open(paths["csv"], "w", newline="", encoding="utf-8") as fh:
         w = csv.DictWriter(fh, fieldnames=EVENT_COLUMNS)
         w.writeheader()
         w.writerows({c: r.get(c, "") for c in EVENT_COLUMNS} for r in rows)
     table = ("table", EVENT_COLUMNS, [[r.get(c, "") for c in EVENT_COLUMNS] for r in rows])
-    paths["events_md"].write_text(render_markdown([("h1", ("Event times per a0 "
-                                                    "(k t / a_cr^2)")), table]), encoding="utf-8")
+    paths["events_md"].write_text(
+        render_markdown([("h1", ("Event times per a0 (k t / a_cr^2)")), table]), encoding="utf-8"
+    )
     blocks = _blocks(study, "figures/regime_map.png")
     paths["md"].write_text(render_markdown(blocks), encoding="utf-8")
     paths["html"].write_text(render_html(blocks, out), encoding="utf-8")

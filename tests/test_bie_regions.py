@@ -111,15 +111,26 @@ def test_ring_separation_starts_from_the_plane_asymptotics():
     assert new.central and new.K == 2
 
 
-def test_negative_pressure_at_an_inner_edge_closes_the_hole():
+def test_negative_pressure_at_an_inner_edge_closes_a_closing_hole():
+    """The hole (0, 0.3) narrowed over the last levels: the centre closes."""
     r = np.linspace(0.3, 3.0, 200)
     p = np.where(r < 0.4, -1e-3, 1e-2)
     v = ev.find_violation(_check([(r, p)]), 1e-6, 1e-6)
     assert v.at_left and not v.at_right
-    new, kind, _ = ev.open_separation(
-        ev.Trial(False, np.array([0.3, 3.0]), [ev.Track(), ev.Track()]), v, 4.5
-    )
+    tracks = [ev.Track([0.35, 0.3], [1.0, 1.1]), ev.Track([3.1, 3.0], [1.0, 1.1])]
+    new, kind, _ = ev.open_separation(ev.Trial(False, np.array([0.3, 3.0]), tracks), v, 4.5)
     assert kind == "centre-closes" and new.central and new.x == pytest.approx([3.0])
+
+
+def test_negative_pressure_at_the_edge_of_an_opening_hole_widens_it():
+    """A hole born in this step whose smooth-edge root still pulls next to its edge is
+    widened past the negative zone (same topology, not an event)."""
+    r = np.linspace(0.3, 3.0, 200)
+    p = np.where(r < 0.4, -1e-3, 1e-2)
+    v = ev.find_violation(_check([(r, p)]), 1e-6, 1e-6)
+    tracks = [ev.Track(birth=(4.4, 0.0)), ev.Track([3.1], [4.3])]
+    new, kind, _ = ev.open_separation(ev.Trial(False, np.array([0.3, 3.0]), tracks), v, 4.4)
+    assert kind == "widen" and not new.central and new.x[0] > v.hi and new.x[1] == 3.0
 
 
 def test_new_contact_in_a_hole_and_on_the_axis():

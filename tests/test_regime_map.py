@@ -1,4 +1,5 @@
 """Regime map (crosscheck map): topology names, settling, thresholds, store/resume, outputs."""
+
 import math
 
 import numpy as np
@@ -11,13 +12,19 @@ DISK, ANNULUS = ((0.0, 1.0),), ((0.3, 1.0),)
 
 
 # ------------------------------------------------------------------ pure functions
-@pytest.mark.parametrize("region, name", [
-    (DISK, "disk"), (ANNULUS, "annulus"), (((0.0, 1.0), (1.5, 2.0)), "disk+1 ring"),
-    (((0.0, 1.0), (1.2, 1.5), (2.0, 3.0)), "disk+2 rings"),
-    (((0.1, 1.0), (1.5, 2.0)), "2 annuli"), (((0.1, 1.0), (1.5, 2.0), (3.0, 4.0)), "3 annuli"),
-    ((), "no contact"),
-    (((1e-15, 1.0),), "disk"),          # FE edge back from metres with round-off
-])
+@pytest.mark.parametrize(
+    "region, name",
+    [
+        (DISK, "disk"),
+        (ANNULUS, "annulus"),
+        (((0.0, 1.0), (1.5, 2.0)), "disk+1 ring"),
+        (((0.0, 1.0), (1.2, 1.5), (2.0, 3.0)), "disk+2 rings"),
+        (((0.1, 1.0), (1.5, 2.0)), "2 annuli"),
+        (((0.1, 1.0), (1.5, 2.0), (3.0, 4.0)), "3 annuli"),
+        ((), "no contact"),
+        (((1e-15, 1.0),), "disk"),  # FE edge back from metres with round-off
+    ],
+)
 def test_topology_names(region, name):
     assert rm.topology(region) == name
 
@@ -34,20 +41,20 @@ def test_segments_run_length():
 def test_settle_time_needs_a_disk_within_tol_until_the_end():
     t = np.linspace(0.0, 10.0, 101)
     a_s = 1.0
-    a = a_s * (1.0 + 0.1 / (0.55 + t))           # within 1% from t = 9.45 on
+    a = a_s * (1.0 + 0.1 / (0.55 + t))  # within 1% from t = 9.45 on
     regs = [DISK] * t.size
     assert rm.settle_time(t, regs, a, a_s, 0.01) == pytest.approx(9.5)
-    regs[95] = ANNULUS                           # a late annulus resets the settle time
+    regs[95] = ANNULUS  # a late annulus resets the settle time
     assert rm.settle_time(t, regs, a, a_s, 0.01) == pytest.approx(9.6)
-    assert rm.settle_time(t, [DISK] * t.size, a, a_s, 0.001) is None   # never within 0.1%
+    assert rm.settle_time(t, [DISK] * t.size, a, a_s, 0.001) is None  # never within 0.1%
 
 
 def test_predict_settle_from_a_power_law_tail():
     t = np.linspace(0.0, 3.0, 181)
     a_s = 0.9
-    a = a_s * (1.0 + 0.05 / np.maximum(t, 1e-3))            # |dev| = 0.05/t: 1% at t = 5
+    a = a_s * (1.0 + 0.05 / np.maximum(t, 1e-3))  # |dev| = 0.05/t: 1% at t = 5
     assert rm.predict_settle(t, a, a_s, 0.01) == pytest.approx(5.0, rel=1e-6)
-    wobble = a_s * (1.0 + 0.01 * np.sin(8 * t))              # changes sign: no prediction
+    wobble = a_s * (1.0 + 0.01 * np.sin(8 * t))  # changes sign: no prediction
     assert rm.predict_settle(t, wobble, a_s, 0.001) is None
 
 
@@ -58,13 +65,16 @@ def test_first_t_end_is_capped_and_scales_with_tol():
     assert rm.first_t_end(3.0, 40.0) / 0.25 == int(rm.first_t_end(3.0, 40.0) / 0.25)
 
 
-@pytest.mark.parametrize("has, expect", [
-    ([False, False, True, True, True], {"lo": 2.0, "hi": 4.0, "failed_between": []}),
-    ([False, False, None, True, True], {"lo": 2.0, "hi": 8.0, "failed_between": [4.0]}),
-    ([False] * 5, {"lo": 16.0, "hi": None}),
-    ([True] * 5, {"lo": None, "hi": 1.0}),
-    ([False, True, False, True, True], {"lo": 1.0, "hi": 2.0, "absent_above": [4.0]}),
-])
+@pytest.mark.parametrize(
+    "has, expect",
+    [
+        ([False, False, True, True, True], {"lo": 2.0, "hi": 4.0, "failed_between": []}),
+        ([False, False, None, True, True], {"lo": 2.0, "hi": 8.0, "failed_between": [4.0]}),
+        ([False] * 5, {"lo": 16.0, "hi": None}),
+        ([True] * 5, {"lo": None, "hi": 1.0}),
+        ([False, True, False, True, True], {"lo": 1.0, "hi": 2.0, "absent_above": [4.0]}),
+    ],
+)
 def test_bracket_on_synthetic_flags(has, expect):
     b = rm.bracket([16.0, 1.0, 4.0, 2.0, 8.0], [has[i] for i in (4, 0, 2, 1, 3)])
     for k, v in expect.items():
@@ -80,11 +90,13 @@ def test_thresholds_from_segments():
     opens = disk + [_seg("annulus", False, 1)]
     ring = disk + [_seg("disk+1 ring", True, 2)]
     two = opens + [_seg("2 annuli", False, 2)]
-    pts = [{"a0": a0, "result": None if segs is None else {"segments": segs}}
-           for a0, segs in ((1.0, disk), (3.0, opens), (5.0, None), (10.0, ring), (20.0, two))]
+    pts = [
+        {"a0": a0, "result": None if segs is None else {"segments": segs}}
+        for a0, segs in ((1.0, disk), (3.0, opens), (5.0, None), (10.0, ring), (20.0, two))
+    ]
     th = rm.thresholds(pts)
     assert (th["centre opens"]["lo"], th["centre opens"]["hi"]) == (1.0, 3.0)
-    assert th["centre opens"]["absent_above"] == [10.0]          # a0 = 10 only has a ring
+    assert th["centre opens"]["absent_above"] == [10.0]  # a0 = 10 only has a ring
     assert (th["separated ring"]["lo"], th["separated ring"]["hi"]) == (3.0, 10.0)
     assert th["separated ring"]["failed_between"] == [5.0]
     assert (th["two annuli"]["lo"], th["two annuli"]["hi"]) == (10.0, 20.0)
@@ -95,14 +107,17 @@ def _run(segs, events, dt, t_end):
 
 
 def test_compare_fem_within_one_step():
-    segs = [_seg("disk", True, 1, 0, 3.7), _seg("annulus", False, 1, 3.7, 4.5),
-            _seg("disk", True, 1, 4.5, 6)]
+    segs = [
+        _seg("disk", True, 1, 0, 3.7),
+        _seg("annulus", False, 1, 3.7, 4.5),
+        _seg("disk", True, 1, 4.5, 6),
+    ]
     bie = _run(segs, [[3.70, "centre-opens", 0.0], [4.51, "centre-closes", 0.0]], 1 / 60, 40)
     fem = _run(segs, [[3.73, "centre-opens", 0.0], [4.48, "centre-closes", 0.0]], 0.04, 6.0)
     ok = rm.compare_fem(bie, fem)
     assert ok["agree"] and ok["sequence_agree"] and ok["step"] == 0.04
     late = _run(segs, [[3.80, "centre-opens", 0.0], [4.48, "centre-closes", 0.0]], 0.04, 6.0)
-    assert not rm.compare_fem(bie, late)["agree"]                  # 0.1 > one FE step
+    assert not rm.compare_fem(bie, late)["agree"]  # 0.1 > one FE step
     disk_only = _run([_seg("disk", True, 1, 0, 6)], [], 0.04, 6.0)
     bad = rm.compare_fem(bie, disk_only)
     assert not bad["agree"] and bad["sequence_fem"] == ["disk"]
@@ -112,33 +127,55 @@ def test_compare_fem_within_one_step():
 def test_compare_fem_pairs_by_nearest_time_when_one_solver_has_an_extra_event():
     """As measured at a0 = 21.3 (FE level 1): the FE's central disk vanishes at 8.19 (an
     event the BIE has not); the outer ring's vanishing must still pair 9.39 with 9.36."""
-    segs = [_seg("disk", True, 1, 0, 6.7), _seg("disk+1 ring", True, 2, 6.7, 7.9),
-            _seg("2 annuli", False, 2, 7.9, 9.4), _seg("annulus", False, 1, 9.4, 14)]
-    bie = _run(segs, [[6.71, "ring-separates", 6.8], [9.39, "interval-vanishes", 6.6]],
-               1 / 60, 20)
-    fem = _run(segs, [[6.68, "ring-separates", 6.8], [8.19, "interval-vanishes", 0.2],
-                      [9.36, "interval-vanishes", 6.6]], 0.04, 12.0)
+    segs = [
+        _seg("disk", True, 1, 0, 6.7),
+        _seg("disk+1 ring", True, 2, 6.7, 7.9),
+        _seg("2 annuli", False, 2, 7.9, 9.4),
+        _seg("annulus", False, 1, 9.4, 14),
+    ]
+    bie = _run(segs, [[6.71, "ring-separates", 6.8], [9.39, "interval-vanishes", 6.6]], 1 / 60, 20)
+    fem = _run(
+        segs,
+        [
+            [6.68, "ring-separates", 6.8],
+            [8.19, "interval-vanishes", 0.2],
+            [9.36, "interval-vanishes", 6.6],
+        ],
+        0.04,
+        12.0,
+    )
     c = rm.compare_fem(bie, fem)
     got = [(e["kind"], e["t_bie"], e["t_fem"], e["agree"]) for e in c["events"]]
-    assert got == [("ring-separates", 6.71, 6.68, True),
-                   ("interval-vanishes", None, 8.19, False),
-                   ("interval-vanishes", 9.39, 9.36, True)]
+    assert got == [
+        ("ring-separates", 6.71, 6.68, True),
+        ("interval-vanishes", None, 8.19, False),
+        ("interval-vanishes", 9.39, 9.36, True),
+    ]
     assert not c["agree"] and c["sequence_agree"]
 
 
 def test_short_error_drops_the_tried_regions_only():
-    cyc = ("SolverError: fast: the contact region cycles at t = 10.63 (disk+1 ring: pressure "
-           "-8.4e-06 at r = 10.89; disk: pressure -8.6e-05 at r = 10.15): each topology "
-           "violates the contact conditions of the other")
-    assert rm._short(cyc) == ("SolverError: fast: the contact region cycles at t = 10.63: each "
-                              "topology violates the contact conditions of the other")
+    cyc = (
+        "SolverError: fast: the contact region cycles at t = 10.63 (disk+1 ring: pressure "
+        "-8.4e-06 at r = 10.89; disk: pressure -8.6e-05 at r = 10.15): each topology "
+        "violates the contact conditions of the other"
+    )
+    assert rm._short(cyc) == (
+        "SolverError: fast: the contact region cycles at t = 10.63: each "
+        "topology violates the contact conditions of the other"
+    )
     gap = "SolverError: fast: interpenetration (gap -7.27e-05) at t = 6.15"
     assert rm._short(gap) == gap
 
 
 def test_failure_time_read_off_the_solver_message():
-    assert rm._failure_time("SolverError: fast: no admissible contact region at t = 6.35 "
-                            "(tried disk: pressure -1.2e-05 at r = 0)") == 6.35
+    assert (
+        rm._failure_time(
+            "SolverError: fast: no admissible contact region at t = 6.35 "
+            "(tried disk: pressure -1.2e-05 at r = 0)"
+        )
+        == 6.35
+    )
     assert rm._failure_time("SolverError: interpenetration (gap -7e-05) at t = 6.15") == 6.15
     assert rm._failure_time("worker lost: BrokenProcessPool") is None
 
@@ -154,7 +191,7 @@ def test_map_run_extends_a_run_that_has_not_settled():
     spec = {"a0": 0.5687, "t_max": 5.0, "tol": 0.01, "strategy": rm.STRATEGY}
     short = rm.map_run(dict(spec, t_first=0.25))
     assert [x["settled"] for x in short["attempts"]] == [False, True]
-    assert short["t_end"] < 2.0                       # predicted, not t_max
+    assert short["t_end"] < 2.0  # predicted, not t_max
     once = rm.map_run(dict(spec, t_first=2.0))
     assert len(once["attempts"]) == 1
     assert short["settle_t"] == pytest.approx(once["settle_t"], abs=1e-9)
@@ -163,6 +200,7 @@ def test_map_run_extends_a_run_that_has_not_settled():
 
 def test_map_stores_resumes_and_records_failures(tmp_path, monkeypatch):
     import bie_solver
+
     ex = make_executor("serial")
     st = rm.run_map(A0S, tmp_path, ex, t_max=0.5, fem=False, code="test")
     assert st.summary.endswith("3 run now, 0 failed")
@@ -179,6 +217,7 @@ def test_map_stores_resumes_and_records_failures(tmp_path, monkeypatch):
         if a0 == 0.8:
             raise bie_solver.SolverError("synthetic: no admissible region at t = 0.2")
         return real(a0, t_end, **kw)
+
     monkeypatch.setattr(bie_solver, "solve", fails_at_08)
     st = rm.run_map([0.3, 0.8], tmp_path, ex, t_max=0.5, fem=False, code="test")
     bad = next(p for p in st.points if p["a0"] == 0.8)
@@ -193,31 +232,79 @@ def _synthetic_point(a0, opens=None):
     segs = [_seg("disk", True, 1, 0.0, 20.0)]
     events = []
     if opens:
-        segs = [_seg("disk", True, 1, 0.0, opens), _seg("annulus", False, 1, opens, opens + 1),
-                _seg("disk", True, 1, opens + 1, 20.0)]
+        segs = [
+            _seg("disk", True, 1, 0.0, opens),
+            _seg("annulus", False, 1, opens, opens + 1),
+            _seg("disk", True, 1, opens + 1, 20.0),
+        ]
         events = [[opens, "centre-opens", 0.0], [opens + 1, "centre-closes", 0.0]]
-    res = {"a0": a0, "a_steady": 0.99, "t": t.tolist(), "a": (0.99 + 0.1 / (1 + t)).tolist(),
-           "segments": segs, "events": events, "settle_t": 9.0, "t_end": 20.0,
-           "a_final": 0.9948, "rel_final": 0.0048, "dt": 0.1,
-           "attempts": [{"t_end": 20.0, "wall_s": 1.0, "settled": True}], "wall_s": 1.0}
+    res = {
+        "a0": a0,
+        "a_steady": 0.99,
+        "t": t.tolist(),
+        "a": (0.99 + 0.1 / (1 + t)).tolist(),
+        "segments": segs,
+        "events": events,
+        "settle_t": 9.0,
+        "t_end": 20.0,
+        "a_final": 0.9948,
+        "rel_final": 0.0048,
+        "dt": 0.1,
+        "attempts": [{"t_end": 20.0, "wall_s": 1.0, "settled": True}],
+        "wall_s": 1.0,
+    }
     return {"a0": a0, "result": res, "error": "", "wall_s": 1.0, "a_steady": 0.99}
 
 
 def test_write_map_figure_tables_and_pages(tmp_path):
     import matplotlib.image as mpimg
-    pts = [_synthetic_point(1.0), _synthetic_point(5.0, opens=4.0),
-           {"a0": 20.0, "result": None, "error": "SolverError: synthetic failure",
-            "wall_s": 0.1, "a_steady": 0.9999}]
-    settings = {"a0": [1.0, 5.0, 20.0], "t_max": 40.0, "tol": 0.01, "fem": True,
-                "fem_targets": [5.0], "fem_level": 1, "refine": 0, "strategy": rm.STRATEGY,
-                "code": "test", "executor": "serial"}
-    fem = _run(pts[1]["result"]["segments"], [[4.02, "centre-opens", 0.0],
-                                              [4.97, "centre-closes", 0.0]], 0.04, 6.0)
+
+    pts = [
+        _synthetic_point(1.0),
+        _synthetic_point(5.0, opens=4.0),
+        {
+            "a0": 20.0,
+            "result": None,
+            "error": "SolverError: synthetic failure",
+            "wall_s": 0.1,
+            "a_steady": 0.9999,
+        },
+    ]
+    settings = {
+        "a0": [1.0, 5.0, 20.0],
+        "t_max": 40.0,
+        "tol": 0.01,
+        "fem": True,
+        "fem_targets": [5.0],
+        "fem_level": 1,
+        "refine": 0,
+        "strategy": rm.STRATEGY,
+        "code": "test",
+        "executor": "serial",
+    }
+    fem = _run(
+        pts[1]["result"]["segments"],
+        [[4.02, "centre-opens", 0.0], [4.97, "centre-closes", 0.0]],
+        0.04,
+        6.0,
+    )
     fem.update(regions_source="fem regions", a=[1.0, 0.99], b=[0.0, 0.0])
-    st = rm.MapStudy(settings, pts, rm.thresholds(pts), summary="3 runs: synthetic",
-                     fem=[{"a0": 5.0, "spec": {"a0": 5.0, "t_end": 6.0, "level": 1},
-                           "result": fem, "error": "",
-                           "check": rm.compare_fem(pts[1]["result"], fem), "wall_s": 2.0}])
+    st = rm.MapStudy(
+        settings,
+        pts,
+        rm.thresholds(pts),
+        summary="3 runs: synthetic",
+        fem=[
+            {
+                "a0": 5.0,
+                "spec": {"a0": 5.0, "t_end": 6.0, "level": 1},
+                "result": fem,
+                "error": "",
+                "check": rm.compare_fem(pts[1]["result"], fem),
+                "wall_s": 2.0,
+            }
+        ],
+    )
     paths = rm.write_map(st, tmp_path / "out")
     img = mpimg.imread(paths["figure"])
     assert img.shape[0] > 400 and img.shape[1] > 1000
@@ -238,38 +325,65 @@ def test_write_map_figure_tables_and_pages(tmp_path):
 def test_map_command_tiny_and_resumed(tmp_path, capsys, monkeypatch):
     import comparison.convergence
     from comparison.cli import main
+
     # a fixed code version: a solver source edited between the two calls (by someone else
     # working in the tree) would otherwise make the second call recompute
     monkeypatch.setattr(comparison.convergence, "case_code_version", lambda: "cli-test")
-    argv = ["map", "--points", "3", "--a0-max", "1", "--t-max", "0.5", "--no-fem", "--serial",
-            "--out", str(tmp_path)]
+    argv = [
+        "map",
+        "--points",
+        "3",
+        "--a0-max",
+        "1",
+        "--t-max",
+        "0.5",
+        "--no-fem",
+        "--serial",
+        "--out",
+        str(tmp_path),
+    ]
     assert main(argv) == 0
     out = capsys.readouterr().out
     assert "3 run now" in out and "centre opens: not seen up to a0 = 1" in out
-    for name in ("map.html", "map.md", "events.csv", "events.md", "map.json",
-                 "figures/regime_map.png"):
+    for name in (
+        "map.html",
+        "map.md",
+        "events.csv",
+        "events.md",
+        "map.json",
+        "figures/regime_map.png",
+    ):
         assert (tmp_path / name).is_file(), name
     assert main(argv) == 0
     assert "3 already done, 0 run now" in capsys.readouterr().out
 
 
-@pytest.mark.parametrize("bad, option", [
-    (["--points", "1"], "--points"), (["--points", "x"], "--points"),
-    (["--a0-min", "0"], "--a0-min"), (["--a0-max", "200"], "--a0-max"),
-    (["--t-max", "-1"], "--t-max"), (["--t-max", "nan"], "--t-max"),
-    (["--a0-min", "5", "--a0-max", "2"], "--a0-min"), (["--jobs", "0"], "--jobs"),
-    (["--refine", "9"], "--refine"), (["--dask-local", "0"], "--dask-local"),
-])
+@pytest.mark.parametrize(
+    "bad, option",
+    [
+        (["--points", "1"], "--points"),
+        (["--points", "x"], "--points"),
+        (["--a0-min", "0"], "--a0-min"),
+        (["--a0-max", "200"], "--a0-max"),
+        (["--t-max", "-1"], "--t-max"),
+        (["--t-max", "nan"], "--t-max"),
+        (["--a0-min", "5", "--a0-max", "2"], "--a0-min"),
+        (["--jobs", "0"], "--jobs"),
+        (["--refine", "9"], "--refine"),
+        (["--dask-local", "0"], "--dask-local"),
+    ],
+)
 def test_map_command_bad_input_exit_2(tmp_path, bad, option, capsys):
     from comparison.cli import main
-    try:    # argparse rejects option values itself (SystemExit 2), cross-checks return 2
+
+    try:  # argparse rejects option values itself (SystemExit 2), cross-checks return 2
         code = main(["map", "--out", str(tmp_path / "out"), *bad])
     except SystemExit as exc:
         code = exc.code
     assert code == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "error:" in err[0] and option in err[0]
-    assert not (tmp_path / "out").exists()                 # rejected before any work
+    assert not (tmp_path / "out").exists()  # rejected before any work
 
 
 # ---------------------------------------------------------------------- slow: real map
@@ -278,8 +392,15 @@ def test_small_real_map_with_fe_spot_check(tmp_path):
     """a0 = 2 stays a disk; a0 = 10 opens the centre at t ~ 3.70 and closes it at ~ 4.51
     (the solvers' documented values) and settles within 1% after the ring phase; one
     bisection round halves the bracket; the FE (level 1) agrees within one step."""
-    st = rm.run_map([2.0, 10.0], tmp_path, make_executor("pool", workers=2), t_max=40.0,
-                    fem_targets=(10.0,), refine=1, code="slow-test")
+    st = rm.run_map(
+        [2.0, 10.0],
+        tmp_path,
+        make_executor("pool", workers=2),
+        t_max=40.0,
+        fem_targets=(10.0,),
+        refine=1,
+        code="slow-test",
+    )
     r = {p["a0"]: p["result"] for p in st.points}
     assert [s["topology"] for s in r[2.0]["segments"]] == ["disk"] and not r[2.0]["events"]
     assert [s["topology"] for s in r[10.0]["segments"]] == ["disk", "annulus", "disk"]

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import importlib.util
 import os
+import sys
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
@@ -28,6 +29,8 @@ _SPEC = importlib.util.spec_from_file_location(
     "bie_topology_sweep", Path(__file__).parents[1] / "benchmarks" / "bie_topology_sweep.py"
 )
 sweep = importlib.util.module_from_spec(_SPEC)
+# registered before it runs, so the process pool can pickle its functions by name
+sys.modules[_SPEC.name] = sweep
 _SPEC.loader.exec_module(sweep)
 
 

@@ -12,6 +12,7 @@ resumes (only missing or failed runs are computed).
 Exit status: 0 done (and every FE spot-check agrees with the BIE), 1 a spot-check
 disagrees, 2 bad input, 3 some runs failed (listed in the report; rerun to retry them).
 """
+
 from __future__ import annotations
 
 import sys
@@ -29,29 +30,59 @@ REFINE_RANGE = (0, 8)
 def add_parser(sub):
     from comparison import regime_map as rm
     from comparison.executor import add_executor_arguments
-    p = sub.add_parser("map", help="regime map of the contact topology over a0",
-                       description=__doc__.split("\n\n")[0])
-    p.add_argument("--out", default="crosscheck-out/map", metavar="DIR",
-                   help="output folder (default ./crosscheck-out/map)")
-    p.add_argument("--points", metavar="N", type=int_in(*POINTS_RANGE), default=rm.POINTS,
-                   help=f"number of log-spaced a0, {POINTS_RANGE[0]}..{POINTS_RANGE[1]} "
-                        f"(default {rm.POINTS})")
-    p.add_argument("--a0-min", metavar="X", dest="a0_min",
-                   type=float_in(*A0_RANGE), default=rm.A0_MIN,
-                   help=f"smallest a0, in ({A0_RANGE[0]:g}, {A0_RANGE[1]:g}] "
-                        f"(default {rm.A0_MIN:g})")
-    p.add_argument("--a0-max", metavar="Y", dest="a0_max",
-                   type=float_in(*A0_RANGE), default=rm.A0_MAX,
-                   help=f"largest a0, in ({A0_RANGE[0]:g}, {A0_RANGE[1]:g}] "
-                        f"(default {rm.A0_MAX:g})")
-    p.add_argument("--t-max", metavar="T", dest="t_max",
-                   type=float_in(*T_MAX_RANGE), default=rm.T_MAX,
-                   help=f"last time in k t / a_cr^2, in ({T_MAX_RANGE[0]:g}, "
-                        f"{T_MAX_RANGE[1]:g}] (default {rm.T_MAX:g})")
+
+    p = sub.add_parser(
+        "map",
+        help="regime map of the contact topology over a0",
+        description=__doc__.split("\n\n")[0],
+    )
+    p.add_argument(
+        "--out",
+        default="crosscheck-out/map",
+        metavar="DIR",
+        help="output folder (default ./crosscheck-out/map)",
+    )
+    p.add_argument(
+        "--points",
+        metavar="N",
+        type=int_in(*POINTS_RANGE),
+        default=rm.POINTS,
+        help=f"number of log-spaced a0, {POINTS_RANGE[0]}..{POINTS_RANGE[1]} (default {rm.POINTS})",
+    )
+    p.add_argument(
+        "--a0-min",
+        metavar="X",
+        dest="a0_min",
+        type=float_in(*A0_RANGE),
+        default=rm.A0_MIN,
+        help=f"smallest a0, in ({A0_RANGE[0]:g}, {A0_RANGE[1]:g}] (default {rm.A0_MIN:g})",
+    )
+    p.add_argument(
+        "--a0-max",
+        metavar="Y",
+        dest="a0_max",
+        type=float_in(*A0_RANGE),
+        default=rm.A0_MAX,
+        help=f"largest a0, in ({A0_RANGE[0]:g}, {A0_RANGE[1]:g}] (default {rm.A0_MAX:g})",
+    )
+    p.add_argument(
+        "--t-max",
+        metavar="T",
+        dest="t_max",
+        type=float_in(*T_MAX_RANGE),
+        default=rm.T_MAX,
+        help=f"last time in k t / a_cr^2, in ({T_MAX_RANGE[0]:g}, "
+        f"{T_MAX_RANGE[1]:g}] (default {rm.T_MAX:g})",
+    )
     p.add_argument("--no-fem", action="store_true", help="no FE spot-checks")
-    p.add_argument("--refine", metavar="N", type=int_in(*REFINE_RANGE), default=0,
-                   help=f"bisection rounds per threshold, {REFINE_RANGE[0]}..{REFINE_RANGE[1]} "
-                        "(default 0: brackets between map points)")
+    p.add_argument(
+        "--refine",
+        metavar="N",
+        type=int_in(*REFINE_RANGE),
+        default=0,
+        help=f"bisection rounds per threshold, {REFINE_RANGE[0]}..{REFINE_RANGE[1]} "
+        "(default 0: brackets between map points)",
+    )
     add_executor_arguments(p)
     return p
 
@@ -59,6 +90,7 @@ def add_parser(sub):
 def _check(args) -> None:
     """Cross-option checks argparse cannot do (one line, exit 2, before any run)."""
     from comparison.errors import SceneError
+
     if not args.a0_min < args.a0_max:
         raise SceneError(f"--a0-min ({args.a0_min:g}) must be below --a0-max ({args.a0_max:g})")
     if args.dask_local is not None and args.dask_local < 1:
@@ -67,13 +99,18 @@ def _check(args) -> None:
 
 def _print_summary(study, paths) -> None:
     from comparison.regime_map import threshold_rows
+
     print(f"map: {study.summary}; wall time {study.wall_s:.1f} s")
     for name, where, notes in threshold_rows(study):
         print(f"  {name}: {where}" + ("" if notes == "-" else f" ({notes})"))
     for c in study.fem:
         k = c["check"]
-        verdict = f"FE failed: {c['error']}" if k is None else \
-            ("agrees" if k["agree"] else "DISAGREES") + f" with the BIE to t = {k['t_end']:.3g}"
+        verdict = (
+            f"FE failed: {c['error']}"
+            if k is None
+            else ("agrees" if k["agree"] else "DISAGREES")
+            + f" with the BIE to t = {k['t_end']:.3g}"
+        )
         print(f"  FE spot-check a0 = {c['a0']:.4g}: {verdict}")
     print(f"written: {', '.join(str(p) for p in paths.values())}")
 
@@ -86,15 +123,25 @@ def run(args) -> int:
     executor = executor_from_args(args)
     out = Path(args.out)
     a0s = rm.default_a0s(args.points, args.a0_min, args.a0_max)
-    print(f"map: {len(a0s)} a0 in [{a0s[0]:g}, {a0s[-1]:g}], t <= {args.t_max:g}, "
-          f"{executor.describe()} -> {out}", file=sys.stderr)
+    print(
+        f"map: {len(a0s)} a0 in [{a0s[0]:g}, {a0s[-1]:g}], t <= {args.t_max:g}, "
+        f"{executor.describe()} -> {out}",
+        file=sys.stderr,
+    )
 
     def progress(done, total, msg):
         print(f"  [{done}/{total}] {msg}", file=sys.stderr)
 
     with executor:
-        study = rm.run_map(a0s, out / "store", executor, t_max=args.t_max, fem=not args.no_fem,
-                           refine=args.refine, progress=progress)
+        study = rm.run_map(
+            a0s,
+            out / "store",
+            executor,
+            t_max=args.t_max,
+            fem=not args.no_fem,
+            refine=args.refine,
+            progress=progress,
+        )
     study.settings["executor"] = executor.describe()
     paths = rm.write_map(study, out)
     _print_summary(study, paths)
