@@ -136,7 +136,9 @@ def _gauss_interval(xi: np.ndarray, dt: float, L: int, kind: str, order: int = 1
     return ker @ (ws * hat_right), ker @ (ws * hat_left)
 
 
-def lag_weights(xi: np.ndarray, dt: float, nsteps: int, kind: str = "erfc") -> np.ndarray:
+def lag_weights(
+    xi: np.ndarray, dt: float, nsteps: int, kind: str = "erfc"
+) -> tuple[np.ndarray, np.ndarray]:
     """Weight of the pressure level ``t_{n-L}`` in ``I(xi, t_n)`` (or ``J``), ``L = 0..nsteps``.
 
     Returns ``C`` with shape ``(nsteps + 1, K)`` such that

@@ -31,8 +31,13 @@ Output (:func:`write_map`): ``regime_map.png``, ``events.csv``/``events.md``, ``
 
 from __future__ import annotations
 
+import base64
+import csv
+import html
 import itertools
+import json
 import math
+import re
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -40,8 +45,11 @@ from pathlib import Path
 
 import numpy as np
 
+import bie_solver
 from comparison.adapters import run_fem
+from comparison.convergence import case_code_version
 from comparison.io import jsonable
+from comparison.sweep import run_sweep
 
 __all__ = [
     "EVENT_KINDS",
@@ -236,7 +244,6 @@ def map_run(spec: dict) -> dict:
         ``a_final``, ``rel_final`` (``a_final / a_steady - 1``), ``dt``, ``attempts``
         (``t_end``, ``wall_s``, ``settled``) and ``wall_s`` (all attempts) [s].
     """
-    import bie_solver
 
     a0, t_max, tol = float(spec["a0"]), float(spec["t_max"]), float(spec["tol"])
     a_s = float(bie_solver.steady_radius(a0))
@@ -454,7 +461,6 @@ def _spec(a0: float, t_max: float, tol: float, t_first: float | None = None) -> 
 
 
 def _sweep(fn, specs, store, executor, code, progress, label):
-    from comparison.sweep import run_sweep
 
     rep = run_sweep(
         fn, specs, store, executor, code=code, task=f"regime_map:{label}", progress=progress
@@ -542,7 +548,6 @@ def _run_fem_checks(study, store, executor, code, progress, level) -> None:
 
 def _add_steady(points: list[dict]) -> None:
     # a failed run stored no a_steady; the right panel still draws the curve there
-    import bie_solver
 
     for p in points:
         p["a_steady"] = (
@@ -583,7 +588,6 @@ def run_map(
     code : str or None
         Code version in the keys; None: the solver sources and the SI mapping.
     """
-    from comparison.convergence import case_code_version
 
     t0, store = time.perf_counter(), Path(store)
     code = case_code_version() if code is None else code
@@ -644,7 +648,6 @@ def _f(v, fmt: str = ".4g") -> str:
 def _short(error: str) -> str:
     """The error without its lists of tried regions, ``(kind: pressure ...; ...)`` (the full
     text is in 'Failed runs'); a parenthesis without a colon, ``(gap -7e-05)``, stays."""
-    import re
 
     head = re.sub(r" \([^()]*:[^()]*\)", "", error)
     return head if len(head) <= 160 else head[:157] + "..."
@@ -791,7 +794,6 @@ def _draw_columns(ax, pts: list[dict], t_top: float, colour) -> None:
 
 def _failure_time(error: str) -> float | None:
     """The time a SolverError names (``... at t = 6.35 ...``), if it names one."""
-    import re
 
     m = re.search(r"at t = ([0-9.]+(?:e[-+]?\d+)?)", error or "")
     return float(m.group(1)) if m else None
@@ -1126,8 +1128,6 @@ def render_markdown(blocks: list[tuple]) -> str:
 
 def render_html(blocks: list[tuple], folder) -> str:
     """One self-contained page (the figure embedded as base64 PNG)."""
-    import base64
-    import html
 
     e = html.escape
     out = [
@@ -1185,8 +1185,6 @@ def _json_doc(study: MapStudy) -> dict:
 def write_map(study: MapStudy, out) -> dict:
     """``regime_map.png``, ``events.csv``, ``events.md``, ``map.md``, ``map.html``,
     ``map.json`` in ``out``; returns their paths by name."""
-    import csv
-    import json
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

@@ -18,6 +18,10 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from .. import regime_map as rm
+from ..errors import SceneError
+from ..executor import add_executor_arguments, executor_from_args
+from ..regime_map import threshold_rows
 from ..scenes import A0_RANGE
 from .argtypes import float_in, int_in
 
@@ -28,8 +32,6 @@ REFINE_RANGE = (0, 8)
 
 
 def add_parser(sub):
-    from comparison import regime_map as rm
-    from comparison.executor import add_executor_arguments
 
     p = sub.add_parser(
         "map",
@@ -89,7 +91,6 @@ def add_parser(sub):
 
 def _check(args) -> None:
     """Cross-option checks argparse cannot do (one line, exit 2, before any run)."""
-    from comparison.errors import SceneError
 
     if not args.a0_min < args.a0_max:
         raise SceneError(f"--a0-min ({args.a0_min:g}) must be below --a0-max ({args.a0_max:g})")
@@ -98,7 +99,6 @@ def _check(args) -> None:
 
 
 def _print_summary(study, paths) -> None:
-    from comparison.regime_map import threshold_rows
 
     print(f"map: {study.summary}; wall time {study.wall_s:.1f} s")
     for name, where, notes in threshold_rows(study):
@@ -116,8 +116,6 @@ def _print_summary(study, paths) -> None:
 
 
 def run(args) -> int:
-    from comparison import regime_map as rm
-    from comparison.executor import executor_from_args
 
     _check(args)
     executor = executor_from_args(args)
