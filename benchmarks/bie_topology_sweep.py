@@ -78,17 +78,33 @@ def run_one(a0: float, dt: float | None, t_end: float = T_END) -> dict:
     }
 
 
+def visible(events: list, dt: float) -> list:
+    """The events a run of step ``dt`` can see: a ring that separates and whose piece
+    vanishes again within two steps (measured at a0 = 12, dt = 1/60: a ring at r = 0.96
+    lives 0.026 before the centre opens) is below that step's resolution, so the pair is
+    dropped and the net change (the centre opening) stays."""
+    out = list(events)
+    for i, e in enumerate(events):
+        if e[1] != "ring-separates":
+            continue
+        later = [f for f in events[i + 1 :] if f[1] == "interval-vanishes" and f[0] - e[0] < 2 * dt]
+        if later and e in out and later[0] in out:
+            out.remove(e)
+            out.remove(later[0])
+    return out
+
+
 def compare_events(runs: list[dict]) -> list[dict]:
-    """Neighbouring step sizes of one a0: same event kinds, times within two steps."""
+    """Neighbouring step sizes of one a0: same event kinds, times within two steps (both
+    runs' events as the coarser run can resolve them, :func:`visible`)."""
     out = []
     ok = sorted((r for r in runs if r["ok"]), key=lambda r: r["dt"])
     for fine, coarse in zip(ok[:-1], ok[1:]):
-        kf = [e[1] for e in fine["events"]]
-        kc = [e[1] for e in coarse["events"]]
+        # both at the coarser run's resolution
+        ef, ec = visible(fine["events"], coarse["dt"]), visible(coarse["events"], coarse["dt"])
+        kf, kc = [e[1] for e in ef], [e[1] for e in ec]
         tol = 2 * max(fine["dt"], coarse["dt"])
-        dts = (
-            [abs(e[0] - f[0]) for e, f in zip(fine["events"], coarse["events"])] if kf == kc else []
-        )
+        dts = [abs(e[0] - f[0]) for e, f in zip(ef, ec)] if kf == kc else []
         out.append(
             {
                 "a0": fine["a0"],
