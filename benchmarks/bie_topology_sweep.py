@@ -23,6 +23,8 @@ import sys
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 
+from threadpoolctl import threadpool_limits
+
 import bie_solver
 from bie_solver.fast import DEFAULT_DT
 
@@ -37,7 +39,11 @@ def run_one(a0: float, dt: float | None, t_end: float = T_END) -> dict:
     """One run reduced to what the table and the checks need (plain JSON)."""
     t0 = time.perf_counter()
     try:
-        res = bie_solver.solve(float(a0), t_end, dt=dt)
+        # one BLAS thread: the runs go through a process pool (two per core would
+        # oversubscribe), and results must not depend on the thread count (they do at
+        # round-off, which decides the a0 = 20, dt = 0.01 centre opening: see README)
+        with threadpool_limits(1):
+            res = bie_solver.solve(float(a0), t_end, dt=dt)
     except bie_solver.SolverError as exc:
         return {
             "a0": a0,

@@ -223,7 +223,6 @@ class FastStepper:
         starts = [(trial.x, None if trial.fresh else self.carry)]
         if not trial.fresh:  # a stale carried model: restart from level n-1
             starts.append((self.level.edges.copy(), None))
-        starts += [(x, None) for x in _rescaled_newborn(trial)]
         why = ""
         for x0, carry in starts:
             if not (x0[0] > 0 and np.all(np.diff(x0) > 0) and x0[-1] <= self.a_max):
@@ -408,27 +407,6 @@ class FastStepper:
             "per_step_min_gap": [float(x) for x in ps["min_gap"]],
             "per_step_residual": [float(x) for x in ps["residual"]],
         }
-
-
-#: factors on the size of a feature opened in this step when its asymptotic start does
-#: not converge: the start is exact only to leading order, and near a tiny central hole
-#: the edge search is sensitive enough that threaded BLAS round-off decided it (a0 = 20,
-#: dt = 0.01, t = 7.53: the centre opening failed with 2 BLAS threads, not with 1)
-NEWBORN_SCALES = (1.5, 0.7, 2.5)
-
-
-def _rescaled_newborn(trial: ev.Trial) -> list[np.ndarray]:
-    """Alternative starts: the edges born in this step moved from their birth radius by
-    each of NEWBORN_SCALES times their asymptotic distance."""
-    born = [k for k, tr in enumerate(trial.tracks) if tr.birth is not None and not tr.values]
-    out = []
-    for f in NEWBORN_SCALES if born else ():
-        x = trial.x.copy()
-        for k in born:
-            r_e = trial.tracks[k].birth[1]
-            x[k] = r_e + f * (x[k] - r_e)
-        out.append(x)
-    return out
 
 
 def _region_of(trial: ev.Trial):

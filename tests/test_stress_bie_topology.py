@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from threadpoolctl import threadpool_limits
 
 import bie_solver
 
@@ -46,7 +47,7 @@ def grid_results():
     return sweep.sweep(CI_A0S, CI_DTS, jobs=min(2, os.cpu_count() or 1))
 
 
-@pytest.mark.slow
+@pytest.mark.sweep
 def test_no_solver_error_and_admissible_levels(grid_results):
     failed = [(r["a0"], r["dt"], r["error"]) for r in grid_results if not r["ok"]]
     assert not failed, failed
@@ -57,7 +58,7 @@ def test_no_solver_error_and_admissible_levels(grid_results):
         assert r["unresolved_levels"] <= 3, where  # a few steps after a separation
 
 
-@pytest.mark.slow
+@pytest.mark.sweep
 def test_event_times_agree_between_neighbouring_steps(grid_results):
     bad = []
     for a0 in CI_A0S:
@@ -87,7 +88,8 @@ def _observed_order(a0: float, t_end: float) -> tuple[float, float]:
 
 
 def _run(a0, t_end, dt):
-    return bie_solver.solve(a0, t_end, dt=dt)
+    with threadpool_limits(1):  # one BLAS thread per pool worker, as in the sweep
+        return bie_solver.solve(a0, t_end, dt=dt)
 
 
 @pytest.mark.slow
