@@ -1,0 +1,217 @@
+"""Surface fields of the fast scheme on a radial grid: p, T, u_z and the gap over r.
+
+:class:`~bie_solver.result.Result` keeps only what was asked for (``T`` at a few radii,
+``p`` at a few times). A field view (VTK, :mod:`bie_solver.vtk`) needs every field on one
+radial grid at a few levels, and two of them, ``u_z`` and the gap, live only inside the
+stepper (the thermal displacement is a Hankel-space sum over the stored levels, not a
+function of the surface temperature). :func:`solve_with_fields` therefore runs the fast
+scheme through the package's one time loop (:func:`bie_solver.stepping.run`) with a
+recorder around the stepper that evaluates the fields at the levels nearest the asked
+times, while the level is current. The run is the same as :func:`bie_solver.solve`'s with
+``method="fast"``: same defaults, same grids (radial grid inside ``1.5 a0``, the radius
+the scheme's quadrature panels are sized for), so the Result it returns equals that of
+``solve`` with the same arguments (``tests/test_bie_vtk.py`` checks it).
+
+Dimensionless units (docs/formulation.md, "Scales"): r in ``a_cr``, t in ``k t / a_cr^2``,
+p in ``P / a_cr^2``, T in ``T0``, and ``u_z`` and the gap in ``Delta(0)`` (the Hertz
+approach, the unit of ``Result.delta0``). ``u_z`` is the normal displacement of the
+surface into the body (elastic indentation minus thermal bulge), the sign of the FE's
+``u_z`` (z into the body); the gap is ``u_z - Delta + r^2 / (2R)``, zero in the contact and
+positive outside.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import checks, fast, stepping
+from .errors import InputError
+from .fast_checks import elastic_displacement
+from .result import Result
+
+#: names of the fields and their dimensionless units
+UNITS: dict[str, str] = {
+    "r": "a_cr",
+    "t": "k t / a_cr^2",
+    "p": "P / a_cr^2",
+    "T": "T0",
+    "u_z": "Delta(0)",
+    "gap": "Delta(0)",
+}
+#: default radial grid: points over [0, R_MAX_FACTOR a0]
+DEFAULT_POINTS = 301
+R_MAX_FACTOR = 1.5
+
+
+@dataclass
+class SurfaceFields:
+    """Surface fields at a few levels, on one radial grid (dimensionless, see module).
+
+    Attributes
+    ----------
+    a0 : float
+        Hertz radius ``a(0) / a_cr``.
+    r : ndarray, shape (n,)
+        Radii [a_cr], ascending, from 0.
+    t : ndarray, shape (m,)
+        Level times [k t / a_cr^2] (the levels nearest the asked times).
+    p, T, u_z, gap : ndarray, shape (m, n)
+        Pressure [P / a_cr^2], temperature [T0], surface displacement into the body and
+        gap [Delta(0)] at each level (rows) and radius (columns).
+    regions : list of tuple
+        Contact region ``((r_in, r_out), ...)`` [a_cr] at each level.
+    """
+
+    a0: float
+    r: np.ndarray
+    t: np.ndarray
+    p: np.ndarray
+    T: np.ndarray
+    u_z: np.ndarray
+    gap: np.ndarray
+    regions: list = field(default_factory=list)
+    units: dict = field(default_factory=lambda: dict(UNITS))
+
+    NAMES = ("p", "T", "u_z", "gap")
+
+    def at(self, i: int) -> dict[str, np.ndarray]:
+        """The four fields of level ``i`` as ``{name: (n,) array}``."""
+        return {k: getattr(self, k)[i] for k in self.NAMES}
+
+
+def radial_grid(a0: float, n: int = DEFAULT_POINTS) -> np.ndarray:
+    """``n`` uniform radii over ``[0, 1.5 a0]`` [a_cr]: the Hertz contact and a margin."""
+    return np.linspace(0.0, R_MAX_FACTOR * float(a0), int(n))
+
+
+def level_fields(stepper: fast.FastStepper, r: np.ndarray) -> dict[str, np.ndarray]:
+    """p, T, u_z and gap of the stepper's current level at radii ``r`` (units: module).
+
+    At ``t = 0`` no heat has entered yet: T and the thermal displacement are zero by
+    definition (the lag-0 weights of the history sums describe heating during a step).
+    """
+    lev, n, hist, a0 = stepper.level, stepper.n, stepper.hist, stepper.a0
+    p = np.where((r >= 0) & (r <= lev.a), lev.pressure(r), 0.0)
+    heated = stepper.thermal and n > 0
+    T = hist.temperature(n, r) if heated else np.zeros(r.size)
+    ut = hist.displacement(r, n) if heated else np.zeros(r.size)
+    # the contact equation's unit is (1 - nu) P / (mu a_cr) = (8 a0 / 3) Delta(0)
+    to_delta0 = 8.0 * a0 / 3.0
+    uz = elastic_displacement(lev, r) - ut
+    gap = uz - 3.0 / (8.0 * a0) * (lev.d0 - r**2 / (2.0 * a0**2))
+    return {"p": p, "T": T, "u_z": to_delta0 * uz, "gap": to_delta0 * gap}
+
+
+class _Recorder:
+    """A stepper wrapper (the contract of :mod:`bie_solver.stepping`) that evaluates the
+    surface fields after each step whose level is one of ``levels``."""
+
+    def __init__(self, stepper, levels: set[int], r: np.ndarray):
+        self._s, self._levels, self._r = stepper, levels, r
+        self.rows: dict[int, dict] = {}
+        self.region_at: dict[int, tuple] = {}
+        self._record()
+
+    def _record(self) -> None:
+        n = self._s.n
+        if n in self._levels:
+            self.rows[n] = level_fields(self._s, self._r)
+            self.region_at[n] = self._s.level.region
+
+    def step(self) -> None:
+        self._s.step()
+        self._record()
+
+    def __getattr__(self, name):  # level, t, events, temperature, stats: the stepper's
+        return getattr(self._s, name)
+
+
+def _check(a0, t_end, times, r) -> tuple[np.ndarray, np.ndarray]:
+    for name, v in (("a0", a0), ("t_end", t_end)):
+        if isinstance(v, (str, bool)) or not (math.isfinite(float(v)) and float(v) > 0):
+            raise InputError(f"{name} must be a positive finite number (> 0), got {v!r}")
+    tt = np.atleast_1d(np.asarray(times, float))
+    if tt.size == 0 or not np.all(np.isfinite(tt)) or tt.min() < 0 or tt.max() > t_end:
+        raise InputError(f"field times must be a non-empty list in [0, t_end={t_end:g}]")
+    rr = np.atleast_1d(np.asarray(r, float))
+    if rr.size < 2 or not np.all(np.isfinite(rr)) or rr.min() < 0 or np.any(np.diff(rr) <= 0):
+        raise InputError("field radii must be at least two ascending finite numbers >= 0")
+    if rr.max() > R_MAX_FACTOR * a0 * (1 + 1e-12):
+        raise InputError(
+            f"field radii must lie in [0, {R_MAX_FACTOR:g} a0 = {R_MAX_FACTOR * a0:g}] "
+            "(the range the scheme's quadrature is sized for)"
+        )
+    return tt, rr
+
+
+def solve_with_fields(
+    a0: float,
+    t_end: float,
+    times: Sequence[float],
+    r: Sequence[float] | None = None,
+    dt: float | None = None,
+    rings: int | None = None,
+    pressure_times: Sequence[float] = (),
+    temperature_radii: Sequence[float] = (),
+    thermal: bool = True,
+    progress: Callable | None = None,
+) -> tuple[Result, SurfaceFields]:
+    """Run the fast scheme and keep the surface fields at the levels nearest ``times``.
+
+    Parameters
+    ----------
+    a0, t_end, dt, rings, pressure_times, temperature_radii, thermal, progress
+        As for :func:`bie_solver.solve` (``method="fast"``).
+    times : sequence of float
+        Times [k t / a_cr^2] in ``[0, t_end]`` of the field snapshots (each the nearest
+        level; duplicates collapse).
+    r : sequence of float, optional
+        Ascending radii [a_cr] in ``[0, 1.5 a0]``; default :func:`radial_grid`.
+
+    Returns
+    -------
+    (Result, SurfaceFields)
+    """
+    tt, rr = _check(a0, t_end, times, radial_grid(a0) if r is None else r)
+    a0, t_end = float(a0), float(t_end)
+    dt = fast.DEFAULT_DT if dt is None else float(dt)
+    M = fast.default_rings(a0) if rings is None else int(rings)
+    if not 2 <= M <= 40:
+        raise InputError(f"rings must be an integer in [2, 40] for method='fast', got {rings!r}")
+    nsteps = max(1, int(math.ceil(t_end / dt - 1e-9)))
+    dt = t_end / nsteps
+    radii = tuple(float(x) for x in temperature_radii)
+    # the same grids as solve_fast: the panel follows the largest radius asked for
+    rmax = max([R_MAX_FACTOR * a0] + list(radii))
+    stepper = fast.FastStepper(
+        a0,
+        nsteps * dt,
+        dt,
+        M,
+        radii or (0.0,),  # the fields need the temperature tables
+        thermal,
+        max(20.0, 6.5 / math.sqrt(dt)),
+        fast.DEFAULT_XI_FAR,
+        12.0 / (a0 + rmax),
+        5.0,
+        1e-10,
+        fast.FAR_XI_A,
+    )
+    grid = np.linspace(0.0, t_end, nsteps + 1)
+    levels = sorted({int(np.argmin(np.abs(grid - x))) for x in tt})
+    rec = _Recorder(stepper, set(levels), rr)
+    res = stepping.run(rec, "fast", a0, nsteps, dt, pressure_times, radii, progress)
+    checks.warn_if_ill_conditioned(res.stats, "fast", checks.CONDITION_BOUND)
+    rows = [rec.rows[n] for n in levels]
+    sf = SurfaceFields(
+        a0,
+        rr,
+        res.t[levels],
+        *(np.array([row[k] for row in rows]) for k in SurfaceFields.NAMES),
+        regions=[rec.region_at[n] for n in levels],
+    )
+    return res, sf
