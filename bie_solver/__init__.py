@@ -15,6 +15,7 @@ import math
 from collections.abc import Callable
 
 from . import checks
+from . import threads as blas_threads
 from .errors import InputError, SolverError
 from .result import Result
 
@@ -96,6 +97,7 @@ def solve(
     progress: Callable | None = None,
     rtol: float | None = None,
     condition_bound: float | None = None,
+    threads: int | None = None,
     **options,
 ) -> Result:
     """Solve the transient thermoelastic contact problem for one value of ``a0``.
@@ -131,6 +133,12 @@ def solve(
     condition_bound : float or None
         Bound on the condition number of the step systems above which a
         ``RuntimeWarning`` is issued; default :data:`bie_solver.checks.CONDITION_BOUND`.
+    threads : int or None
+        BLAS threads of the run, companion runs included (``bie_solver.threads``): 1 .. the
+        usable cores, or 0 to leave the BLAS libraries' own setting; None: the environment
+        variable ``CROSSCHECK_THREADS``, else the policy default (1 thread;
+        docs/threads.md). The previous setting is restored on return; the count used is
+        ``stats["blas_threads"]``.
 
     Returns
     -------
@@ -144,6 +152,7 @@ def solve(
     _check_entries("temperature_radii", temperature_radii, 0.0, math.inf)
     _check_positive("rtol", rtol, allow_none=True)
     _check_positive("condition_bound", condition_bound, allow_none=True)
+    n_threads = blas_threads.resolve(threads)
     fn = _scheme(method)
     if dt is not None and math.ceil(float(t_end) / float(dt) - 1e-9) > MAX_STEPS:
         raise InputError(
@@ -159,38 +168,40 @@ def solve(
         thermal=thermal,
         **options,
     )
-    res = fn(dt=dt, progress=progress, **kwargs)
-    checks.warn_if_ill_conditioned(
-        res.stats,
-        method,
-        checks.CONDITION_BOUND if condition_bound is None else float(condition_bound),
-    )
-    if rtol is not None:
-        dt_used = float(res.stats.get("dt", dt or 0.0))
-        companion = {
-            **kwargs,
-            "rings": res.stats.get("rings", rings),
-            "pressure_times": (),
-            "temperature_radii": (),
-        }
-        coarse = fn(dt=2.0 * dt_used, progress=None, **companion)
-        coarser = fn(dt=4.0 * dt_used, progress=None, **companion)
-        est, p_obs = checks.dt_error_estimate(
-            res, coarse, coarser, checks.TIME_ORDER.get(method, 1)
+    with blas_threads.limited(n_threads):
+        res = fn(dt=dt, progress=progress, **kwargs)
+        checks.warn_if_ill_conditioned(
+            res.stats,
+            method,
+            checks.CONDITION_BOUND if condition_bound is None else float(condition_bound),
         )
-        res.stats["dt_error_order"] = p_obs
-        res.stats["dt_error_estimate"] = est
-        res.stats["wall_s_error_estimate"] = coarse.stats.get(
-            "wall_s", float("nan")
-        ) + coarser.stats.get("wall_s", float("nan"))
-        if est > float(rtol):
-            order = p_obs
-            suggest = dt_used * (float(rtol) / est) ** (1.0 / order)
-            raise SolverError(
-                f"dt={dt_used:.4g} is too large for rtol={float(rtol):.3g}: "
-                f"estimated max relative error of a(t) is {est:.2g} "
-                f"(step doubling, observed order {p_obs:.2f}); try dt <= {suggest:.3g}"
+        if rtol is not None:
+            dt_used = float(res.stats.get("dt", dt or 0.0))
+            companion = {
+                **kwargs,
+                "rings": res.stats.get("rings", rings),
+                "pressure_times": (),
+                "temperature_radii": (),
+            }
+            coarse = fn(dt=2.0 * dt_used, progress=None, **companion)
+            coarser = fn(dt=4.0 * dt_used, progress=None, **companion)
+            est, p_obs = checks.dt_error_estimate(
+                res, coarse, coarser, checks.TIME_ORDER.get(method, 1)
             )
+            res.stats["dt_error_order"] = p_obs
+            res.stats["dt_error_estimate"] = est
+            res.stats["wall_s_error_estimate"] = coarse.stats.get(
+                "wall_s", float("nan")
+            ) + coarser.stats.get("wall_s", float("nan"))
+            if est > float(rtol):
+                order = p_obs
+                suggest = dt_used * (float(rtol) / est) ** (1.0 / order)
+                raise SolverError(
+                    f"dt={dt_used:.4g} is too large for rtol={float(rtol):.3g}: "
+                    f"estimated max relative error of a(t) is {est:.2g} "
+                    f"(step doubling, observed order {p_obs:.2f}); try dt <= {suggest:.3g}"
+                )
+    res.stats["blas_threads"] = n_threads
     return res
 
 

@@ -12,6 +12,12 @@ caller can store each result the moment it exists). Backends, in the registry
   or a :class:`distributed.LocalCluster` with ``dask_local=N`` workers. Dask is imported
   only here, inside the backend, so the package works without it.
 
+Every worker process of the ``"pool"`` and ``"dask"`` (processes) backends uses one BLAS
+thread (:func:`init_worker`, :data:`WORKER_ENV`): N workers on N cores with several BLAS
+threads each would oversubscribe the cores, and the solvers' per-step work is too small to
+gain from threads anyway (docs/threads.md). The serial backend leaves the calling process
+to the solvers' own policy.
+
 A task that raises does not stop the others: its outcome carries the error text, and the
 caller decides (the sweep records it and retries it on the next run).
 """
@@ -26,7 +32,12 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from typing import Any
 
+from threadpoolctl import threadpool_limits
+
 from comparison.errors import SceneError
+
+# no numpy (or any module importing it) at the top of this module: a spawned pool worker
+# imports it to unpickle init_worker, which must set WORKER_ENV before numpy loads
 
 __all__ = [
     "BACKENDS",
@@ -34,8 +45,10 @@ __all__ = [
     "Outcome",
     "PoolExecutor",
     "SerialExecutor",
+    "WORKER_ENV",
     "add_executor_arguments",
     "executor_from_args",
+    "init_worker",
     "make_executor",
 ]
 
@@ -66,6 +79,29 @@ class Outcome:
     error: str = ""
     traceback: str = ""
     wall_s: float = 0.0
+
+
+#: environment of a worker process: the thread counts OpenBLAS, MKL and OpenMP read when
+#: they load, and the solvers' own override (``CROSSCHECK_THREADS``, read at every solve)
+WORKER_ENV: dict[str, str] = {
+    "OPENBLAS_NUM_THREADS": "1",
+    "MKL_NUM_THREADS": "1",
+    "OMP_NUM_THREADS": "1",
+    "CROSSCHECK_THREADS": "1",
+}
+
+
+def init_worker() -> None:
+    """Make this worker process use one BLAS thread (pool initializer, Dask preload).
+
+    Both halves are needed: the environment governs the libraries loaded after this call
+    (all of them in a spawned worker; scipy's own OpenBLAS, loaded at the first
+    ``scipy.linalg`` import, in a forked one) and every later ``solve`` of the two
+    solvers; ``threadpool_limits`` lowers the libraries a forked worker inherited already
+    loaded, which read their environment long ago.
+    """
+    os.environ.update(WORKER_ENV)
+    threadpool_limits(limits=1)
 
 
 def _call(fn: Callable, item: Any, index: int) -> Outcome:
@@ -132,7 +168,7 @@ class PoolExecutor:
         self._pool: ProcessPoolExecutor | None = None
 
     def __enter__(self):
-        self._pool = ProcessPoolExecutor(max_workers=self.workers)
+        self._pool = ProcessPoolExecutor(max_workers=self.workers, initializer=init_worker)
         return self
 
     def __exit__(self, *exc):
@@ -203,12 +239,19 @@ class DaskExecutor:
             ) from exc
         if self.scheduler is not None:
             self._client = Client(self.scheduler)
+            # the cluster's workers run already: lower them in place (workers that join
+            # later keep their own setting; start them with WORKER_ENV in their environment)
+            self._client.run(init_worker)
         else:
+            # worker processes get WORKER_ENV before they start (the nanny's env); thread
+            # workers share this process and its setting, which is left alone
+            env = {"env": dict(WORKER_ENV)} if self.processes else {}
             self._cluster = LocalCluster(
                 n_workers=self.dask_local,
                 threads_per_worker=self.threads_per_worker,
                 processes=self.processes,
                 dashboard_address=None,
+                **env,
             )
             self._client = Client(self._cluster)
         return self

@@ -16,6 +16,7 @@ import warnings
 from collections.abc import Callable, Iterable
 
 from . import dterror, inputs
+from . import threads as blas_threads
 from .errors import SolverError
 from .model import default_geometry
 from .parameters import Parameters
@@ -49,6 +50,7 @@ def solve(
     r_extra: int | None = None,
     max_active_set_iterations: int = 50,
     rtol: float | None = None,
+    threads: int | None = None,
 ) -> Result:
     """Solve the coupled problem from the Hertz state at t = 0 to ``t_end``.
 
@@ -83,6 +85,11 @@ def solve(
         Requested max relative error of a(t) due to the time step, in (0, 1): companion
         runs at 2 dt and 4 dt (same mesh) estimate it by Richardson at the observed order
         (``dterror``; ``stats["dt_error_estimate"]``, ``stats["dt_error_order"]``).
+    threads : int, optional
+        BLAS threads of the run (``fem_reference.threads``): 1 .. the usable cores, or 0 to
+        leave the BLAS libraries' own setting; None: the environment variable
+        ``CROSSCHECK_THREADS``, else the policy default (1 thread; docs/threads.md). The
+        previous setting is restored on return; the count used is ``stats["blas_threads"]``.
 
     Returns
     -------
@@ -106,21 +113,26 @@ def solve(
     inp = inputs.validate(
         prm, t_end, level, dt, scheme, rtol, pressure_times, fields_at, temperature_radii, progress
     )
+    n_threads = blas_threads.resolve(threads)  # a bad value fails here, before any work
     dt, n_steps = inputs.time_step(prm, inp.t_end, inp.level, inp.dt)
     if inp.rtol is not None:
         dterror.check_steps(n_steps, dt)
     warned = {"done": False}  # warn at once (a later failure may follow), and once only
-    setup = _setup(prm, inp, warned, h_contact=h_contact, r_out=r_out, z_out=z_out, r_extra=r_extra)
-    t_steps = time.perf_counter()
-    stepper = CoupledStepper(setup, inp.scheme, n_steps, dt, max_active_set_iterations)
-    rec = Recorder(setup, dt, inp.pressure_times, inp.fields_at, inp.temperature_radii)
-    per_step = _march(stepper, rec, progress)
-    wall_steps = time.perf_counter() - t_steps - rec.wall_fields_s
-    res = rec.result(_stats(stepper, rec, per_step, wall_steps, time.perf_counter() - wall0))
-    _warn_condition(res.stats["condition_factorised_max"], "sparse factorisation", warned)
-    _warn_condition(res.stats["condition_contact_max"], "dense contact system", warned)
-    if inp.rtol is not None:
-        _check_dt(res, stepper, inp.rtol, warned)
+    with blas_threads.limited(n_threads):
+        setup = _setup(
+            prm, inp, warned, h_contact=h_contact, r_out=r_out, z_out=z_out, r_extra=r_extra
+        )
+        t_steps = time.perf_counter()
+        stepper = CoupledStepper(setup, inp.scheme, n_steps, dt, max_active_set_iterations)
+        rec = Recorder(setup, dt, inp.pressure_times, inp.fields_at, inp.temperature_radii)
+        per_step = _march(stepper, rec, progress)
+        wall_steps = time.perf_counter() - t_steps - rec.wall_fields_s
+        res = rec.result(_stats(stepper, rec, per_step, wall_steps, time.perf_counter() - wall0))
+        _warn_condition(res.stats["condition_factorised_max"], "sparse factorisation", warned)
+        _warn_condition(res.stats["condition_contact_max"], "dense contact system", warned)
+        if inp.rtol is not None:
+            _check_dt(res, stepper, inp.rtol, warned)
+    res.stats["blas_threads"] = n_threads
     return res
 
 

@@ -1,6 +1,7 @@
 """``crosscheck bie``: run the integral-equation solver for one ``a0`` and summarise.
 
     crosscheck bie --a0 5 --t-end 3 [--method fast|paper] [--dt X] [--rings N] [--json FILE]
+                   [--threads N]
 
 Writes ``Result.to_json()`` (with ``T_center``: the temperature at r = 0 is always
 requested) and prints a short human summary: a(t) and b(t) at a few times, T(0, t), the
@@ -15,6 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 import bie_solver
+from bie_solver.threads import max_threads
 from comparison.io import check_output_file, write_json
 from comparison.scenes import A0_RANGE
 
@@ -22,6 +24,8 @@ from .argtypes import float_in, int_in, positive_float
 
 _a0 = float_in(*A0_RANGE)
 _rings = int_in(2)
+_THREADS_MAX = max_threads()
+_threads = int_in(0, _THREADS_MAX)
 
 
 def add_parser(sub):
@@ -61,6 +65,16 @@ def add_parser(sub):
         default=None,
         metavar="FILE",
         help="write the result as JSON to FILE",
+    )
+    p.add_argument(
+        "--threads",
+        type=_threads,
+        default=None,
+        metavar="N",
+        help=(
+            f"BLAS threads of the run, 0..{_THREADS_MAX} (0: the BLAS libraries' own "
+            "setting; default: $CROSSCHECK_THREADS, else 1; docs/threads.md)"
+        ),
     )
     return p
 
@@ -107,6 +121,7 @@ def run(args) -> int:
         dt=args.dt,
         rings=args.rings,
         temperature_radii=(0.0,),
+        threads=args.threads,
     )
     if path is not None:
         path.parent.mkdir(parents=True, exist_ok=True)

@@ -1,6 +1,7 @@
 """``crosscheck fem``: run the finite-element reference for one ``a0`` and summarise.
 
     crosscheck fem --a0 5 --t-end 3 [--level L] [--dt X] [--json FILE] [--vtk DIR]
+                   [--threads N]
 
 ``--a0`` picks the documented steel-like material of ``comparison.mapping`` (``STEEL``,
 V = 0.1 m/s, R = 1 m) and the load giving that a0.  ``--t-end`` and ``--dt`` are in
@@ -22,6 +23,7 @@ import numpy as np
 from comparison.adapters import FemRun, run_fem
 from comparison.io import check_output_dir, check_output_file, jsonable, write_json
 from comparison.scenes import A0_RANGE
+from fem_reference.threads import max_threads
 
 from .argtypes import float_in, int_in, positive_float
 
@@ -29,6 +31,8 @@ PRESSURE_TIMES = (0.5, 1.0, 2.0)
 
 _a0 = float_in(*A0_RANGE)
 _level = int_in(0, 6)
+_THREADS_MAX = max_threads()
+_threads = int_in(0, _THREADS_MAX)
 
 
 def add_parser(sub):
@@ -75,6 +79,16 @@ def add_parser(sub):
         default=None,
         metavar="DIR",
         help="also write the fields (T, u, stresses) as a .pvd/.vtu series to DIR",
+    )
+    p.add_argument(
+        "--threads",
+        type=_threads,
+        default=None,
+        metavar="N",
+        help=(
+            f"BLAS threads of the run, 0..{_THREADS_MAX} (0: the BLAS libraries' own "
+            "setting; default: $CROSSCHECK_THREADS, else 1; docs/threads.md)"
+        ),
     )
     return p
 
@@ -168,6 +182,7 @@ def run(args) -> int:
         temperature_radii=[0.0],
         pressure_times=[t for t in PRESSURE_TIMES if t <= args.t_end],
         fields_at=list(np.linspace(0.0, args.t_end, 5)) if vtk_dir else [],
+        threads=args.threads,
     )
     doc = to_json(fem, args.a0)
     if json_path is not None:
