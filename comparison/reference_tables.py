@@ -18,12 +18,14 @@ API (stable; other code such as the verification dossier relies on it)
 Files: ``a0-<a0>.csv`` (one row per time: the time, the topology, then each quantity of
 :data:`QUANTITIES` followed by its band), ``regions-a0-<a0>.csv`` (long form: one row
 per time and interval, its edges and their bands) and ``events-a0-<a0>.csv`` (the
-topology events: kind, time, radius, bands).
+topology events: kind, time, radius, bands); ``ladders.json`` records how each table was
+made (:attr:`Table.meta`).
 """
 
 from __future__ import annotations
 
 import csv
+import json
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -41,6 +43,8 @@ __all__ = [
     "Row",
     "Table",
     "available",
+    "format_value",
+    "significant_digits",
     "compare",
     "load",
     "summary",
@@ -88,6 +92,31 @@ def band_column(quantity: str) -> str:
     return BAND_COLUMNS[quantity]
 
 
+def format_value(value: float, band: float) -> tuple[str, str, float]:
+    """The value with the digits its band supports, and the band rounded up.
+
+    The band gets two significant digits; the value is rounded at the band's second digit
+    and the rounding (at most half a unit there) is added to the band before it is rounded
+    up.  Returns ``(value_str, band_str, band_out)``."""
+    if band == 0.0 and value == 0.0:
+        return "0", "0", 0.0
+    band = max(band, 1e-12 * abs(value))
+    d = min(14, max(0, 1 - math.floor(math.log10(band))))
+    unit = 10.0**-d
+    v = round(value, d)
+    out = math.ceil((band + 0.5 * unit) / unit * (1 - 1e-12)) * unit
+    vs = f"{v:.{d}f}"
+    if float(vs) == 0.0:
+        vs = f"{0.0:.{d}f}"  # no "-0.000"
+    return vs, f"{out:.1e}", out
+
+
+def significant_digits(value_str: str) -> int:
+    """Significant digits of a printed value (0 for an exact zero)."""
+    digits = value_str.replace("-", "").replace(".", "").lstrip("0")
+    return len(digits)
+
+
 @dataclass
 class Table:
     """One reference table.
@@ -109,6 +138,10 @@ class Table:
         Per time the region ``((r_in, r_out), ...)`` [a_cr].
     region_bands : list of tuple
         Per time ``((r_in_band, r_out_band), ...)`` [a_cr], aligned with ``regions``.
+    meta : dict
+        How the table was made (``ladders.json``): ``t_end``, ``dts`` (the time-step
+        ladder, finest first), ``rings`` (the basis ladder), ``dt_base``,
+        ``xi_far_check``, ``solver_source`` (commit of the solver).
     events : list of dict
         Topology events of the run (``events-a0-<a0>.csv``): ``kind``, ``t`` and
         ``t_band`` [a_cr^2/k], ``r`` and ``r_band`` [a_cr]; empty for a lone disk.
@@ -124,6 +157,7 @@ class Table:
     regions: list = field(default_factory=list)
     region_bands: list = field(default_factory=list)
     events: list = field(default_factory=list)
+    meta: dict = field(default_factory=dict)
     path: Path | None = None
 
     def value(self, quantity: str, t: float) -> tuple[float, float]:
@@ -238,6 +272,9 @@ def load(a0: float, directory: Path | str | None = None) -> Table:
     rpath = d / f"regions-a0-{_a0_name(a0)}.csv"
     if rpath.is_file():
         table.regions, table.region_bands = _regions(_read_csv(rpath), t)
+    mpath = d / "ladders.json"
+    if mpath.is_file():
+        table.meta = json.loads(mpath.read_text()).get(_a0_name(a0), {})
     epath = d / f"events-a0-{_a0_name(a0)}.csv"
     if epath.is_file():
         table.events = [
