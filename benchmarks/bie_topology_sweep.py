@@ -48,6 +48,7 @@ def run_one(a0: float, dt: float | None, t_end: float = T_END) -> dict:
         return {
             "a0": a0,
             "dt": dt,
+            "dt_asked": dt,
             "ok": False,
             "error": str(exc),
             "wall_s": time.perf_counter() - t0,
@@ -127,13 +128,26 @@ def compare_events(runs: list[dict]) -> list[dict]:
     return out
 
 
+def _logged(log: str | None, cases: list) -> list[dict]:
+    """Runs of ``cases`` already in the JSON-lines ``log`` (a rerun resumes from them)."""
+    if not log or not os.path.exists(log):
+        return []
+    wanted = set(cases)
+    with open(log) as fh:
+        rows = [json.loads(line) for line in fh if line.strip()]
+    return [r for r in rows if (r["a0"], r.get("dt_asked")) in wanted]
+
+
 def sweep(a0s, dts, jobs: int, log: str | None = None) -> list[dict]:
     """Every (a0, dt) run; with ``log``, each result is appended to that JSON-lines file
-    as it completes (a long sweep leaves its finished part behind)."""
+    as it completes (a long sweep leaves its finished part behind), and the runs already
+    in it are not run again."""
     cases = [(a0, dt) for a0 in a0s for dt in dts]
+    out = _logged(log, cases)
+    done = {(r["a0"], r.get("dt_asked")) for r in out}
+    cases = [c for c in cases if c not in done]
     # the slowest (large a0, small dt) first, so the pool's tail is short
     cases.sort(key=lambda c: -c[0] / (c[1] or DEFAULT_DT))
-    out = []
 
     def keep(r):
         out.append(r)
@@ -191,10 +205,15 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="a0 in {2, 10, 15, 20}, 3 steps")
     ap.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1))
     ap.add_argument("--json", help="write the raw results here")
-    ap.add_argument("--log", help="append each finished run to this JSON-lines file")
+    ap.add_argument(
+        "--log", help="append each finished run to this JSON-lines file (a rerun resumes)"
+    )
+    ap.add_argument("--a0", type=float, nargs="+", help="only these a0 (default: the grid)")
     args = ap.parse_args(argv)
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     a0s, dts = (QUICK_A0S, QUICK_DTS) if args.quick else (A0S, DTS)
+    if args.a0:
+        a0s = tuple(args.a0)
     t0 = time.perf_counter()
     results = sweep(a0s, dts, args.jobs, args.log)
     pairs = [p for a0 in a0s for p in compare_events([r for r in results if r["a0"] == a0])]

@@ -301,7 +301,7 @@ class FastStepper:
             lev, carry, sysm = self._solve(trial, hist_w)
             if lev is None:
                 tried.append(f"{topology(_region_of(trial))}: {carry}")
-                shrink = self._shrinking(trial, t_prev)
+                shrink = self._shrinking(trial, t_prev) or _newborn_interval(trial, t_n)
                 if shrink is None:
                     break
                 kind, i, j, t_e = shrink
@@ -407,6 +407,29 @@ class FastStepper:
             "per_step_min_gap": [float(x) for x in ps["min_gap"]],
             "per_step_residual": [float(x) for x in ps["residual"]],
         }
+
+
+def _newborn_interval(trial: ev.Trial, t_n: float):
+    """The narrowest interval with an edge born in this step, as a shrink to remove, or None.
+
+    Two events can fall in one step: a ring separates next to the axis and the small disk
+    it leaves inside vanishes before the end of the step (a0 = 12, dt = 0.03, t = 4.47: the
+    disk of radius 0.09 left by the separation has no smooth-edge root at ``t_n``).  The
+    disk-plus-ring start then fails to converge and the net topology (the annulus) is the
+    one to solve; the vanishing is dated half way from the birth to the end of the step.
+    """
+    best = None
+    for kind, i, j in ev.removable(trial):
+        if kind != "interval":
+            continue
+        born = [trial.tracks[k].birth for k in (i, j) if k >= 0 and not trial.tracks[k].values]
+        born = [b for b in born if b is not None]
+        if not born:
+            continue
+        w = ev.square_width(trial.x, i, j)
+        if best is None or w < best[0]:
+            best = (w, kind, i, j, 0.5 * (born[0][0] + t_n))
+    return None if best is None else best[1:]
 
 
 def _region_of(trial: ev.Trial):
