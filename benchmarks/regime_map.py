@@ -4,8 +4,8 @@
                                     [--t-max T] [--no-fem] [--refine N] [--jobs N|--serial]
 
 Same as ``crosscheck map`` (which prints the thresholds, the FE spot-checks and the wall
-time), then the event table of every a0 (``DIR/events.md``). Set
-``OPENBLAS_NUM_THREADS=1`` on shared cores.
+time), then the event table of every a0 (``DIR/events.md``). Each pool worker uses one
+BLAS thread by itself (``comparison.executor.init_worker``, docs/threads.md).
 """
 
 import sys
