@@ -4,10 +4,13 @@
 ``p`` at a few times). A field view (VTK, :mod:`bie_solver.vtk`) needs every field on one
 radial grid at a few levels, and two of them, ``u_z`` and the gap, live only inside the
 stepper (the thermal displacement is a Hankel-space sum over the stored levels, not a
-function of the surface temperature). :func:`solve_with_fields` therefore runs the fast
-scheme through the package's one time loop (:func:`bie_solver.stepping.run`) with a
-recorder around the stepper that evaluates the fields at the levels nearest the asked
-times, while the level is current. The run is the same as :func:`bie_solver.solve`'s with
+function of the surface temperature). :func:`solve_with_fields`
+therefore runs the fast scheme through the package's one time loop
+(:func:`bie_solver.stepping.run`) with a recorder around the stepper that evaluates the
+fields at the two levels around each asked time, while they are current, and interpolates
+linearly in time between them (the scheme's own representation of the pressure between
+levels, and what ``fem_reference`` does for its snapshots, so both solvers' files hold the
+asked times exactly). The run is the same as :func:`bie_solver.solve`'s with
 ``method="fast"``: same defaults, same grids (radial grid inside ``1.5 a0``, the radius
 the scheme's quadrature panels are sized for), so the Result it returns equals that of
 ``solve`` with the same arguments (``tests/test_bie_vtk.py`` checks it).
@@ -28,7 +31,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import checks, fast, stepping
+from . import MAX_STEPS, _check_entries, _check_positive, checks, fast, stepping
+from . import threads as blas_threads
 from .errors import InputError
 from .fast_checks import elastic_displacement
 from .result import Result
@@ -58,12 +62,13 @@ class SurfaceFields:
     r : ndarray, shape (n,)
         Radii [a_cr], ascending, from 0.
     t : ndarray, shape (m,)
-        Level times [k t / a_cr^2] (the levels nearest the asked times).
+        The asked times [k t / a_cr^2], ascending (the fields interpolated linearly in time
+        between the two levels around each).
     p, T, u_z, gap : ndarray, shape (m, n)
         Pressure [P / a_cr^2], temperature [T0], surface displacement into the body and
-        gap [Delta(0)] at each level (rows) and radius (columns).
+        gap [Delta(0)] at each time (rows) and radius (columns).
     regions : list of tuple
-        Contact region ``((r_in, r_out), ...)`` [a_cr] at each level.
+        Contact region ``((r_in, r_out), ...)`` [a_cr] of the level nearest each time.
     """
 
     a0: float
@@ -131,10 +136,9 @@ class _Recorder:
 
 
 def _check(a0, t_end, times, r) -> tuple[np.ndarray, np.ndarray]:
-    for name, v in (("a0", a0), ("t_end", t_end)):
-        if isinstance(v, (str, bool)) or not (math.isfinite(float(v)) and float(v) > 0):
-            raise InputError(f"{name} must be a positive finite number (> 0), got {v!r}")
-    tt = np.atleast_1d(np.asarray(times, float))
+    _check_positive("a0", a0)
+    _check_positive("t_end", t_end)
+    tt = np.unique(np.asarray(times, float))
     if tt.size == 0 or not np.all(np.isfinite(tt)) or tt.min() < 0 or tt.max() > t_end:
         raise InputError(f"field times must be a non-empty list in [0, t_end={t_end:g}]")
     rr = np.atleast_1d(np.asarray(r, float))
@@ -148,43 +152,17 @@ def _check(a0, t_end, times, r) -> tuple[np.ndarray, np.ndarray]:
     return tt, rr
 
 
-def solve_with_fields(
-    a0: float,
-    t_end: float,
-    times: Sequence[float],
-    r: Sequence[float] | None = None,
-    dt: float | None = None,
-    rings: int | None = None,
-    pressure_times: Sequence[float] = (),
-    temperature_radii: Sequence[float] = (),
-    thermal: bool = True,
-    progress: Callable | None = None,
-) -> tuple[Result, SurfaceFields]:
-    """Run the fast scheme and keep the surface fields at the levels nearest ``times``.
-
-    Parameters
-    ----------
-    a0, t_end, dt, rings, pressure_times, temperature_radii, thermal, progress
-        As for :func:`bie_solver.solve` (``method="fast"``).
-    times : sequence of float
-        Times [k t / a_cr^2] in ``[0, t_end]`` of the field snapshots (each the nearest
-        level; duplicates collapse).
-    r : sequence of float, optional
-        Ascending radii [a_cr] in ``[0, 1.5 a0]``; default :func:`radial_grid`.
-
-    Returns
-    -------
-    (Result, SurfaceFields)
-    """
-    tt, rr = _check(a0, t_end, times, radial_grid(a0) if r is None else r)
-    a0, t_end = float(a0), float(t_end)
+def _fast_stepper(a0: float, t_end: float, dt, rings, radii: tuple, thermal: bool):
+    """The stepper :func:`bie_solver.fast.solve_fast` builds for these arguments, with the
+    temperature tables on; returns ``(stepper, nsteps, dt)``."""
     dt = fast.DEFAULT_DT if dt is None else float(dt)
     M = fast.default_rings(a0) if rings is None else int(rings)
-    if not 2 <= M <= 40:
-        raise InputError(f"rings must be an integer in [2, 40] for method='fast', got {rings!r}")
+    if M > 40:
+        raise InputError(f"rings must be <= 40 for method='fast', got {M}")
     nsteps = max(1, int(math.ceil(t_end / dt - 1e-9)))
+    if nsteps > MAX_STEPS:
+        raise InputError(f"dt={dt!r} asks for more than {MAX_STEPS} steps on t_end={t_end!r}")
     dt = t_end / nsteps
-    radii = tuple(float(x) for x in temperature_radii)
     # the same grids as solve_fast: the panel follows the largest radius asked for
     rmax = max([R_MAX_FACTOR * a0] + list(radii))
     stepper = fast.FastStepper(
@@ -201,17 +179,71 @@ def solve_with_fields(
         1e-10,
         fast.FAR_XI_A,
     )
-    grid = np.linspace(0.0, t_end, nsteps + 1)
-    levels = sorted({int(np.argmin(np.abs(grid - x))) for x in tt})
-    rec = _Recorder(stepper, set(levels), rr)
-    res = stepping.run(rec, "fast", a0, nsteps, dt, pressure_times, radii, progress)
+    return stepper, nsteps, dt
+
+
+def solve_with_fields(
+    a0: float,
+    t_end: float,
+    times: Sequence[float],
+    r: Sequence[float] | None = None,
+    dt: float | None = None,
+    rings: int | None = None,
+    pressure_times: Sequence[float] = (),
+    temperature_radii: Sequence[float] = (),
+    thermal: bool = True,
+    progress: Callable | None = None,
+    threads: int | None = None,
+) -> tuple[Result, SurfaceFields]:
+    """Run the fast scheme and keep the surface fields at ``times``.
+
+    Parameters
+    ----------
+    a0, t_end, dt, rings, pressure_times, temperature_radii, thermal, progress, threads
+        As for :func:`bie_solver.solve` (``method="fast"``).
+    times : sequence of float
+        Times [k t / a_cr^2] in ``[0, t_end]`` of the field snapshots (distinct).
+    r : sequence of float, optional
+        Ascending radii [a_cr] in ``[0, 1.5 a0]``; default :func:`radial_grid`.
+
+    Returns
+    -------
+    (Result, SurfaceFields)
+    """
+    tt, rr = _check(a0, t_end, times, radial_grid(a0) if r is None else r)
+    _check_positive("dt", dt, allow_none=True)
+    _check_positive("rings", rings, allow_none=True, integer=True, minimum=2)
+    _check_entries("pressure_times", pressure_times, 0.0, float(t_end))
+    _check_entries("temperature_radii", temperature_radii, 0.0, math.inf)
+    n_threads = blas_threads.resolve(threads)
+    radii = tuple(float(x) for x in temperature_radii)
+    with blas_threads.limited(n_threads):
+        stepper, nsteps, dt = _fast_stepper(float(a0), float(t_end), dt, rings, radii, thermal)
+        brackets = [_bracket(float(x), dt, nsteps) for x in tt]
+        rec = _Recorder(stepper, {n for lo, hi, _ in brackets for n in (lo, hi)}, rr)
+        res = stepping.run(rec, "fast", float(a0), nsteps, dt, pressure_times, radii, progress)
     checks.warn_if_ill_conditioned(res.stats, "fast", checks.CONDITION_BOUND)
-    rows = [rec.rows[n] for n in levels]
+    res.stats["blas_threads"] = n_threads
+    rows = [
+        {k: (1 - w) * rec.rows[lo][k] + w * rec.rows[hi][k] for k in SurfaceFields.NAMES}
+        for lo, hi, w in brackets
+    ]
     sf = SurfaceFields(
-        a0,
+        float(a0),
         rr,
-        res.t[levels],
+        tt,
         *(np.array([row[k] for row in rows]) for k in SurfaceFields.NAMES),
-        regions=[rec.region_at[n] for n in levels],
+        regions=[rec.region_at[lo if w < 0.5 else hi] for lo, hi, w in brackets],
     )
     return res, sf
+
+
+def _bracket(t: float, dt: float, nsteps: int) -> tuple[int, int, float]:
+    """Levels ``lo <= hi`` around time ``t`` and the weight of ``hi``; a time on a level
+    (to 1e-9 of a step) is that level alone."""
+    k = t / dt
+    if abs(k - round(k)) < 1e-9:
+        n = min(int(round(k)), nsteps)
+        return n, n, 0.0
+    lo = min(int(math.floor(k)), nsteps - 1)
+    return lo, lo + 1, k - lo

@@ -1,7 +1,7 @@
 """``crosscheck bie``: run the integral-equation solver for one ``a0`` and summarise.
 
     crosscheck bie --a0 5 --t-end 3 [--method fast|paper] [--dt X] [--rings N] [--json FILE]
-                   [--threads N]
+                   [--threads N] [--vtk DIR [--revolve N]]
 
 Writes ``Result.to_json()`` (with ``T_center``: the temperature at r = 0 is always
 requested) and prints a short human summary: a(t) and b(t) at a few times, T(0, t), the
@@ -9,6 +9,13 @@ events with the region after each, the run time, steps and rings.  Invalid value
 with status 2 and one line naming the option, before the solver runs: ``--a0`` has the
 range of the scenes and of ``crosscheck fem``, and a ``--json`` path that cannot be
 written (a directory, a file on the way, a folder without write permission) is rejected.
+
+``--vtk DIR`` (fast scheme) also writes the surface fields p, T, u_z and the gap over
+``r in [0, 1.5 a0]`` at five times from 0 to t_end as ``DIR/surface.pvd``
+(:mod:`bie_solver.vtk`), in the units of the ``crosscheck fem --vtk`` files of the same
+``--a0`` (seconds and metres of its steel-like material; both time units in the field
+data); ``--revolve N`` adds ``DIR/surface_revolved.pvd``, the fields on the disk, in N
+angular segments (docs/fields.md).
 """
 
 from __future__ import annotations
@@ -16,9 +23,13 @@ from __future__ import annotations
 import numpy as np
 
 import bie_solver
+from bie_solver.fields import solve_with_fields
 from bie_solver.threads import max_threads
-from comparison.io import check_output_file, write_json
+from comparison.errors import SceneError
+from comparison.io import check_output_dir, check_output_file, write_json
+from comparison.revolve import SEGMENTS_RANGE
 from comparison.scenes import A0_RANGE
+from comparison.vtk_outputs import check_revolve, field_times, si_scales, write_bie
 
 from .argtypes import float_in, int_in, positive_float
 
@@ -26,6 +37,7 @@ _a0 = float_in(*A0_RANGE)
 _rings = int_in(2)
 _THREADS_MAX = max_threads()
 _threads = int_in(0, _THREADS_MAX)
+_segments = int_in(*SEGMENTS_RANGE)
 
 
 def add_parser(sub):
@@ -76,6 +88,22 @@ def add_parser(sub):
             "setting; default: $CROSSCHECK_THREADS, else 1; docs/threads.md)"
         ),
     )
+    p.add_argument(
+        "--vtk",
+        dest="vtk_dir",
+        default=None,
+        metavar="DIR",
+        help="also write the surface fields (p, T, u_z, gap) as a .pvd/.vtu series to DIR "
+        "(method fast; SI units of crosscheck fem --a0)",
+    )
+    p.add_argument(
+        "--revolve",
+        type=_segments,
+        default=None,
+        metavar="N",
+        help=f"with --vtk: also write the fields revolved onto the disk, N angular segments "
+        f"in [{SEGMENTS_RANGE[0]}, {SEGMENTS_RANGE[1]}]",
+    )
     return p
 
 
@@ -114,17 +142,28 @@ def _summary(res, args) -> str:
 
 def run(args) -> int:
     path = None if args.json_file is None else check_output_file(args.json_file, "--json")
-    res = bie_solver.solve(
+    vtk_dir = None if args.vtk_dir is None else check_output_dir(args.vtk_dir, "--vtk")
+    check_revolve(vtk_dir, args.revolve)
+    if vtk_dir is not None and args.method != "fast":
+        raise SceneError(f"--vtk needs --method fast (the surface fields), got {args.method!r}")
+    kw = dict(
         a0=args.a0,
         t_end=args.t_end,
-        method=args.method,
         dt=args.dt,
         rings=args.rings,
         temperature_radii=(0.0,),
         threads=args.threads,
     )
+    written = []
+    if vtk_dir is None:
+        res = bie_solver.solve(method=args.method, **kw)
+    else:
+        res, fields = solve_with_fields(times=field_times(args.t_end), **kw)
+        written = write_bie(fields, vtk_dir, si_scales(args.a0), args.revolve or 0)
     if path is not None:
         path.parent.mkdir(parents=True, exist_ok=True)
         write_json(path, res.to_json())
     print(_summary(res, args))
+    for pvd in written:
+        print(f"  wrote {pvd}")
     return 0

@@ -1,7 +1,7 @@
 """``crosscheck fem``: run the finite-element reference for one ``a0`` and summarise.
 
     crosscheck fem --a0 5 --t-end 3 [--level L] [--dt X] [--json FILE] [--vtk DIR]
-                   [--threads N]
+                   [--threads N] [--revolve N]
 
 ``--a0`` picks the documented steel-like material of ``comparison.mapping`` (``STEEL``,
 V = 0.1 m/s, R = 1 m) and the load giving that a0.  ``--t-end`` and ``--dt`` are in
@@ -11,7 +11,9 @@ dimensionless series ("t", "a", "b", "delta0", "T_center", "regions" per level a
 2 when inside the run), computed by ``comparison.mapping.fem_to_dimensionless`` (scales
 recomputed independently of fem_reference), the physical ones under "physical" (SI), the
 SI inputs and the stats.  ``--vtk DIR`` also keeps the fields at five times and writes
-them with ``res.write_vtk`` (times in s there; the files state both units).  Invalid
+them with ``res.write_vtk`` (times in s there; the files state both units); with
+``--revolve N`` also the section revolved into the 3-D solid in N angular segments,
+``DIR/fields_revolved.pvd`` (docs/fields.md).  Invalid
 values, and ``--json``/``--vtk`` paths that cannot be written, exit with status 2 and one
 line naming the option before the solver runs.
 """
@@ -22,7 +24,9 @@ import numpy as np
 
 from comparison.adapters import FemRun, run_fem
 from comparison.io import check_output_dir, check_output_file, jsonable, write_json
+from comparison.revolve import SEGMENTS_RANGE
 from comparison.scenes import A0_RANGE
+from comparison.vtk_outputs import check_revolve, field_times, write_fem
 from fem_reference.threads import max_threads
 
 from .argtypes import float_in, int_in, positive_float
@@ -33,6 +37,7 @@ _a0 = float_in(*A0_RANGE)
 _level = int_in(0, 6)
 _THREADS_MAX = max_threads()
 _threads = int_in(0, _THREADS_MAX)
+_segments = int_in(*SEGMENTS_RANGE)
 
 
 def add_parser(sub):
@@ -89,6 +94,14 @@ def add_parser(sub):
             f"BLAS threads of the run, 0..{_THREADS_MAX} (0: the BLAS libraries' own "
             "setting; default: $CROSSCHECK_THREADS, else 1; docs/threads.md)"
         ),
+    )
+    p.add_argument(
+        "--revolve",
+        type=_segments,
+        default=None,
+        metavar="N",
+        help=f"with --vtk: also write the section revolved into 3-D, N angular segments "
+        f"in [{SEGMENTS_RANGE[0]}, {SEGMENTS_RANGE[1]}]",
     )
     return p
 
@@ -174,6 +187,7 @@ def _summary(doc: dict, args) -> str:
 def run(args) -> int:
     json_path = None if args.json_file is None else check_output_file(args.json_file, "--json")
     vtk_dir = None if args.vtk_dir is None else check_output_dir(args.vtk_dir, "--vtk")
+    check_revolve(vtk_dir, args.revolve)
     fem = run_fem(
         args.t_end,
         a0=args.a0,
@@ -181,17 +195,18 @@ def run(args) -> int:
         dt=args.dt,
         temperature_radii=[0.0],
         pressure_times=[t for t in PRESSURE_TIMES if t <= args.t_end],
-        fields_at=list(np.linspace(0.0, args.t_end, 5)) if vtk_dir else [],
+        fields_at=field_times(args.t_end) if vtk_dir else [],
         threads=args.threads,
     )
     doc = to_json(fem, args.a0)
     if json_path is not None:
         json_path.parent.mkdir(parents=True, exist_ok=True)
         write_json(json_path, doc)
-    if vtk_dir is not None:
-        fem.result.write_vtk(vtk_dir)
+    written = [] if vtk_dir is None else write_fem(fem.result, vtk_dir, args.revolve or 0)
     print(_summary(doc, args))
     for what, where in (("wrote", json_path), ("wrote VTK series to", vtk_dir)):
         if where is not None:
             print(f"  {what} {where}")
+    for pvd in written[1:]:
+        print(f"  wrote {pvd}")
     return 0
