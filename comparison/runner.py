@@ -13,7 +13,10 @@ What the scene does not need is not computed, and each omission is recorded in
 * no temperature evaluation (empty ``temperature_radii`` passed to the solvers);
 * no pressure snapshots (empty ``pressure_times``);
 * no FE run when the scene has no ``[solvers].fem``;
-* no field snapshots (``fields_at``), VTK or renderings unless ``outputs.vtk``;
+* no field snapshots (``fields_at``), VTK or renderings unless ``outputs.vtk``; with it,
+  each solver with fields writes its series into ``vtk/`` (the FE ``fields.pvd``, the fast
+  BIE ``surface.pvd``, in the same SI units: :mod:`comparison.vtk_outputs`), and with
+  ``outputs.revolve`` their revolved 3-D copies;
 * no figures, report or claims (steady-radius solve) when ``outputs.report = false``.
 """
 
@@ -36,6 +39,7 @@ from tqdm import tqdm
 
 import bie_solver
 import fem_reference
+from bie_solver.fields import solve_with_fields
 from bie_solver.hertz_model import hertz_shape as hertz_shape_model
 from bie_solver.hertz_model import steady_radius_hertz_shape
 from comparison.adapters import run_fem
@@ -43,6 +47,7 @@ from comparison.io import jsonable, write_json
 from comparison.metrics import Series, compare, linear_slope
 from comparison.report import write_report
 from comparison.scenes import Scene
+from comparison.vtk_outputs import si_scales, write_bie, write_fem
 from fem_reference.render import render_views
 
 FORMAT = "crosscheck-results/1"
@@ -74,6 +79,8 @@ _STALE = (
     "figures/von_mises_t*.png",
     "vtk/fields*.vtu",
     "vtk/fields*.pvd",
+    "vtk/surface*.vtu",
+    "vtk/surface*.pvd",
 )
 #: (columns, lines) assumed for a terminal that reports no size
 FALLBACK_SIZE = (80, 24)
@@ -86,6 +93,7 @@ class Backends:
     """The solver entry points the runner calls (tests substitute fakes)."""
 
     bie: Callable | None = None
+    bie_fields: Callable | None = None
     hertz_shape: Callable | None = None
     steady_radius: Callable | None = None
     hertz_shape_steady: Callable | None = None
@@ -97,6 +105,7 @@ class Backends:
     def real(cls) -> Backends:
         return cls(
             bie=bie_solver.solve,
+            bie_fields=solve_with_fields,
             hertz_shape=hertz_shape_model,
             steady_radius=bie_solver.steady_radius,
             hertz_shape_steady=steady_radius_hertz_shape,
@@ -235,6 +244,14 @@ def plan(scene: Scene) -> tuple[dict[str, Any], list[dict[str, str]]]:
                 "snapshots (fields_at=()), no VTK, no renderings",
             }
         )
+    if s.bie is not None and o.vtk and s.bie.method != "fast":
+        skipped.append(
+            {
+                "what": "bie fields/vtk",
+                "why": f"[solvers].bie method = {s.bie.method!r}: the surface fields come "
+                "from the fast scheme only",
+            }
+        )
     if not o.report:
         skipped.append(
             {
@@ -252,11 +269,12 @@ def plan(scene: Scene) -> tuple[dict[str, Any], list[dict[str, str]]]:
         "pressure_times": o.pressure_times,
         "temperature_radii": o.temperature_radii,
         "fields_at": vtk_times,
+        "revolve": o.revolve if o.vtk else 0,
         "figures": o.report,
     }, skipped
 
 
-def _run_bie(scene, be, p, quiet, calls):
+def _run_bie(scene, be, p, quiet, calls, out_dir, skipped):
     st = scene.solvers.bie
     kw = {
         "a0": scene.physics.a0,
@@ -268,15 +286,29 @@ def _run_bie(scene, be, p, quiet, calls):
         "temperature_radii": p["temperature_radii"],
     }
     calls["bie"] = dict(kw)
+    fields = None
+    with_fields = bool(p["fields_at"]) and st.method == "fast"
+    if with_fields and be.bie_fields is None:
+        skipped.append({"what": "bie fields/vtk", "why": "no BIE field backend"})
+        with_fields = False
     cb, close = progress_bar(f"bie:{st.method}", scene.t_end, quiet)
     try:
-        res = be.bie(progress=cb, **kw)
+        if with_fields:  # the same run, with the surface fields kept at the VTK times
+            kw.pop("method")
+            calls["bie"]["fields_at"] = list(p["fields_at"])
+            res, fields = be.bie_fields(times=p["fields_at"], progress=cb, **kw)
+        else:
+            res = be.bie(progress=cb, **kw)
     finally:
         close()
+    files = []
+    if fields is not None:
+        scales = si_scales(scene.physics.a0, scene.physics.si)
+        files = write_bie(fields, out_dir / "vtk", scales, p["revolve"])
     s = Series.from_result("bie", res)
     s.temperature = _snap_keys(s.temperature, p["temperature_radii"])
     s.pressure = _snap_keys(s.pressure, p["pressure_times"])
-    return s
+    return s, files
 
 
 def _run_fem(scene, be, p, quiet, calls, out_dir, skipped):
@@ -312,7 +344,7 @@ def _run_fem(scene, be, p, quiet, calls, out_dir, skipped):
 def _fem_fields(run, s, p, out_dir, be, skipped) -> list[Path]:
     """The FE fields as VTK and, with a report, the renderings near the contact."""
     vtk_dir = out_dir / "vtk"
-    run.result.write_vtk(vtk_dir)
+    write_fem(run.result, vtk_dir, p["revolve"])
     files = [vtk_dir]
     if be.render is None or not p["figures"]:
         skipped.append(
@@ -451,7 +483,8 @@ def run_scene(
     params: dict[str, Any] = {}
     files: list[Path] = []
     if scene.solvers.bie is not None:
-        series["bie"] = _run_bie(scene, be, p, quiet, calls)
+        series["bie"], bie_files = _run_bie(scene, be, p, quiet, calls, out_dir, skipped)
+        files += bie_files
     if scene.solvers.hertz_shape:
         calls["hertz_shape"] = {"a0": scene.physics.a0, "t_end": scene.t_end}
         series["hertz_shape"] = Series.from_result(

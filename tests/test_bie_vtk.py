@@ -276,3 +276,38 @@ def test_cli_bie_and_fem_series_share_the_time_axis(tmp_path, capsys):
     disk = pv.read(read_pvd(tmp_path / "surface_revolved.pvd")[-1][1])
     assert disk.n_points == 1 + (radial_grid(A0).size - 1) * 8 and "T" in disk.point_data
     assert bytes(disk.field_data["units"]).decode().startswith("time: s; length: m")
+
+
+def test_scene_with_bie_only_writes_the_surface_series(tmp_path):
+    from comparison.runner import run_scene
+    from comparison.scenes import parse_scene
+
+    text = """
+[physics]
+a0 = 5.0
+[time]
+t_end = 0.25
+[solvers]
+bie = { method = "fast" }
+[outputs]
+vtk = true
+vtk_times = [0.125, 0.25]
+revolve = 6
+temperature_radii = [0.0]
+report = false
+"""
+    out = run_scene(parse_scene(text, "bie-vtk.toml"), tmp_path, quiet=True)
+    assert out.exit_code == 0
+    files = out.results["files"]
+    assert {"vtk/surface.pvd", "vtk/surface_revolved.pvd"} <= set(files)
+    assert out.results["calls"]["bie"]["fields_at"] == [0.125, 0.25]
+    ts = SCALES["time_scale"]
+    for name in ("surface.pvd", "surface_revolved.pvd"):
+        times = [t for t, _ in read_pvd(tmp_path / "vtk" / name)]
+        assert times == pytest.approx([0.125 * ts, 0.25 * ts], rel=1e-14)
+    disk = meshio.read(read_pvd(tmp_path / "vtk" / "surface_revolved.pvd")[-1][1])
+    assert len(disk.points) == 1 + (radial_grid(A0).size - 1) * 6
+    # the series' run is the scene's BIE run: T(0) at t_end is the reported one
+    line = meshio.read(read_pvd(tmp_path / "vtk" / "surface.pvd")[-1][1])
+    T_center = out.results["series"]["bie"]["temperature"]["0.0"]
+    assert line.point_data["T_star"][0] == pytest.approx(T_center[-1], rel=1e-13)

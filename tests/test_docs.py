@@ -110,8 +110,8 @@ def _with(key, value) -> dict:
     if sub:
         tab = tab.setdefault(sub, {})
     tab[key.name] = value
-    if key.label == "[outputs].vtk_times":
-        tab["vtk"] = True  # the rule between the two keys
+    if key.label in ("[outputs].vtk_times", "[outputs].revolve"):
+        tab["vtk"] = True  # the rule between these keys and vtk
     return doc
 
 
@@ -299,10 +299,16 @@ def test_rules_between_keys():
         _parse(doc)
     with pytest.raises(SceneError, match="no solver requested"):
         _parse({**base, "solvers": {}})
-    with pytest.raises(SceneError, match=r"\[outputs\]\.vtk: needs the FE"):
-        _parse({**base, "solvers": {"bie": {}}, "outputs": {"vtk": True}})
+    with pytest.raises(SceneError, match=r"\[outputs\]\.vtk: needs a solver with fields"):
+        _parse({**base, "solvers": {"bie": {"method": "paper"}}, "outputs": {"vtk": True}})
+    assert _parse({**base, "solvers": {"bie": {}}, "outputs": {"vtk": True}}).outputs.vtk
     with pytest.raises(SceneError, match=r"\[outputs\]\.vtk_times: given but"):
         _parse({**base, "outputs": {"vtk_times": [1.0]}})
+    with pytest.raises(SceneError, match=r"\[outputs\]\.revolve: given but"):
+        _parse({**base, "outputs": {"revolve": 8}})
+    for bad in (1, 2):
+        with pytest.raises(SceneError, match=r"\[outputs\]\.revolve: must be 0 or .* \[3, 360\]"):
+            _parse({**base, "outputs": {"vtk": True, "revolve": bad}})
     sc = _parse({**base, "outputs": {"pressure_times": [2.0, 0.5]}})
     assert sc.outputs.pressure_times == (0.5, 2.0)
 

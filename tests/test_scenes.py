@@ -95,11 +95,11 @@ def test_invalid_toml_and_missing_sections():
             .replace("hertz_shape = true", ""),
             "x.toml",
         )
-    with pytest.raises(SceneError, match=r"\[outputs\]\.vtk: needs the FE solver"):
+    with pytest.raises(SceneError, match=r"\[outputs\]\.vtk: needs a solver with fields"):
         parse_scene(
-            BASE.replace("fem = { level = 1, dt = 0.05 }", "").replace(
-                "temperature_radii = [0.0]", "temperature_radii = [0.0]\nvtk = true"
-            ),
+            BASE.replace("fem = { level = 1, dt = 0.05 }", "")
+            .replace('method = "fast"', 'method = "paper"')
+            .replace("temperature_radii = [0.0]", "temperature_radii = [0.0]\nvtk = true"),
             "x.toml",
         )
 

@@ -21,7 +21,8 @@ Format (every key optional unless marked; times in ``k t / a_cr^2``, radii in ``
                   fem = { level = 0..6, dt = 0.02 }                          # absent: not run
                   hertz_shape = true|false (default false)
     [outputs]     radius = true, pressure_times = [..], temperature_radii = [..],
-                  vtk = false (needs fem), vtk_times = [..] (default [t_end]), report = true
+                  vtk = false (needs fem or the fast bie), vtk_times = [..] (default
+                  [t_end]), revolve = 0 (or 3..360 angular segments), report = true
     [tolerances]  radius_rel, radius_rms_rel, inner_radius_abs, temperature_rel,
                   pressure_rel_l2, pressure_peak_rel, approach_abs,  (numbers in (0, 10])
                   region_count (integer in [0, 200000]: levels), edge_abs (a_cr, (0, 10]),
@@ -51,6 +52,7 @@ from bie_solver import METHODS as BIE_METHODS
 from comparison import mapping
 from comparison.errors import SceneError
 from comparison.metrics import CHECKS
+from comparison.revolve import SEGMENTS_RANGE
 
 __all__ = [
     "SCHEMA",
@@ -100,6 +102,8 @@ TOLERANCE_RANGES: dict[str, tuple[str, float, float]] = {
 #: a0 range of scenes and of `crosscheck fem`: the FE model is sized for it (above, the
 #: contact zone needs thousands of contact nodes and the dense reduction runs out of memory)
 A0_RANGE = (0.05, 100.0)
+#: angular segments of [outputs].revolve (0: no revolved copy)
+REVOLVE_MIN, REVOLVE_MAX = SEGMENTS_RANGE
 
 #: SI ranges (open below; nu also open above): wide enough for any real material/loading
 _MATERIAL = {
@@ -376,7 +380,14 @@ SCHEMA: tuple[Key, ...] = (
         default_text="[] (no temperature)",
         doc="radii where T(r, t) is computed",
     ),
-    Key("outputs", "vtk", "boolean", "-", False, doc="write the FE fields as VTK (needs fem)"),
+    Key(
+        "outputs",
+        "vtk",
+        "boolean",
+        "-",
+        False,
+        doc="write the fields as VTK: the FE section, the BIE surface line (docs/fields.md)",
+    ),
     Key(
         "outputs",
         "vtk_times",
@@ -387,6 +398,18 @@ SCHEMA: tuple[Key, ...] = (
         "t_end",
         default_text="[] (t_end only)",
         doc="times of the VTK snapshots (needs vtk = true)",
+    ),
+    Key(
+        "outputs",
+        "revolve",
+        "integer",
+        "segments",
+        0,
+        0,
+        REVOLVE_MAX,
+        default_text="0 (none)",
+        doc=f"also write the VTK fields revolved into 3-D in this many angular segments "
+        f"(0 or {REVOLVE_MIN}..{REVOLVE_MAX}; needs vtk = true)",
     ),
     Key("outputs", "report", "boolean", "-", True, doc="write report.html, report.md, figures"),
     *(_tolerance_key(k) for k in TOLERANCE_KEYS),
@@ -401,8 +424,10 @@ SCHEMA_RULES: tuple[str, ...] = (
     ),
     "At least one solver: `[solvers].bie`, `[solvers].fem` or `hertz_shape = true`.",
     (
-        "`[outputs].vtk = true` needs `[solvers].fem` (only the FE model has fields); "
-        "`[outputs].vtk_times` needs `vtk = true`."
+        "`[outputs].vtk = true` needs `[solvers].fem` or `[solvers].bie` with method "
+        '"fast" (the solvers with fields; with both, each writes its series); '
+        "`[outputs].vtk_times` and `[outputs].revolve` need `vtk = true`; `revolve` is 0 "
+        f"or an integer in [{REVOLVE_MIN}, {REVOLVE_MAX}]."
     ),
     "Arrays must not repeat a value; they are stored sorted.",
     "Unknown sections and keys are errors; every error is one line naming the file and the key.",
@@ -484,6 +509,7 @@ class Outputs:
     temperature_radii: tuple[float, ...] = ()
     vtk: bool = False
     vtk_times: tuple[float, ...] = ()
+    revolve: int = 0
     report: bool = True
 
 
@@ -687,6 +713,13 @@ def _outputs(cx: _Ctx, doc: dict, t_end: float) -> Outputs:
     out = Outputs(**{k: cx.check(key, tab, t_end) for k, key in _spec("outputs").items()})
     if out.vtk_times and not out.vtk:
         raise cx.fail("[outputs].vtk_times", "given but [outputs].vtk is false")
+    if out.revolve and not out.vtk:
+        raise cx.fail("[outputs].revolve", "given but [outputs].vtk is false")
+    if 0 < out.revolve < REVOLVE_MIN:
+        raise cx.fail(
+            "[outputs].revolve",
+            f"must be 0 or an integer in [{REVOLVE_MIN}, {REVOLVE_MAX}], got {out.revolve!r}",
+        )
     return out
 
 
@@ -714,8 +747,12 @@ def parse_scene(text: str, source: str = "<scene>") -> Scene:
     t_end = cx.check(_spec("time")["t_end"], time)
     solvers = _solvers(cx, doc, t_end)
     outputs = _outputs(cx, doc, t_end)
-    if outputs.vtk and solvers.fem is None:
-        raise cx.fail("[outputs].vtk", "needs the FE solver ([solvers].fem): only it has fields")
+    fast_bie = solvers.bie is not None and solvers.bie.method == "fast"
+    if outputs.vtk and solvers.fem is None and not fast_bie:
+        raise cx.fail(
+            "[outputs].vtk",
+            'needs a solver with fields: [solvers].fem, or [solvers].bie with method "fast"',
+        )
     tol = cx.section(doc.get("tolerances", {}), "tolerances")
     tolerances = Tolerances(
         {k: cx.check(key, tol) for k, key in _spec("tolerances").items() if k in tol}
