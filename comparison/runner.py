@@ -22,7 +22,6 @@ What the scene does not need is not computed, and each omission is recorded in
 
 from __future__ import annotations
 
-import math
 import os
 import platform
 import shutil
@@ -46,6 +45,7 @@ from comparison.adapters import run_fem
 from comparison.io import jsonable, write_json
 from comparison.metrics import Series, compare, linear_slope
 from comparison.report import write_report
+from comparison.report.numbers import fmt
 from comparison.scenes import Scene
 from comparison.vtk_outputs import si_scales, write_bie, write_fem
 from fem_reference.render import render_views
@@ -357,10 +357,11 @@ def _fem_fields(run, s, p, out_dir, be, skipped) -> list[Path]:
         )
         return files
     try:
-        # near the contact: a few contact radii or diffusion lengths, whichever is larger
+        # near the contact: three contact radii, so that the contact fills a third of the
+        # picture (the diffusion length sqrt(t) made it a spot in a mostly empty field)
         t_last = max(p["fields_at"])
         a_last = float(np.interp(t_last, s.t, s.a))
-        window = 3.0 * max(a_last, math.sqrt(t_last)) * run.scales["a_cr"]
+        window = 3.0 * a_last * run.scales["a_cr"]
         pngs = be.render(
             run.result, t_last * run.scales["time_scale"], out_dir / "figures", window=window
         )
@@ -393,7 +394,7 @@ def claims(scene: Scene, series: dict[str, Series], be: Backends) -> list[dict[s
                 None if fit is None else fit["slope"],
                 lab,
                 "paper: a0 - 0.425 t in 4kt/a_cr^2 (erratum 5); fit over the first half of "
-                "the drop" + ("" if fit is None else f", t <= {fit['t_window']:.3g}"),
+                "the drop" + ("" if fit is None else f", t <= {fmt(fit['t_window'], 'given')}"),
             )
     if a_inf is not None:
         row(
@@ -411,7 +412,7 @@ def claims(scene: Scene, series: dict[str, Series], be: Backends) -> list[dict[s
                 float(series[lab].a[-1]),
                 lab,
                 "paper: settles near a_cr"
-                + ("" if a_inf is None else f"; steady radius for this a0: {a_inf:.4g}"),
+                + ("" if a_inf is None else f"; steady radius for this a0: {fmt(a_inf)}"),
             )
     if "hertz_shape" in series:
         if be.hertz_shape_steady is not None:
@@ -441,7 +442,7 @@ def claims(scene: Scene, series: dict[str, Series], be: Backends) -> list[dict[s
             PAPER["active_set_iterations"],
             mx,
             "bie",
-            "paper: five suffice for < 1% in a" + ("" if mean is None else f"; mean {mean:.2f}"),
+            "paper: five suffice for < 1% in a" + ("" if mean is None else f"; mean {fmt(mean)}"),
         )
     if "fem" in series:
         st = series["fem"].stats

@@ -19,8 +19,16 @@ __all__ = ["write_report"]
 
 #: captions of renderings produced by fem_reference.render (file stem -> caption)
 RENDER_CAPTIONS = {
-    "T": "FE temperature field near the contact (last requested time).",
-    "von_mises": "FE von Mises stress near the contact (last requested time).",
+    "T": (
+        "FE temperature field in the r-z section near the contact (last requested time), "
+        "three contact radii wide; lengths in a_cr (bottom, left) and in metres (top, right); "
+        "the bar on the surface marks the contact."
+    ),
+    "von_mises": (
+        "FE von Mises stress in the r-z section near the contact (last requested time), "
+        "three contact radii wide; lengths in a_cr (bottom, left) and in metres (top, right); "
+        "the bar on the surface marks the contact."
+    ),
 }
 
 

@@ -7,13 +7,26 @@ import html
 from pathlib import Path
 from typing import Any
 
+from comparison.report.claims import AGREES, DIFFERS, NOT_MEASURED
 from comparison.report.tables import Table, all_tables, notes
+
+#: cells up to this many characters (numbers, short names) are never wrapped
+SHORT = 14
+#: cells that get a class: the verdict's colours, the claims' neutral marks
+CELL_CLASS = {"PASS": "PASS", "FAIL": "FAIL", AGREES: "mark", DIFFERS: "mark", NOT_MEASURED: "mark"}
 
 CSS = """body{font-family:system-ui,sans-serif;max-width:1000px;margin:2em auto;color:#222}
 table{border-collapse:collapse;margin:.5em 0 1.5em}td,th{border:1px solid #ccc;padding:3px 8px;
 font-size:90%;text-align:left}th{background:#f0f0f0}.PASS{color:#060;font-weight:bold}
-.FAIL{color:#b00;font-weight:bold}figure{margin:1em 0}figcaption{font-size:90%;color:#444}
+.FAIL{color:#b00;font-weight:bold}
+.mark{font-style:italic;color:#333;background:#f4f4f4}.n{white-space:nowrap}
+figure{margin:1em 0}figcaption{font-size:90%;color:#444}
 img{max-width:100%}pre{background:#f6f6f6;padding:.5em;font-size:85%;overflow-x:auto}"""
+
+
+def _cell(c: str) -> str:
+    cls = CELL_CLASS.get(c, "n" if len(c) <= SHORT else "")
+    return f'<td class="{cls}">{html.escape(c)}</td>' if cls else f"<td>{html.escape(c)}</td>"
 
 
 def _table(t: Table) -> str:
@@ -24,13 +37,7 @@ def _table(t: Table) -> str:
         "<tr>" + "".join(f"<th>{html.escape(h)}</th>" for h in head) + "</tr>",
     ]
     for r in rows:
-        cells = "".join(
-            f'<td class="{html.escape(c)}">{html.escape(c)}</td>'
-            if c in ("PASS", "FAIL")
-            else f"<td>{html.escape(c)}</td>"
-            for c in r
-        )
-        out.append(f"<tr>{cells}</tr>")
+        out.append("<tr>" + "".join(_cell(c) for c in r) + "</tr>")
     if not rows:
         out.append(f'<tr><td colspan="{len(head)}">none</td></tr>')
     out.append("</table>")

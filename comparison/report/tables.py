@@ -1,7 +1,8 @@
 """Report tables as ``(title, headers, rows)`` of strings, built from a results dict.
 
 Both the HTML and the Markdown writer render these, so the two reports show the same
-numbers, formatted by :func:`fmt` (4 significant digits) from ``results.json``.
+numbers, formatted from ``results.json`` by the one rounding rule of
+:mod:`comparison.report.numbers`.
 """
 
 from __future__ import annotations
@@ -9,31 +10,21 @@ from __future__ import annotations
 from typing import Any
 
 from comparison.metrics import B_EPS, N_R, T_TINY
+from comparison.report.claims import CLAIM_RULE, claims_table
+from comparison.report.numbers import ROUNDING_RULE, fmt, pct
 from comparison.scenes import TOLERANCE_KEYS
 
 Table = tuple[str, list[str], list[list[str]]]
 
-
-def fmt(v: Any) -> str:
-    """One number format for every table (tests compare against it)."""
-    if v is None:
-        return "–"
-    if isinstance(v, bool):
-        return "yes" if v else "no"
-    if isinstance(v, int):
-        return str(v)
-    if isinstance(v, float):
-        return f"{v:.4g}"
-    return str(v)
-
-
-def pct(v: float | None) -> str:
-    return "–" if v is None else f"{100 * v:.3g}%"
+__all__ = ["Table", "all_tables", "fmt", "notes", "pct", "verdict_table"]
 
 
 def parameters_table(res: dict[str, Any]) -> Table:
     p = res["parameters"]
-    rows = [["a0 = a(0)/a_cr", fmt(p["a0"]), "–"], ["t_end", fmt(p["t_end"]), "k t / a_cr^2"]]
+    rows = [
+        ["a0 = a(0)/a_cr", fmt(p["a0"], "given"), "–"],
+        ["t_end", fmt(p["t_end"], "given"), "k t / a_cr^2"],
+    ]
     units = {
         "E": "Pa",
         "nu": "–",
@@ -46,7 +37,7 @@ def parameters_table(res: dict[str, Any]) -> Table:
         "radius": "m",
     }
     for k, v in (p.get("si") or {}).items():
-        rows.append([k, fmt(v), units.get(k, "")])
+        rows.append([k, fmt(v, "given"), units.get(k, "")])
     sc = p.get("scales") or {}
     for k, unit in (
         ("a_cr", "m"),
@@ -71,23 +62,42 @@ EXTRA_CHECKS = {
 }
 
 
+def by_how_much(c: dict[str, Any]) -> str:
+    """How far a check's value lies from its tolerance, on a pass as on a fail.
+
+    Pass: the share of the tolerance used; fail: how far above it (or, where no ratio
+    means anything, the solver's own words); empty only for a check that was not run.
+    """
+    if c["pass"] is None:
+        return ""
+    where = f" (worst at {c['where']})" if c.get("where") else ""
+    value, tol = c["value"], c["tolerance"]
+    numeric = isinstance(value, (int, float)) and isinstance(tol, (int, float))
+    if c["pass"]:
+        if not numeric:  # e.g. annulus_timing: the tolerance is a rule in words
+            return f"within: {tol}"
+        if tol > 0:
+            return f"{pct(value / tol)} of the tolerance used" + where
+        return "exact, as required" + where
+    if isinstance(c.get("excess"), float):
+        return f"{pct(c['excess'])} above the tolerance" + where
+    return c.get("note") or f"not within: {tol}"
+
+
 def verdict_table(res: dict[str, Any]) -> Table:
     rows = []
     for key, c in res["verdict"]["checks"].items():
         state = {True: "PASS", False: "FAIL", None: "not measured"}[c["pass"]]
-        by = ""
-        if c["pass"] is False and isinstance(c.get("excess"), float):
-            by = f"{pct(c['excess'])} above the tolerance" + (
-                f" (worst at {c['where']})" if c.get("where") else ""
-            )
+        if c["pass"] is None and c.get("note"):
+            state = c["note"]  # "not measured (no ... output from both solvers)"
         rows.append(
             [
                 key,
                 TOLERANCE_KEYS.get(key, EXTRA_CHECKS.get(key, key)),
-                fmt(c["value"]),
-                fmt(c["tolerance"]),
+                fmt(c["value"], "error"),
+                fmt(c["tolerance"], "given"),
                 state,
-                by or c.get("note", ""),
+                by_how_much(c),
             ]
         )
     return (
@@ -103,11 +113,16 @@ def metrics_table(res: dict[str, Any]) -> Table:
     if "radius" in m:
         r = m["radius"]
         rows += [
-            ["a(t)", "max relative difference", fmt(r["max_rel"]), f"at t = {fmt(r['t_at_max'])}"],
+            [
+                "a(t)",
+                "max relative difference",
+                fmt(r["max_rel"], "error"),
+                f"at t = {fmt(r['t_at_max'], 'given')}",
+            ],
             [
                 "a(t)",
                 "RMS relative difference",
-                fmt(r["rms_rel"]),
+                fmt(r["rms_rel"], "error"),
                 f"{r['grid_points']} common time levels",
             ],
         ]
@@ -117,13 +132,14 @@ def metrics_table(res: dict[str, Any]) -> Table:
             [
                 "b(t)",
                 "max absolute difference [a_cr]",
-                fmt(b["max_abs"]),
+                fmt(b["max_abs"], "error"),
                 f"largest b: BIE {fmt(b['b_max_ref'])}, FE {fmt(b['b_max_test'])}",
             ]
         )
         ev = (
             "; ".join(
-                f"{e['kind']} {fmt(e['t_ref'])} vs {fmt(e['t_test'])}" for e in b["event_pairs"]
+                f"{e['kind']} {fmt(e['t_ref'], 'given')} vs {fmt(e['t_test'], 'given')}"
+                for e in b["event_pairs"]
             )
             or "no annulus in either solver"
         )
@@ -136,10 +152,11 @@ def metrics_table(res: dict[str, Any]) -> Table:
                 [
                     f"T(r={r})",
                     "max relative difference (T not tiny)",
-                    fmt(e["max_rel"]),
+                    fmt(e["max_rel"], "error"),
                     (
-                        f"at t = {fmt(e.get('t_at_max'))}; {e['points_judged']} levels judged; "
-                        f"max |dT|/peak {fmt(e['max_abs_over_peak'])}"
+                        f"at t = {fmt(e.get('t_at_max'), 'given')}; "
+                        f"{e['points_judged']} levels judged; "
+                        f"max |dT|/peak {fmt(e['max_abs_over_peak'], 'error')}"
                     ),
                 ]
             )
@@ -149,17 +166,24 @@ def metrics_table(res: dict[str, Any]) -> Table:
                 [
                     f"p(r, t={t})",
                     "relative L2 difference",
-                    fmt(e["rel_l2"]),
+                    fmt(e["rel_l2"], "error"),
                     (
                         f"peak BIE {fmt(e['peak_ref'])} at r = {fmt(e['r_peak_ref'])}, "
                         f"FE {fmt(e['peak_test'])} at r = {fmt(e['r_peak_test'])}"
                     ),
                 ]
             )
-            rows.append([f"p(r, t={t})", "relative peak difference", fmt(e["peak_rel"]), ""])
+            rows.append(
+                [f"p(r, t={t})", "relative peak difference", fmt(e["peak_rel"], "error"), ""]
+            )
     if "approach" in m:
         rows.append(
-            ["Delta0", "max |increment difference|", fmt(m["approach"]["max_abs_increment"]), ""]
+            [
+                "Delta0",
+                "max |increment difference|",
+                fmt(m["approach"]["max_abs_increment"], "error"),
+                "",
+            ]
         )
     return (
         "Agreement metrics (BIE is the reference)",
@@ -184,7 +208,7 @@ def region_rows(g: dict[str, Any]) -> list[list[str]]:
             + (
                 ""
                 if first is None
-                else f"; first at t = {fmt(first['t'])}: BIE "
+                else f"; first at t = {fmt(first['t'], 'given')}: BIE "
                 f"{first['count_ref']}, FE {first['count_test']}"
             ),
         ]
@@ -194,24 +218,24 @@ def region_rows(g: dict[str, Any]) -> list[list[str]]:
             [
                 "regions",
                 f"{name}: max |difference| [a_cr]",
-                fmt(e["max_abs"]),
-                f"at t = {fmt(e['t_at_max'])}"
+                fmt(e["max_abs"], "error"),
+                f"at t = {fmt(e['t_at_max'], 'given')}"
                 + (" (within one step of an event)" if e["near_event"] else "")
-                + f"; away from events {fmt(e['max_abs_away'])}; {e['levels']} levels "
+                + f"; away from events {fmt(e['max_abs_away'], 'error')}; {e['levels']} levels "
                 "with equal counts",
             ]
         )
     pairs = "; ".join(
-        f"{p['kind_ref']} {fmt(p['t_ref'])} vs "
+        f"{p['kind_ref']} {fmt(p['t_ref'], 'given')} vs "
         f"{'' if p['kind_test'] == p['kind_ref'] else p['kind_test'] + ' '}"
-        f"{fmt(p['t_test'])} ({fmt(p['steps'])} steps)"
+        f"{fmt(p['t_test'], 'given')} ({fmt(p['steps'], 'error')} steps)"
         for p in g["event_pairs"]
     )
     rows.append(
         [
             "regions",
             "events: max time difference [steps]",
-            fmt(g["event_max_steps"]),
+            fmt(g["event_max_steps"], "error"),
             (pairs or "no events in either solver")
             + ("" if g["sequence_ok"] else f"; {g['where']['event_max_steps']}"),
         ]
@@ -250,18 +274,6 @@ def cost_table(res: dict[str, Any]) -> Table:
     return "Cost counters", ["counter"] + labels, rows
 
 
-def claims_table(res: dict[str, Any]) -> Table:
-    rows = [
-        [c["claim"], fmt(c["paper"]), fmt(c["measured"]), c["source"], c["note"]]
-        for c in res.get("claims", [])
-    ]
-    return (
-        "The paper's claims beside our numbers (time unit k t/a_cr^2)",
-        ["claim", "paper", "measured", "source", "note"],
-        rows,
-    )
-
-
 def skipped_table(res: dict[str, Any]) -> Table:
     rows = [[s["what"], s["why"]] for s in res["skipped"]]
     return "What the runner skipped", ["skipped", "why"], rows
@@ -271,10 +283,16 @@ def notes(res: dict[str, Any]) -> list[str]:
     """Units and the rules behind the metrics, stated once in every report."""
     a0 = res["parameters"]["a0"]
     return [
+        ROUNDING_RULE,
+        (
+            "By how much: on a pass the share of the tolerance the measured value uses, on a "
+            "fail how far above the tolerance it lies; empty only where the check was not run."
+        ),
+        CLAIM_RULE,
         (
             "Time is k t / a_cr^2 everywhere. The paper's linear law a(t) = a0 - 0.425 t holds in "
             f"the unit 4 k t / a_cr^2 (docs/errata.md, erratum 5); in ours it is a0 - 1.7 t "
-            f"(= {a0:g} - 1.7 t here)."
+            f"(= {fmt(a0, 'given')} - 1.7 t here)."
         ),
         (
             "Common time grid: the time levels both solvers share (when there are enough), so "
@@ -282,13 +300,13 @@ def notes(res: dict[str, Any]) -> list[str]:
             "interpolated by monotone cubics (PCHIP; linear for b). a(t): |a_FE - a_BIE| / a_BIE."
         ),
         (
-            f"T(r,t): relative difference only where |T_ref| >= {T_TINY:g} max|T_ref| "
+            f"T(r,t): relative difference only where |T_ref| >= {fmt(T_TINY, 'given')} max|T_ref| "
             "(T not tiny); "
             "the absolute difference over the peak is shown beside it."
         ),
         (
-            f"b(t): annulus open where b > {B_EPS:g} a_cr; open/close times agree when each pair "
-            "differs by at most one (the larger) time step."
+            f"b(t): annulus open where b > {fmt(B_EPS, 'given')} a_cr; open/close times "
+            "agree when each pair differs by at most one (the larger) time step."
         ),
         (
             f"p(r): both profiles on {N_R} uniform radii over [0, max a], zero outside contact; "
@@ -312,10 +330,10 @@ def notes(res: dict[str, Any]) -> list[str]:
         ),
         (
             "A result without regions (stored before the solvers reported them) gets them from a "
-            f"and b: a disk where b <= {B_EPS:g} a_cr, else the annulus (b, a), split by the gap "
-            "stats['separated_ring'] where the fast BIE scheme recorded one; without "
-            "stats['events'] its events are read off its regions. The region rows say which "
-            "series this applies to."
+            f"and b: a disk where b <= {fmt(B_EPS, 'given')} a_cr, else the annulus (b, a), "
+            "split by the gap stats['separated_ring'] where the fast BIE scheme recorded one; "
+            "without stats['events'] its events are read off its regions. The region rows say "
+            "which series this applies to."
         ),
     ]
 
