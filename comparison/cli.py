@@ -28,6 +28,7 @@ COMMANDS: dict[str, str] = {
     "converge": "converge",
     "bench": "bench",
     "map": "map",
+    "verify": "verify",
 }
 
 
