@@ -62,6 +62,13 @@ class _Nodes:
             return int(self.axis_id[i])
         return self.n_axis + int(self.off_id[i]) * self.n + k % self.n
 
+    def rings(self, ids: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Indices of off-axis nodes ``ids`` (any shape) at every angle k and at k + 1:
+        two arrays of shape ``ids.shape + (n,)``."""
+        base = self.n_axis + self.off_id[ids] * self.n
+        k = np.arange(self.n)
+        return base[..., None] + k, base[..., None] + (k + 1) % self.n
+
     def count(self) -> int:
         return self.n_axis + int((~self.on_axis).sum()) * self.n
 
@@ -73,17 +80,17 @@ class _Nodes:
 
 
 def _line_cells(seg: np.ndarray, P: _Nodes) -> dict[str, list]:
-    out: dict[str, list] = {"quad": [], "triangle": []}
-    for a, b in seg:
+    ax = P.on_axis[seg].sum(axis=1)
+    now, nxt = P.rings(seg[ax == 0])  # (m, 2, n): the bulk, as whole arrays
+    quads = np.stack([now[:, 0], now[:, 1], nxt[:, 1], nxt[:, 0]], axis=-1).reshape(-1, 4)
+    out: dict[str, list] = {"quad": [quads], "triangle": []}
+    for a, b in seg[ax > 0]:
         if P.on_axis[a] and P.on_axis[b]:
             continue  # a segment on the axis sweeps no area
         if P.on_axis[b]:
             a, b = b, a
         for k in range(P.n):
-            if P.on_axis[a]:
-                out["triangle"].append([P(a, 0), P(b, k), P(b, k + 1)])
-            else:
-                out["quad"].append([P(a, k), P(b, k), P(b, k + 1), P(a, k + 1)])
+            out["triangle"].append([[P(a, 0), P(b, k), P(b, k + 1)]])
     return out
 
 
@@ -96,24 +103,27 @@ def _counterclockwise(quads: np.ndarray, xy: np.ndarray) -> np.ndarray:
 
 
 def _quad_cells(quads: np.ndarray, P: _Nodes) -> dict[str, list]:
-    out: dict[str, list] = {"hexahedron": [], "wedge": [], "pyramid": []}
-    for q in _counterclockwise(quads, P.xy):
+    quads = _counterclockwise(quads, P.xy)
+    n_ax = P.on_axis[quads].sum(axis=1)
+    now, nxt = P.rings(quads[n_ax == 0])  # (m, 4, n): the bulk, as whole arrays
+    hexes = np.concatenate([now, nxt], axis=1).transpose(0, 2, 1).reshape(-1, 8)
+    out: dict[str, list] = {"hexahedron": [hexes], "wedge": [], "pyramid": []}
+    for q in quads[n_ax > 0]:
         ax = P.on_axis[q]
         if ax.sum() == 2:
             i = next(j for j in range(4) if ax[j] and ax[(j + 1) % 4])
             a, b, c, d = np.roll(q, -i)
             for k in range(P.n):
-                out["wedge"].append([P(a, 0), P(d, k + 1), P(d, k), P(b, 0), P(c, k + 1), P(c, k)])
+                out["wedge"].append(
+                    [[P(a, 0), P(d, k + 1), P(d, k), P(b, 0), P(c, k + 1), P(c, k)]]
+                )
         elif ax.sum() == 1:
             a, b, c, d = np.roll(q, -int(np.argmax(ax)))
             for k in range(P.n):
                 out["wedge"].append(
-                    [P(b, k + 1), P(c, k + 1), P(d, k + 1), P(b, k), P(c, k), P(d, k)]
+                    [[P(b, k + 1), P(c, k + 1), P(d, k + 1), P(b, k), P(c, k), P(d, k)]]
                 )
-                out["pyramid"].append([P(b, k), P(b, k + 1), P(d, k + 1), P(d, k), P(a, 0)])
-        elif ax.sum() == 0:
-            for k in range(P.n):
-                out["hexahedron"].append([P(v, k) for v in q] + [P(v, k + 1) for v in q])
+                out["pyramid"].append([[P(b, k), P(b, k + 1), P(d, k + 1), P(d, k), P(a, 0)]])
         else:
             raise ValueError(f"revolve: quad {q.tolist()} has {int(ax.sum())} nodes on the axis")
     return out
@@ -160,7 +170,11 @@ def revolve_mesh(mesh: meshio.Mesh, n: int) -> meshio.Mesh:
             c, s = np.cos(ang), np.sin(ang)
             v = np.column_stack([v[:, 0] * c - v[:, 2] * s, v[:, 1], v[:, 0] * s + v[:, 2] * c])
         data[name] = v
-    blocks = [(k, np.asarray(v, np.int64)) for k, v in cells.items() if v]
+    blocks = [
+        (k, np.concatenate([np.asarray(b, np.int64).reshape(len(b), -1) for b in v]))
+        for k, v in cells.items()
+        if sum(len(b) for b in v)
+    ]
     return meshio.Mesh(pts, blocks, point_data=data)
 
 
