@@ -46,17 +46,18 @@ interpenetration beyond the discretisation level.
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 
 from . import fast_disk as fd
 from . import fast_events as ev
 from . import fast_steps as fs
+from . import fast_tracks as tr
 from . import stepping
 from .errors import InputError, SolverError
 from .fast_blocks import AnnulusBlock, DiskBlock
 from .fast_checks import check_level
+from .fast_log import StepLog
 from .fast_region import RegionLevel, RegionSystem, find_edges
 from .regions import classify, make_region, topology
 from .result import Result
@@ -66,6 +67,8 @@ C_T = fs.C_T
 
 DEFAULT_DT = 1.0 / 60.0
 DEFAULT_M = 14
+#: basis sizes the fast scheme accepts (``rings``)
+MIN_M, MAX_M = 2, 80
 
 
 def default_rings(a0: float) -> int:
@@ -97,33 +100,6 @@ MAX_ATTEMPTS = 8
 #: 3/(8 a0)), and records it in ``stats["unresolved_levels"]``; the gap then widens like
 #: sqrt(t - t_e) and the following steps resolve it.
 UNRESOLVED = 1e-3
-
-
-def _extrapolate(vals, order):
-    """Polynomial extrapolation of the next value from the last ``order + 1`` ones."""
-    k = min(order, len(vals) - 1)
-    if k <= 0:
-        return vals[-1]
-    coef = {1: (2, -1), 2: (3, -3, 1), 3: (4, -6, 4, -1)}[k]
-    return float(sum(c * v for c, v in zip(coef, vals[::-1])))
-
-
-def predict_edge(tr: ev.Track, t_n: float, outer: bool) -> float:
-    """Next value of one edge.  An edge born at an event grows like ``sqrt(t - t_e)`` from
-    the event radius, so its square distance from there is extrapolated (linearly in time
-    from the birth for the first levels); other edges are extrapolated directly (cubic for
-    the outer edge, which is the smoothest, quadratic otherwise)."""
-    v = tr.values
-    if tr.birth is not None and len(v) < 10:
-        t_e, r_e = tr.birth
-        sgn = 1.0 if v[-1] >= r_e else -1.0
-        y = [(u - r_e) ** 2 for u in v]
-        if len(v) <= 2 and tr.times[-1] > t_e:
-            y_next = y[-1] * (t_n - t_e) / (tr.times[-1] - t_e)
-        else:
-            y_next = max(_extrapolate(y[-3:], 2), 0.25 * y[-1])
-        return r_e + sgn * math.sqrt(max(y_next, 0.0))
-    return _extrapolate(v[-4:], 3) if outer else _extrapolate(v[-3:], 2)
 
 
 class FastStepper:
@@ -177,24 +153,7 @@ class FastStepper:
         self.older = None  # edges of level n-1 (same topology) or None
         self.carry = None  # secant slope / Jacobian of the topology
         self.events: list = []
-        self.per_step = {
-            "equilibrium_error": [],
-            "min_pressure": [],
-            "min_gap": [],
-            "residual": [],
-            "iterations": [],
-            "attempts": [],
-            "unknowns": [],
-        }
-        self.per_step["equilibrium_error"].append(self.check.load_error)
-        self.per_step["min_pressure"].append(self.check.min_pressure)
-        self.per_step["min_gap"].append(self.check.min_gap)
-        self.per_step["residual"].append(self.check.max_residual)
-        self.unresolved: list = []  # (t, relative violation) of UNRESOLVED steps
-        self.topology_steps: dict[str, int] = {}
-        self.topology_wall: dict[str, float] = {}  # wall time of the steps [s]
-        self._t_step = 0.0
-        self.cond_max = 1.0
+        self.log = StepLog(self.check)
 
     # ------------------------------------------------------------------ pieces of a step
     def system(self, central: bool, K: int) -> RegionSystem:
@@ -208,7 +167,10 @@ class FastStepper:
     def _predicted_trial(self, t_n: float) -> ev.Trial:
         lev = self.level
         x = np.array(
-            [predict_edge(tr, t_n, k == len(self.tracks) - 1) for k, tr in enumerate(self.tracks)]
+            [
+                tr.predict_edge(track, t_n, k == len(self.tracks) - 1)
+                for k, track in enumerate(self.tracks)
+            ]
         )
         a_last = lev.edges[-1]
         # kept within [0.5, 1.2] x the last radius (large dt)
@@ -271,7 +233,7 @@ class FastStepper:
 
     # ---------------------------------------------------------------------- the step
     def step(self) -> None:
-        self._t_step = time.perf_counter()
+        self.log.start_step()
         n = self.n + 1
         t_n, t_prev = n * self.dt, self.n * self.dt
         hist_w = self.hist.hist_disp_weights(n) if self.thermal else None
@@ -301,7 +263,7 @@ class FastStepper:
             lev, carry, sysm = self._solve(trial, hist_w)
             if lev is None:
                 tried.append(f"{topology(_region_of(trial))}: {carry}")
-                shrink = self._shrinking(trial, t_prev) or _newborn_interval(trial, t_n)
+                shrink = self._shrinking(trial, t_prev) or tr.newborn_interval(trial, t_n)
                 if shrink is None:
                     break
                 kind, i, j, t_e = shrink
@@ -336,7 +298,7 @@ class FastStepper:
         """Accept the least violating candidate of a cycling step (see UNRESOLVED)."""
         rel, lev, chk, carry, sysm, trial = best
         self.hist.store(n, lev)
-        self.unresolved.append((n * self.dt, float(rel)))
+        self.log.unresolved.append((n * self.dt, float(rel)))
         self._accept(n, lev, chk, carry, sysm, trial, found, solves0, attempts)
 
     def _accept(self, n, lev, chk, carry, sysm, trial, found, solves0, attempts) -> None:
@@ -347,108 +309,69 @@ class FastStepper:
                 f"fast: interpenetration (gap {chk.min_gap:.3g}) at t = {n * self.dt:.4g}"
             )
         same = (lev.central, lev.edges.size) == (self.level.central, self.level.edges.size)
-        self.events = _match_events(classify(self.level.region, lev.region), found)
+        self.events = tr.match_events(classify(self.level.region, lev.region), found)
         self.older = self.level.edges.copy() if same and not self.events else None
         self.carry = carry
         self.n, self.t = n, n * self.dt
-        for tr, x in zip(trial.tracks, lev.edges):
-            tr.values.append(float(x))
-            tr.times.append(self.t)
+        for track, x in zip(trial.tracks, lev.edges):
+            track.values.append(float(x))
+            track.times.append(self.t)
         self.tracks = list(trial.tracks)
         self.level, self.check = lev, chk
-        self.cond_max = max(self.cond_max, float(np.linalg.cond(sysm.last_matrix)))
-        name = topology(lev.region)
-        self.topology_steps[name] = self.topology_steps.get(name, 0) + 1
-        self.topology_wall[name] = (
-            self.topology_wall.get(name, 0.0) + time.perf_counter() - self._t_step
-        )
-        ps = self.per_step
-        for key, val in (
-            ("equilibrium_error", chk.load_error),
-            ("min_pressure", chk.min_pressure),
-            ("min_gap", chk.min_gap),
-            ("residual", chk.max_residual),
-            ("attempts", attempts),
-            ("unknowns", sysm.N + 1),
-            ("iterations", sum(s.solves for s in self._systems.values()) - solves0),
-        ):
-            ps[key].append(val)
+        solves = sum(s.solves for s in self._systems.values()) - solves0
+        self.log.accepted(topology(lev.region), chk, sysm.last_matrix, attempts, sysm.N + 1, solves)
 
     def temperature(self, radii: np.ndarray) -> np.ndarray:
         return self.hist.temperature(self.n, radii)
 
     def stats(self) -> dict:
-        ps = self.per_step
-        its = ps["iterations"]
         return {
             "rings": self.M,
-            "unknowns": self.M + 1,
-            "unknowns_max": int(max(ps["unknowns"], default=self.M + 1)),
+            **self.log.stats(self.M),
             "solves": sum(s.solves for s in self._systems.values()),
-            "radius_iterations": int(sum(its)),
-            "radius_iterations_max": int(max(its, default=0)),
-            "topology_steps": dict(self.topology_steps),
-            "topology_wall_s": dict(self.topology_wall),
-            "annulus_steps": int(sum(v for k, v in self.topology_steps.items() if "annul" in k)),
-            "ring_steps": int(sum(v for k, v in self.topology_steps.items() if "ring" in k)),
-            "topology_attempts_max": int(max(ps["attempts"], default=1)),
-            "unresolved_levels": [list(u) for u in self.unresolved],
-            "condition_max": self.cond_max,
             "far_updates": sum(s.far_updates for s in self._systems.values()),
             "xi_nodes": int(self.hist.xi.size),
             "xi_near": float(self.hist.xi_near),
             "xi_far": float(self.hist.xi_far),
-            "equilibrium_error": float(max(ps["equilibrium_error"])),
-            "min_pressure": float(min(ps["min_pressure"])),
-            "min_gap": float(min(ps["min_gap"])),
-            "max_residual": float(max(ps["residual"])),
-            "per_step_equilibrium_error": [float(x) for x in ps["equilibrium_error"]],
-            "per_step_min_pressure": [float(x) for x in ps["min_pressure"]],
-            "per_step_min_gap": [float(x) for x in ps["min_gap"]],
-            "per_step_residual": [float(x) for x in ps["residual"]],
         }
-
-
-def _newborn_interval(trial: ev.Trial, t_n: float):
-    """The narrowest interval with an edge born in this step, as a shrink to remove, or None.
-
-    Two events can fall in one step: a ring separates next to the axis and the small disk
-    it leaves inside vanishes before the end of the step (a0 = 12, dt = 0.03, t = 4.47: the
-    disk of radius 0.09 left by the separation has no smooth-edge root at ``t_n``).  The
-    disk-plus-ring start then fails to converge and the net topology (the annulus) is the
-    one to solve; the vanishing is dated half way from the birth to the end of the step.
-    """
-    best = None
-    for kind, i, j in ev.removable(trial):
-        if kind != "interval":
-            continue
-        born = [trial.tracks[k].birth for k in (i, j) if k >= 0 and not trial.tracks[k].values]
-        born = [b for b in born if b is not None]
-        if not born:
-            continue
-        w = ev.square_width(trial.x, i, j)
-        if best is None or w < best[0]:
-            best = (w, kind, i, j, 0.5 * (born[0][0] + t_n))
-    return None if best is None else best[1:]
 
 
 def _region_of(trial: ev.Trial):
     return make_region(trial.x, trial.central)
 
 
-def _match_events(net: list, found: list) -> list:
-    """Times for the net events of a step (classify) from the located candidates."""
-    out = []
-    pool = list(found)
-    for kind, r in net:
-        cands = [f for f in pool if f[1] == kind]
-        if cands:
-            best = min(cands, key=lambda f: abs(f[2] - r))
-            pool.remove(best)
-            out.append((best[0], kind, r))
-        else:  # e.g. a merge read off two removals: the last time
-            out.append((max((f[0] for f in found), default=math.nan), kind, r))
-    return out
+def make_stepper(
+    a0: float,
+    t_end: float,
+    dt: float | None = None,
+    rings: int | None = None,
+    temperature_radii=(),
+    thermal: bool = True,
+    xi_near: float | None = None,
+    xi_far: float | None = None,
+    xi_panel: float | None = None,
+    far_panel: float = 5.0,
+    tol: float = 1e-10,
+) -> tuple[FastStepper, int, float]:
+    """The stepper of :func:`solve_fast` for these arguments, with its number of steps and
+    its step (``t_end / nsteps``); other modules that march the scheme themselves (the
+    field writers) build it here so that the grids are the same as the solver's."""
+    dt = DEFAULT_DT if dt is None else float(dt)
+    M = default_rings(a0) if rings is None else int(rings)
+    if not MIN_M <= M <= MAX_M:
+        raise InputError(f"rings must be in [{MIN_M}, {MAX_M}] for method='fast', got {M}")
+    nsteps = max(1, int(math.ceil(t_end / dt - 1e-9)))
+    dt = t_end / nsteps
+    radii = tuple(float(x) for x in temperature_radii)
+    rmax = max([1.5 * a0] + list(radii))
+    panel = xi_panel if xi_panel is not None else 12.0 / (a0 + rmax)
+    xnear = xi_near if xi_near is not None else max(20.0, 6.5 / math.sqrt(dt))
+    xfar = xi_far if xi_far is not None else DEFAULT_XI_FAR
+    far_xa = None if xi_far is not None else FAR_XI_A
+    stepper = FastStepper(
+        a0, nsteps * dt, dt, M, radii, thermal, xnear, xfar, panel, far_panel, tol, far_xa
+    )
+    return stepper, nsteps, dt
 
 
 def solve_fast(
@@ -471,35 +394,14 @@ def solve_fast(
 
     Extra options: ``xi_near`` (end of the history grid, default ``max(20, 6.5/sqrt(dt))``),
     ``xi_far`` (end of the current-interval grid, default ``min(320, 600 / a)``), ``xi_panel``
-    (panel width
-    of the 10-point Gauss rule on the near grid, default ``12 / (a0 + r_max)``, about two
-    periods of the fastest oscillation ``cos(xi (a0 + r_max))`` per panel), ``far_panel``
-    (far-grid panel times ``a``, default 5), ``tol`` (relative edge tolerance)."""
+    (panel width of the 10-point Gauss rule on the near grid, default ``12 / (a0 + r_max)``,
+    about two periods of the fastest oscillation ``cos(xi (a0 + r_max))`` per panel),
+    ``far_panel`` (far-grid panel times ``a``, default 5), ``tol`` (relative edge
+    tolerance)."""
     if options:
         raise InputError(f"fast: unknown option(s) {sorted(options)}")
-    dt = DEFAULT_DT if dt is None else float(dt)
-    M = default_rings(a0) if rings is None else int(rings)
-    if M > 40:
-        raise InputError(f"rings must be <= 40 for method='fast', got {M}")
-    nsteps = max(1, int(math.ceil(t_end / dt - 1e-9)))
-    dt = t_end / nsteps
-    radii = tuple(float(x) for x in temperature_radii)
-    rmax = max([1.5 * a0] + list(radii))
-    panel = xi_panel if xi_panel is not None else 12.0 / (a0 + rmax)
-    xnear = xi_near if xi_near is not None else max(20.0, 6.5 / math.sqrt(dt))
-    xfar = xi_far if xi_far is not None else DEFAULT_XI_FAR
-    stepper = FastStepper(
-        a0,
-        nsteps * dt,
-        dt,
-        M,
-        radii,
-        thermal,
-        xnear,
-        xfar,
-        panel,
-        far_panel,
-        tol,
-        None if xi_far is not None else FAR_XI_A,
+    stepper, nsteps, dt = make_stepper(
+        a0, t_end, dt, rings, temperature_radii, thermal, xi_near, xi_far, xi_panel, far_panel, tol
     )
+    radii = tuple(float(x) for x in temperature_radii)
     return stepping.run(stepper, "fast", a0, nsteps, dt, pressure_times, radii, progress)

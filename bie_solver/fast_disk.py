@@ -99,10 +99,10 @@ def transform(M: int, eta: np.ndarray) -> np.ndarray:
 
 def _sph_even_small(M: int, x: np.ndarray) -> np.ndarray:
     """``j_{2k}(x)``, ``k < M``, for ``x <= 2M + 4``: power series below 1, Miller's downward
-    recurrence normalised by ``sum (2n+1) j_n^2 = 1`` above (stable, vectorised; started
-    at 1e-150 the growth ``j_0 / j_{2M+45} <= (4M+91)!! / 1`` stays finite for M <= 40)."""
-    if M > 40:
-        raise ValueError("fast_disk: at most 40 basis functions")
+    recurrence normalised by ``sum (2n+1) j_n^2 = 1`` above (stable, vectorised).  The
+    growth ``j_0 / j_{2M+45}`` reaches ``(4M+91)!!`` for small ``x``, beyond the double
+    range from M = 41 on, so values above 1e150 are rescaled as the recurrence goes (the
+    normalisation removes the scale)."""
     out = np.empty((x.size, M))
     tiny = x < 1.0
     xs = x[tiny]
@@ -128,6 +128,12 @@ def _sph_even_small(M: int, x: np.ndarray) -> np.ndarray:
                 res[:, n // 2] = j
             norm += (2 * n + 1) * j * j
             j, jp = (2 * n + 1) / xl * j - jp, j
+            big = np.abs(j) > 1e150
+            if big.any():
+                j[big] *= 1e-150
+                jp[big] *= 1e-150
+                norm[big] *= 1e-300
+                res[big] *= 1e-150
         res[:, 0] = j
         norm += j * j
         out[~tiny] = res / np.sqrt(norm)[:, None]
