@@ -24,6 +24,8 @@ VIEWS = {
     "T": ("Temperature", 1.0, "K", "inferno", "deepskyblue"),
     "von_mises": ("von Mises stress", 1e-6, "MPa", "viridis", "red"),
 }
+#: the bar colours as the caption names them
+BAR_NAMES = {"deepskyblue": "blue", "red": "red"}
 
 #: the default drawn half-width, in contact radii at the drawn time
 CONTACT_RADII = 3.0
@@ -115,6 +117,7 @@ def _frame(img, field: str, clim, contact, window: float, a_cr, title: str, path
     import matplotlib.pyplot as plt
     from matplotlib.cm import ScalarMappable
     from matplotlib.colors import Normalize
+    from matplotlib.transforms import offset_copy
 
     label, _, unit, cmap, bar = VIEWS[field]
     factor, mname = metric_unit(window)
@@ -138,13 +141,15 @@ def _frame(img, field: str, clim, contact, window: float, a_cr, title: str, path
 
         ax.secondary_xaxis("top", functions=(fwd, inv)).set_xlabel(f"r [{mname}]")
         ax.secondary_yaxis("right", functions=(fwd, inv)).set_ylabel(f"z [{mname}]")
-    for lo, hi in contact:  # the contact marked on the surface line (the top spine)
+    for lo, hi in contact:  # the contact marked just above the surface line (top spine)
         for sgn in (1, -1):
             ax.plot(
                 [sgn * lo / ref, sgn * hi / ref],
                 [0.0, 0.0],
                 color=bar,
-                lw=5,
+                lw=4,
+                # 3 points above the surface line: the bar covers no pixel of the field
+                transform=offset_copy(ax.transData, fig=fig, y=3, units="points"),
                 solid_capstyle="butt",
                 clip_on=False,
             )
@@ -165,8 +170,9 @@ def _contact_text(contact, a_cr, field: str) -> str:
     factor, mname = metric_unit(a)
     rel = f"{a / a_cr:.4g} a_cr = " if a_cr else ""
     n = len(contact)
-    return f"contact ({VIEWS[field][4]} bar on the surface): a = {rel}{a * factor:.4g} {mname}" + (
-        "" if n == 1 else f", {n} intervals"
+    return (
+        f"contact ({BAR_NAMES[VIEWS[field][4]]} bar above the surface): "
+        f"a = {rel}{a * factor:.4g} {mname}" + ("" if n == 1 else f", {n} intervals")
     )
 
 

@@ -313,6 +313,12 @@ def test_temperature_colours_per_radius_and_title():
     col = {ln.get_label(): ln.get_color() for ln in ax.get_lines()}
     assert col["BIE, r = 0"] != col["BIE, r = 0.5"] and col["FE, r = 0"] != col["FE, r = 0.5"]
     assert col["BIE, r = 0"] != col["FE, r = 0"]  # the FE's dashes in a darker shade
+    # coinciding radii stay visible: the later solid line is narrower, its dashes shifted
+    ln = {x.get_label(): x for x in ax.get_lines()}
+    assert ln["BIE, r = 0"].get_linewidth() > ln["BIE, r = 0.5"].get_linewidth()
+    assert ln["FE, r = 0"].get_linestyle() != ln["FE, r = 0.5"].get_linestyle() or (
+        ln["FE, r = 0"]._dash_pattern != ln["FE, r = 0.5"]._dash_pattern
+    )
     assert _outside(fig, ax, ax.get_legend())
 
 

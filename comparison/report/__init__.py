@@ -22,12 +22,12 @@ RENDER_CAPTIONS = {
     "T": (
         "FE temperature field in the r-z section near the contact (last requested time), "
         "three contact radii wide; lengths in a_cr (bottom, left) and in metres (top, right); "
-        "the bar on the surface marks the contact."
+        "the bar just above the surface marks the contact."
     ),
     "von_mises": (
         "FE von Mises stress in the r-z section near the contact (last requested time), "
         "three contact radii wide; lengths in a_cr (bottom, left) and in metres (top, right); "
-        "the bar on the surface marks the contact."
+        "the bar just above the surface marks the contact."
     ),
 }
 

@@ -21,6 +21,7 @@ from comparison.report.style import (
     LEGEND_RIGHT,
     PAPER_SLOPE,
     T_LABEL,
+    layered_width,
     plt,
     save,
     series_colour,
@@ -151,7 +152,8 @@ def draw_temperature(res: dict[str, Any]):
     fig, ax = plt().subplots(figsize=(8.6, 4.2))
     for lab, temps in have.items():
         for r, T in temps.items():
-            kw, name = style(lab, series_colour(radii.index(float(r))))
+            i = radii.index(float(r))
+            kw, name = style(lab, series_colour(i), layer=i)
             ax.plot(res["series"][lab]["t"], T, label=f"{name}, r = {fmt(float(r), 'given')}", **kw)
     ax.set_xlabel(T_LABEL)
     ax.set_ylabel(r"surface temperature  $T/T_0$")
@@ -192,11 +194,13 @@ def radius_error_figure(res: dict[str, Any], path: Path) -> Path | None:
         ax2 = axes[1, 0]
         radii = sorted(float(r) for r in temps)
         for r, e in temps.items():
+            i = radii.index(float(r))
             ax2.plot(
                 e["judged_t"],
                 100 * np.asarray(e["judged_signed_rel"]),
-                color=series_colour(radii.index(float(r))),
-                lw=1.4,
+                color=series_colour(i),
+                lw=layered_width(2.2, i),
+                zorder=2 + 0.1 * i,
                 marker=".",
                 ms=3,
                 label=f"(T_FE - T_BIE) / T_BIE, r = {fmt(float(r), 'given')}",

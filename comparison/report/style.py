@@ -31,17 +31,32 @@ T_LABEL = r"time  $k\,t/a_{cr}^2$"
 LEGEND_RIGHT = {"loc": "upper left", "bbox_to_anchor": (1.02, 1.0), "borderaxespad": 0.0}
 
 
-def style(label: str, colour: str | None = None) -> tuple[dict, str]:
+def style(label: str, colour: str | None = None, layer: int = 0) -> tuple[dict, str]:
     """``(line keywords, display name)`` of a solver label (unknown labels: black dotted).
 
     With ``colour`` (a radius's or a time's), the line takes that colour and the FE a
     darker shade of it, so that its dashes stay visible on top of the BIE's line.
+    ``layer`` (the radius's or time's index) narrows each later solid line and shifts each
+    later dash pattern, so that series that coincide (T at r = 0 and r = 0.5 under a
+    wide contact) all stay visible: every line shows beside or between the next.
     """
     kw, name = STYLE.get(label, ({"color": "k", "ls": ":", "lw": 1.2, "zorder": 2}, label))
     kw = dict(kw)
     if colour is not None:
         kw["color"] = darker(colour) if label == "fem" else colour
+    if layer:
+        kw["zorder"] = kw["zorder"] + 0.1 * layer
+        if isinstance(kw["ls"], tuple):  # (offset, (on, off)): shift by half a period
+            on_off = kw["ls"][1]
+            kw["ls"] = (0.5 * layer * sum(on_off), on_off)
+        elif kw["ls"] == "-":
+            kw["lw"] = layered_width(kw["lw"], layer)
     return kw, name
+
+
+def layered_width(base: float, layer: int) -> float:
+    """Line width of the ``layer``-th of several solid lines drawn on top of each other."""
+    return max(base - 0.8 * layer, 1.0)
 
 
 def darker(colour: str, keep: float = 0.5) -> tuple[float, float, float]:
