@@ -19,6 +19,8 @@ from bie_solver import fast_disk as fd
 from bie_solver import fast_steps as fs
 from bie_solver import hankel as hk
 from bie_solver.errors import SolverError
+from comparison.verify import bie_cases
+from comparison.verify.case import failures
 
 C_T = 1.0 / (4.0 * 1.566)
 
@@ -114,16 +116,10 @@ def test_spherical_bessel_recurrences_match_scipy():
 
 
 def test_isothermal_limit_is_hertz():
-    a0 = 4.0
-    res = bie_solver.solve(
-        a0=a0, t_end=1.0, method="fast", dt=0.25, rings=8, thermal=False, pressure_times=(1.0,)
-    )
-    assert np.max(np.abs(res.a / a0 - 1)) < 1e-3
-    assert np.max(np.abs(res.delta0 - 1)) < 1e-3
-    r, p = res.pressure[1.0]
-    ph = 3 / (2 * math.pi * a0**2) * np.sqrt(np.clip(1 - r**2 / a0**2, 0, None))
-    assert np.sqrt(np.trapezoid((p - ph) ** 2 * r, r) / np.trapezoid(ph**2 * r, r)) < 1e-2
-    assert np.all(res.b == 0)
+    """thermal=False at a0 = 4: a and Delta0 within 1e-3, p within 1% L2, a disk (the
+    dossier's case bie-isothermal-hertz)."""
+    res = bie_cases.run_isothermal_hertz()
+    assert not failures(res), failures(res)
 
 
 def _hertz_temperature(a0, r, t):

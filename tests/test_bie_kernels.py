@@ -11,6 +11,8 @@ from scipy import integrate, special
 from bie_solver import thermal_kernels as tk
 from bie_solver.elastic import disk_potential, ring_displacement
 from bie_solver.thermal_hankel import HankelHistory, h_fun
+from comparison.verify import bie_cases
+from comparison.verify.case import failures
 
 
 def _elastic_brute(r, a_in, a_out):
@@ -311,10 +313,8 @@ def test_history_on_moving_grids_equals_sum_of_own_grid_coefficients():
 
 def test_uniform_disk_centre_temperature_is_carslaw_jaeger():
     """Carslaw & Jaeger (docs/verification.md): T(0,t) = (16/3) p sqrt(t) [1/sqrt(pi) - ierfc(a /
-    (2 sqrt(t)))]
-    for a uniform flux p on a disk of radius a (T in T0, lengths a_cr, t in a_cr^2/k)."""
-    ierfc = lambda x: np.exp(-x * x) / np.sqrt(np.pi) - x * special.erfc(x)
-    for a, t in ((1.0, 0.01), (1.0, 1.0), (0.3, 5.0), (4.0, 2.0)):
-        T = 2 / (3 * np.pi**1.5) * float(tk.temp_coefficient(0.0, 0.0, a, 0.0, t))
-        ref = 16 / 3 * np.sqrt(t) * (1 / np.sqrt(np.pi) - ierfc(a / (2 * np.sqrt(t))))
-        assert T == pytest.approx(ref, rel=1e-12)
+    (2 sqrt(t)))] for a uniform flux p on a disk of radius a (T in T0, lengths a_cr, t in
+    a_cr^2/k), at four (a, t) pairs to 1e-12: the dossier's case bie-carslaw-jaeger."""
+    res = bie_cases.run_carslaw_jaeger_kernel()
+    assert len(res["quantities"]) == 4
+    assert not failures(res), failures(res)

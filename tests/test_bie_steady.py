@@ -11,6 +11,8 @@ from scipy.special import ellipkm1, eval_legendre, roots_legendre
 import bie_solver
 from bie_solver import steady
 from bie_solver.errors import InputError
+from comparison.verify import bie_cases
+from comparison.verify.case import failures
 
 
 def _psi(k, s):
@@ -78,23 +80,16 @@ def test_log_block_is_symmetric():
 
 
 def test_critical_eigenvalue_converges_to_five_digits():
-    """Refine N = 8..128: observed algebraic order ~4, converged beta = 1.5660 (5 digits)."""
-    levels = [8, 16, 32, 64, 128]
-    lam = np.array([steady.critical_eigenpair(n).lam for n in levels])
-    diffs = np.abs(np.diff(lam))
-    orders = np.log2(diffs[:-1] / diffs[1:])
-    richardson = lam[-1] + (lam[-1] - lam[-2]) / (2.0 ** orders[-1] - 1.0)
-    beta = math.pi / richardson
-    pc = steady.critical_eigenpair(levels[-1]).p_center
-    print(f"\nLambda_1 by level {dict(zip(levels, lam.round(10)))}")
-    print(f"successive differences {diffs}, observed orders {orders.round(2)}")
-    print(f"Richardson Lambda_1 = {richardson:.10f}, beta = {beta:.8f}, p(0) = {pc:.6f} P/(pi a^2)")
-    assert 3.3 < orders[-1] < 4.7, orders
-    assert diffs[-1] < 1e-7  # converged far beyond 5 digits
-    assert f"{beta:.5g}" == "1.566"  # 1.5660 to 5 significant digits
-    assert abs(beta - 1.5660) < 5e-5
-    assert abs(bie_solver.critical_eigenvalue() - beta) < 1e-7
-    assert abs(pc - 1.908) < 1e-3  # docs/verification.md, "Anchors" (Hertz: 1.5)
+    """Refine N = 8..128: observed algebraic order ~4, converged beta = 1.5660 (5 digits),
+    the package's value within 1e-7, p(0) = 1.908 (docs/verification.md, "Anchors"; Hertz:
+    1.5): the dossier's case bie-eigenvalue (comparison.verify)."""
+    res = bie_cases.run_critical_eigenvalue()
+    s = res["series"]
+    print(f"\nLambda_1 by level {dict(zip(s['levels'], np.round(s['lambda'], 10)))}")
+    print(f"successive differences {s['diffs']}, observed orders {np.round(s['orders'], 2)}")
+    print(f"Richardson Lambda_1 = {s['richardson']:.10f}, beta = {s['beta']:.8f}")
+    assert f"{s['beta']:.5g}" == "1.566"  # 1.5660 to 5 significant digits
+    assert not failures(res), failures(res)
 
 
 def test_collocation_gives_the_same_eigenvalue():

@@ -170,7 +170,15 @@ def test_real_quick_scene_in_the_dossier(browser, tmp_path, capsys):
     scene's own report."""
     out = tmp_path / "dossier"
     code = main(
-        ["verify", "--out", str(out), "--serial", "--quiet", "--cases", "scene-quick,fe-hertz*"]
+        [
+            "verify",
+            "--out",
+            str(out),
+            "--serial",
+            "--quiet",
+            "--cases",
+            "scene-quick,fe-carslaw-jaeger",
+        ]
     )
     assert code == 0
     pages = [

@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 
 import fem_reference as fr
-from comparison.mapping import STEEL, parameters_for_a0, scales
+from comparison.mapping import parameters_for_a0
+from comparison.verify import fe_cases
+from comparison.verify.case import failures
 
 
 @pytest.fixture(scope="module")
@@ -57,29 +59,14 @@ def test_a0_5_centre_temperature_rises(run5):
 
 
 def test_similarity_two_materials_same_a0():
-    """Quite different SI inputs (nu too, which only the scales absorb) with a0 = 3."""
-    other = {
-        "E": 70e9,
-        "nu": 0.22,
-        "alpha": 23e-6,
-        "conductivity": 150.0,
-        "diffusivity": 6.0e-5,
-        "friction": 0.5,
-    }
-    out = []
-    for material, speed, radius in ((STEEL, 0.1, 1.0), (other, 2.0, 0.2)):
-        kw = parameters_for_a0(3.0, material=material, speed=speed, radius=radius)
-        prm = fr.Parameters(**kw)
-        assert abs(prm.a0 / 3.0 - 1) < 1e-12
-        s = scales(kw)
-        res = fr.solve(prm, 1.0 * s["time_scale"], level=0, dt=0.02 * s["time_scale"])
-        out.append((res.t / s["time_scale"], res.a / s["a_cr"]))
-    (t1, a1), (t2, a2) = out
-    assert np.allclose(t1, t2)
-    rel = np.abs(a1 / a2 - 1)
-    print(f"similarity: max relative difference of a(t) {rel.max():.3e}")
-    assert rel.max() < 0.005, f"max relative difference {rel.max():.3%}"
-    assert a1[-1] < 0.8 * a1[0]  # the case is not trivially isothermal
+    """Quite different SI inputs (nu too, which only the scales absorb) with a0 = 3: a(t)
+    within 0.5%, on the same time levels, and not trivially isothermal (the dossier's
+    case fe-similarity)."""
+    res = fe_cases.run_similarity()
+    s = res["series"]
+    print(f"similarity: {res['quantities'][0]}")
+    assert s["a_steel"][-1] < 0.8 * s["a_steel"][0]
+    assert not failures(res), failures(res)
 
 
 @pytest.mark.slow

@@ -6,37 +6,26 @@ import numpy as np
 import pytest
 
 from comparison.gci import GCIError, celik_gci, least_squares_order, loglog_slope, richardson
+from comparison.verify.case import failures
+from comparison.verify.published import celik_h, run_celik
+from comparison.verify.references import CELIK_TABLE1
 
 # Celik, Ghia, Roache, Freitas, Coleman, Raad (2008), ASME J. Fluids Eng. 130, 078001,
 # Table 1, first column: a 2-D computation on N = 18000, 8000, 4500 cells
 # (h = (A/N)^(1/2), so r21 = 1.5, r32 = 1.333), phi = 6.063, 5.972, 5.863; published
 # p = 1.53, phi_ext21 = 6.1685, e_a21 = 1.5 %, e_ext21 = 1.7 %, GCI_fine21 = 2.2 %.
 # (The same numbers are used by the pyGCS package's tests: GCI21 2.17 %, GCI32 4.11 %,
-# asymptotic ratio 1.015.)  Tolerances are half a unit of the last published digit.
-CELIK_N = (18000, 8000, 4500)
-CELIK_PHI = (6.063, 5.972, 5.863)
-
-
-def celik_h(area=76.0):
-    return [math.sqrt(area / n) for n in CELIK_N]
+# asymptotic ratio 1.015.)  Tolerances are half a unit of the last published digit
+# (comparison.verify.references.CELIK_TABLE1, the dossier's case gci-celik).
+CELIK_PHI = CELIK_TABLE1["phi"]
 
 
 def test_celik_table1_published_numbers():
-    res = celik_gci(celik_h(), CELIK_PHI)
-    print(res)
-    assert res.r21 == pytest.approx(1.5, abs=5e-4)
-    assert res.r32 == pytest.approx(1.333, abs=5e-4)
-    assert res.behaviour == "monotone" and res.s == 1.0
-    assert abs(res.p - 1.53) <= 0.005
-    assert abs(res.phi_ext21 - 6.1685) <= 0.00005
-    assert abs(100 * res.e_a21 - 1.5) <= 0.05
-    assert abs(100 * res.e_ext21 - 1.7) <= 0.05
-    assert abs(100 * res.gci_fine21 - 2.2) <= 0.05
-    # two more digits, as quoted by pyGCS from the same example
-    assert abs(100 * res.gci_fine21 - 2.17) <= 0.005
-    assert abs(100 * res.gci_fine32 - 4.11) <= 0.005
-    assert abs(res.asymptotic_ratio - 1.015) <= 0.001
-    assert res.iterations > 1  # r21 != r32: the fixed point is actually iterated
+    res = run_celik()
+    print(res["quantities"])
+    assert not failures(res), failures(res)
+    assert len(res["quantities"]) == len(CELIK_TABLE1["published"]) + 1  # + the behaviour
+    assert res["iterations"] > 1  # r21 != r32: the fixed point is actually iterated
 
 
 def test_celik_input_order_does_not_matter():

@@ -11,38 +11,30 @@ from scipy.optimize import brentq
 import bie_solver
 from bie_solver import hertz_model as hs
 from bie_solver.errors import InputError
+from comparison.verify import bie_cases
+from comparison.verify.case import failures
 
 BETA = 1.566  # the paper's rounded eigenvalue, written out: the tests do not read the code's
 
 
 def test_initial_slope_is_minus_8_over_3beta():
-    """Early on w = 1 up to exp(-a^2/(4t)): a(t) = a0 - 8 t / (3 beta) (erratum 5)."""
-    res = bie_solver.hertz_shape(5.0, 0.2, dt=0.001)
-    slope = (res.a[1:] - 5.0) / res.t[1:]
-    coarse = bie_solver.hertz_shape(5.0, 0.2, dt=0.002)
-    err_c = np.abs((coarse.a[1:] - 5.0) / coarse.t[1:] - hs.initial_slope()).max()
-    print(
-        f"\nslope {slope[[0, -1]]}, -8/(3 beta) = {-8 / (3 * BETA):.6f}; "
-        f"in the paper's unit 4 k t/a_cr^2: {slope[-1] / 4:.5f} (paper: -0.425)"
-    )
-    assert hs.initial_slope() == pytest.approx(-1.703, abs=5e-4)
-    err = np.abs(slope - hs.initial_slope()).max()
-    print(f"max slope error {err:.3g} (dt=0.001), {err_c:.3g} (dt=0.002)")
-    assert err < 5e-7 and 3.5 < err_c / err < 4.5  # second-order discretisation error only
-    assert slope[-1] / 4 == pytest.approx(-0.425, abs=1e-3)
+    """Early on w = 1 up to exp(-a^2/(4t)): a(t) = a0 - 8 t / (3 beta) (erratum 5); the
+    discrete slope within 5e-7 at dt = 0.001, the error second order (ratio 3.5-4.5 to
+    dt = 0.002), -0.425 in the paper's unit 4 k t/a_cr^2: the dossier's case
+    hertz-shape-slope (comparison.verify)."""
+    res = bie_cases.run_hertz_shape_slope()
+    print(f"\n-8/(3 beta) = {-8 / (3 * BETA):.6f}: {res['quantities']}")
+    assert not failures(res), failures(res)
 
 
 def test_steady_formula_tends_to_beta_over_2():
-    """1/a^3 - 2/(beta a^2) = 1/a0^3: a_inf -> beta/2 = 0.783 like a0^-3."""
-    gaps = {a0: BETA / 2 - hs.steady_radius_hertz_shape(a0) for a0 in (5.0, 10.0, 20.0, 40.0)}
-    print(f"\nbeta/2 - a_inf(a0): {gaps}")
-    assert hs.steady_radius_hertz_shape(math.inf) == pytest.approx(BETA / 2, rel=1e-15)
-    assert all(g > 0 for g in gaps.values())
-    for lo, hi in ((5.0, 10.0), (10.0, 20.0), (20.0, 40.0)):
-        assert 2.7 < math.log2(gaps[lo] / gaps[hi]) < 3.3
-    a = hs.steady_radius_hertz_shape(7.0)
-    assert a**-3 - 2 / (BETA * a * a) == pytest.approx(7.0**-3, rel=1e-12)
+    """1/a^3 - 2/(beta a^2) = 1/a0^3: a_inf -> beta/2 = 0.783 like a0^-3, from below
+    (case hertz-shape-limit)."""
+    res = bie_cases.run_hertz_shape_limit()
+    print(f"\nbeta/2 - a_inf(a0): {dict(zip(res['series']['a0'], res['series']['gap']))}")
+    assert all(g > 0 for g in res["series"]["gap"])
     assert round(hs.steady_radius_hertz_shape(100.0), 3) == 0.783
+    assert not failures(res), failures(res)
 
 
 def test_transient_reaches_the_quasi_steady_radius():
