@@ -1,26 +1,28 @@
 """Reference benchmark tables of the BIE fast scheme (``benchmarks/tables/``).
 
 For each ``a0`` in {2, 5, 10, 15, 20} the study runs ``bie_solver.solve(a0, t_end,
-method="fast", ...)`` on two ladders around a base resolution ``(dt2, M1)``:
+method="fast", ...)`` on two ladders through the base resolution ``(DT_BASE, M1)``:
 
-* **time step**: ``dt = 0.04, 0.02, 0.01`` at the default basis ``M1`` (``rings``: the
-  number of Legendre functions of a disk, ``2 M`` Chebyshev functions per annulus;
-  ``bie_solver.fast.default_rings``);
-* **basis**: ``rings = M1, 1.4 M1, 2 M1`` at ``dt = 0.02``;
-* **far grid**: one run at ``dt = 0.02, M1`` with ``xi_far = 640`` (twice the default end
+* **time step**: ``dt = 0.0125, 0.025, 0.05, 0.1`` at the default basis ``M1``
+  (``rings``: the number of Legendre functions of a disk, ``2 M`` Chebyshev functions per
+  annulus; ``bie_solver.fast.default_rings``).  The finest three make the Richardson
+  triple; the coarsest gives the apparent order one level further out;
+* **basis**: ``rings = M1, 1.4 M1, 2 M1`` (:func:`rings_ladder`) at ``dt = 0.05``;
+* **far grid**: one run at ``dt = 0.05, M1`` with ``xi_far = 640`` (twice the default end
   of the current-interval xi grid), whose difference is added to the band unextrapolated.
 
 At every table time each quantity gets Celik's three-grid GCI (``comparison.gci``) on
 each ladder.  The table value is the Richardson value ``phi_dt_ext + (phi_M_ext -
 phi_base)``; its band is ``GCI_dt + GCI_M + |xi difference|`` plus the rounding of the
 printed value.  A ladder whose apparent order is not in the plausible range (dt: 0.5-4,
-basis: 0.5-30) or whose behaviour is divergent falls back to the finest value with the
-band ``3 |eps21| / (r^p_f - 1)`` (Roache's safety factor 3, formal order ``p_f`` = 2 in dt,
-4 in 1/M).  Quantities are not smooth across topology events, so table times are at
-least :data:`EVENT_MARGIN` away from every event of every run and have the same topology
-in every run.
+basis: 0.5-30) or whose behaviour is not monotone falls back to the finest value with the
+band ``3 max(|eps21|, |eps32| / r^p_f) / (r^p_f - 1)`` (Roache's safety factor 3, formal
+order ``p_f`` = 2 in dt, 4 in 1/M).  Quantities are not smooth across topology events,
+so table times are at least :data:`EVENT_MARGIN` away from every event of every run and
+have the same topology in every run.
 
     python benchmarks/make_tables.py [--a0 2 5 ...] [--jobs 2] [--cache DIR] [--out DIR]
+                                     [--runs-only | --from-cache]
 
 Runs are cached as JSON under ``--cache`` (default ``bench-out/tables-cache``, gitignored)
 so the tables can be rebuilt without rerunning; the script prints the convergence evidence
@@ -67,8 +69,19 @@ EVENT_MARGIN = 0.2
 N_TIMES = 12
 
 
+#: basis ladders other than ``M1, 1.4 M1, 2 M1``.  a0 = 20 at dt = 0.05 fails at the ring
+#: separation with 32, 34, 36 and 40 functions: SolverError "the contact region cycles at
+#: t = 6.35 (...) the basis does not resolve the pressure there (rings = 40; try more)" from
+#: bie_solver.solve(20, 8.4, method='fast', dt=0.05, rings=40, pressure_times=...,
+#: temperature_radii=(0.0,)) (36: at t = 6.45); 20, 24 and 28 functions run
+RINGS_OVERRIDE = {20.0: (20, 24, 28)}
+
+
 def rings_ladder(a0: float) -> tuple[int, ...]:
-    """``M1, 1.4 M1, 2 M1`` (at most 40) from the default basis of ``a0``."""
+    """``M1, 1.4 M1, 2 M1`` (at most 40) from the default basis of ``a0``, unless
+    :data:`RINGS_OVERRIDE` says otherwise."""
+    if a0 in RINGS_OVERRIDE:
+        return RINGS_OVERRIDE[a0]
     m1 = default_rings(a0)
     return tuple(min(40, int(round(m1 * f))) for f in RING_FACTORS)
 

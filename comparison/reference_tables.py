@@ -102,10 +102,15 @@ def format_value(value: float, band: float) -> tuple[str, str, float]:
         return "0", "0", 0.0
     band = max(band, 1e-12 * abs(value))
     d = min(14, max(0, 1 - math.floor(math.log10(band))))
-    unit = 10.0**-d
-    v = round(value, d)
-    out = math.ceil((band + 0.5 * unit) / unit * (1 - 1e-12)) * unit
-    vs = f"{v:.{d}f}"
+    while True:
+        unit = 10.0**-d
+        out = math.ceil((band + 0.5 * unit) / unit * (1 - 1e-12)) * unit
+        # rounding up may carry into the next decade (9.96e-6 -> 1.0e-5): one digit fewer
+        d_out = min(14, max(0, 1 - math.floor(math.log10(out) + 1e-12)))
+        if d_out >= d:
+            break
+        d = d_out
+    vs = f"{round(value, d):.{d}f}"
     if float(vs) == 0.0:
         vs = f"{0.0:.{d}f}"  # no "-0.000"
     return vs, f"{out:.1e}", out
