@@ -384,7 +384,7 @@ def write_tables(a0: float, tab: dict, out: Path) -> dict:
                 [f"{t:.6g}", q, vs, bs]
                 + [
                     f"{e['dt'][k]:.4g}" if isinstance(e["dt"][k], float) else e["dt"][k]
-                    for k in ("p", "behaviour", "band", "asym")
+                    for k in ("p", "p_coarse", "behaviour", "band", "asym")
                 ]
                 + [
                     f"{e['rings'][k]:.4g}" if isinstance(e["rings"][k], float) else e["rings"][k]
@@ -402,6 +402,7 @@ def write_tables(a0: float, tab: dict, out: Path) -> dict:
             "value",
             "band",
             "p_dt",
+            "p_dt_coarser",
             "behaviour_dt",
             "band_dt",
             "asymptotic_ratio_dt",
