@@ -25,17 +25,21 @@ positive outside.
 
 from __future__ import annotations
 
+import importlib
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from . import MAX_STEPS, _check_entries, _check_positive, checks, fast, stepping
+from . import MAX_STEPS, METHODS, _check_entries, _check_positive, checks, stepping
 from . import threads as blas_threads
 from .errors import InputError
-from .fast_checks import elastic_displacement
 from .result import Result
+
+if TYPE_CHECKING:
+    from .fast import FastStepper
 
 #: names of the fields and their dimensionless units
 UNITS: dict[str, str] = {
@@ -93,7 +97,14 @@ def radial_grid(a0: float, n: int = DEFAULT_POINTS) -> np.ndarray:
     return np.linspace(0.0, R_MAX_FACTOR * float(a0), int(n))
 
 
-def level_fields(stepper: fast.FastStepper, r: np.ndarray) -> dict[str, np.ndarray]:
+def _fast():
+    """The fast scheme's module, imported when a run needs it, as bie_solver imports every
+    scheme (:data:`bie_solver.METHODS`), so that a broken scheme breaks only its own runs
+    and not the commands that merely import this module."""
+    return importlib.import_module(METHODS["fast"].split(":")[0])
+
+
+def level_fields(stepper: FastStepper, r: np.ndarray) -> dict[str, np.ndarray]:
     """p, T, u_z and gap of the stepper's current level at radii ``r`` (units: module).
 
     At ``t = 0`` no heat has entered yet: T and the thermal displacement are zero by
@@ -106,7 +117,8 @@ def level_fields(stepper: fast.FastStepper, r: np.ndarray) -> dict[str, np.ndarr
     ut = hist.displacement(r, n) if heated else np.zeros(r.size)
     # the contact equation's unit is (1 - nu) P / (mu a_cr) = (8 a0 / 3) Delta(0)
     to_delta0 = 8.0 * a0 / 3.0
-    uz = elastic_displacement(lev, r) - ut
+    elastic = importlib.import_module("bie_solver.fast_checks").elastic_displacement
+    uz = elastic(lev, r) - ut
     gap = uz - 3.0 / (8.0 * a0) * (lev.d0 - r**2 / (2.0 * a0**2))
     return {"p": p, "T": T, "u_z": to_delta0 * uz, "gap": to_delta0 * gap}
 
@@ -155,6 +167,7 @@ def _check(a0, t_end, times, r) -> tuple[np.ndarray, np.ndarray]:
 def _fast_stepper(a0: float, t_end: float, dt, rings, radii: tuple, thermal: bool):
     """The stepper :func:`bie_solver.fast.solve_fast` builds for these arguments, with the
     temperature tables on; returns ``(stepper, nsteps, dt)``."""
+    fast = _fast()
     dt = fast.DEFAULT_DT if dt is None else float(dt)
     M = fast.default_rings(a0) if rings is None else int(rings)
     if M > 40:

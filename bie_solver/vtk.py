@@ -32,12 +32,14 @@ import os
 import xml.etree.ElementTree as ET
 from collections.abc import Mapping
 from pathlib import Path
+from typing import TYPE_CHECKING
 from xml.sax.saxutils import quoteattr
 
 import meshio
 import numpy as np
 
-from .fields import SurfaceFields
+if TYPE_CHECKING:
+    from .fields import SurfaceFields
 
 #: point arrays in SI with their unit, and the scale key of comparison.mapping.scales
 SI_ARRAYS = {"p": ("Pa", "pressure_scale"), "T": ("K", "T0"), "u_z": ("m", "delta_hertz")}
