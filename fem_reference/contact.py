@@ -184,6 +184,65 @@ def _edge_between(r_in: float, r_out: float, p_in: float, g_out: float, stiffnes
     return brentq(f, r_in, r_out, xtol=1e-14 * max(abs(r_in), abs(r_out)))
 
 
+#: the gap estimate of an edge fits ``g^(2/3)`` at ``GAP_FIT_NODES`` inactive nodes beyond
+#: the ``GAP_FIT_SKIP`` nearest ones (docs/fem-mesh.md, "Edge estimate")
+GAP_FIT_NODES = 4
+GAP_FIT_SKIP = 2
+#: how far (in node intervals) the gap estimate may move the edge from the interval between
+#: the last active and the first inactive node
+GAP_FIT_REACH = 1
+
+
+def _edge_from_gaps(r: np.ndarray, gap: np.ndarray, r_act: float, first: float) -> float | None:
+    """Edge from the gaps of inactive nodes ``r`` beyond it (increasing distance), or None.
+
+    Outside a smooth contact edge ``g = c s^(3/2) (1 + b s + ...)``, so ``g^(2/3)`` is
+    smooth and vanishes linearly at the edge: a quadratic fitted to it by least squares has
+    its root there.  The nodes nearest the edge are skipped (``GAP_FIT_SKIP``): the nodal
+    active set perturbs them by a fraction of a node spacing, where the gaps further out
+    follow the continuous solution (measured on Hertz and on a0 = 5, docs/fem-mesh.md).
+    ``r_act`` and ``first`` are the last active and the first inactive radius [m]; the
+    root must lie within ``GAP_FIT_REACH`` node intervals of that interval.
+    """
+    y = np.asarray(gap, float) ** (2.0 / 3.0)
+    if r.size < 3 or np.any(gap <= 0.0) or np.any(np.diff(y) <= 0.0):
+        return None  # not an opening gap (e.g. a flat stretch between two contacts)
+    h = abs(first - r_act)
+    c = np.polyfit((r - first) / h, y, 2)
+    roots = np.roots(c)
+    roots = roots[np.abs(roots.imag) < 1e-9].real
+    # the fit must open away from the edge: positive slope at the root
+    roots = roots[np.polyval(np.polyder(c), roots) > 0.0] * h + first
+    lo, hi = sorted((r_act, first))
+    ok = roots[(roots >= lo - GAP_FIT_REACH * h) & (roots <= hi + GAP_FIT_REACH * h)]
+    if ok.size == 0:
+        return None
+    return float(ok[np.argmin(np.abs(ok - 0.5 * (lo + hi)))])
+
+
+def _outer_edge(r, p, gap, active, j, stiffness) -> float:
+    """Edge after active node j (next node inactive): the gap fit, else the local fit."""
+    k0 = j + 1 + GAP_FIT_SKIP
+    k1 = k0 + GAP_FIT_NODES
+    if k1 <= r.size and not active[j + 1 : k1].any():
+        est = _edge_from_gaps(r[k0:k1], gap[k0:k1], r[j], r[j + 1])
+        if est is not None:
+            return est
+    return _edge_between(r[j], r[j + 1], p[j], gap[j + 1], stiffness)
+
+
+def _inner_edge(r, p, gap, active, i, stiffness) -> float:
+    """Edge before active node i > 0 (node i - 1 inactive): mirror of :func:`_outer_edge`."""
+    k1 = i - 1 - GAP_FIT_SKIP
+    k0 = k1 - GAP_FIT_NODES
+    if k0 >= 0 and not active[k0 + 1 : i].any():
+        sel = slice(k1, k0, -1)
+        est = _edge_from_gaps(-r[sel], gap[sel], -r[i], -r[i - 1])
+        if est is not None:
+            return -est
+    return -_edge_between(-r[i], -r[i - 1], p[i], gap[i - 1], stiffness)
+
+
 def nodal_pressure(r: np.ndarray, lam: np.ndarray, weights: np.ndarray) -> np.ndarray:
     """p_j = lambda_j / w_j [Pa]; on the axis (w_0 = 0) the even quadratic through the next
     two nodes, p(0) = (4 p_1 - p_2) / 3 for uniform spacing (general spacing below)."""
@@ -235,9 +294,8 @@ def region(
     for i, j in active_runs(active):
         if j + 1 >= r.size:
             raise SolverError(f"contact reached the last candidate node (r = {r[j]:.4g} m)")
-        r_out = _edge_between(r[j], r[j + 1], p[j], gap[j + 1], stiffness)
-        # mirror image of the outer edge: active node i, inactive node i-1 towards the axis
-        r_in = 0.0 if i == 0 else -_edge_between(-r[i], -r[i - 1], p[i], gap[i - 1], stiffness)
+        r_out = _outer_edge(r, p, gap, active, j, stiffness)
+        r_in = 0.0 if i == 0 else _inner_edge(r, p, gap, active, i, stiffness)
         out.append((r_in, r_out))
     return normalise(out)
 

@@ -23,6 +23,7 @@ from skfem import (
     asm,
 )
 
+from . import mesh_surface
 from .errors import InputError
 
 
@@ -108,9 +109,35 @@ def _unit_pressure(v, w):
     return v * 2.0 * np.pi * w.x[0]
 
 
-#: largest tensor mesh (vertices) built: level 6 of the default geometry has ~6e5; beyond
+#: largest mesh (vertices) built: level 6 of the default tensor geometry has ~6e5; beyond
 #: the limit the dense per-candidate responses and the factorisations exhaust the memory
 MAX_VERTICES = 2_000_000
+#: mesh kinds of :func:`build`
+MESH_KINDS = ("tensor", "surface")
+
+
+def tensor_mesh(
+    h0: float,
+    r_fine: float,
+    z_fine: float,
+    r_out: float,
+    z_out: float,
+    level: int,
+    growth: float,
+    r_extra: int,
+) -> MeshQuad:
+    """Graded tensor-product mesh (module doc): level-0 size ``h0``, ``level`` bisections."""
+    rx = bisect(graded_nodes(r_fine, h0, r_out, growth), level)
+    for _ in range(r_extra):  # extra radial bisections of the fine zone only
+        inner = rx[rx <= r_fine * (1 + 1e-12)]
+        rx = np.unique(np.concatenate([rx, 0.5 * (inner[:-1] + inner[1:])]))
+    zx = bisect(graded_nodes(z_fine, h0, z_out, growth), level)
+    if rx.size * zx.size > MAX_VERTICES:
+        raise InputError(
+            f"h_contact = {h0 / 2**level:.3g} m gives a {rx.size} x {zx.size} vertex mesh "
+            f"(limit {MAX_VERTICES:.0e}); choose a larger h_contact or a lower level"
+        )
+    return MeshQuad.init_tensor(rx, zx)
 
 
 def build(
@@ -123,45 +150,65 @@ def build(
     level: int,
     growth: float = 1.5,
     r_extra: int = 0,
+    mesh: str = "tensor",
+    grading: float = mesh_surface.GRADING,
+    aspect: float = 1.0,
 ) -> Discretisation:
-    """Build the graded mesh and the dof sets.
+    """Build the mesh and the dof sets.
 
     Parameters
     ----------
     h_contact : float
         Element size near the contact at ``level`` [m] (the level-0 size is
-        ``h_contact * 2**level``).
+        ``h_contact * 2**level``); the radial size on the contact is
+        ``h_contact / 2**r_extra`` on both kinds of mesh.
     r_fine, z_fine : float
-        Extent of the uniform fine zone in r and z [m].
+        Extent of the uniform fine zone in r and z [m] (``"surface"``: r_fine is the
+        uniformly fine band of ``z = 0``; z_fine is not used).
     r_out, z_out : float
-        Far boundaries [m].
+        Far boundaries [m] (``"surface"``: rounded up to whole root cells,
+        :func:`fem_reference.mesh_surface.root_cell`).
     r_contact : float
         Surface nodes with ``r <= r_contact`` are contact candidates [m].
     level : int
-        Number of bisections of the level-0 arrays.
+        Number of bisections of the level-0 arrays (``"surface"``: halvings of the band size).
     growth : float
-        Geometric ratio of the level-0 arrays outside the fine zone.
+        Geometric ratio of the level-0 arrays outside the fine zone (``"tensor"``).
     r_extra : int
         Extra bisections of the radial intervals of the fine zone (the contact edge is
         resolved by the radial node spacing; the depth needs less).
+    mesh : str
+        ``"tensor"`` (graded tensor product) or ``"surface"`` (refined along the contact
+        band only, :mod:`fem_reference.mesh_surface`).
+    grading : float
+        Growth of the element size with the distance to the band (``"surface"``).
+    aspect : float
+        Depth over radial element size (``"surface"``).
     """
+    if mesh not in MESH_KINDS:
+        raise InputError(f"mesh must be one of {', '.join(MESH_KINDS)}, got {mesh!r}")
     if not (0 < r_fine < r_out and 0 < z_fine < z_out):
         raise InputError(
             f"domain must exceed the fine zone: r_out={r_out:g} m > {r_fine:g} m, "
             f"z_out={z_out:g} m > {z_fine:g} m"
         )
-    h0 = h_contact * 2**level
-    rx = bisect(graded_nodes(r_fine, h0, r_out, growth), level)
-    for _ in range(r_extra):  # extra radial bisections of the fine zone only
-        inner = rx[rx <= r_fine * (1 + 1e-12)]
-        rx = np.unique(np.concatenate([rx, 0.5 * (inner[:-1] + inner[1:])]))
-    zx = bisect(graded_nodes(z_fine, h0, z_out, growth), level)
-    if rx.size * zx.size > MAX_VERTICES:
-        raise InputError(
-            f"h_contact = {h_contact:.3g} m gives a {rx.size} x {zx.size} vertex mesh "
-            f"(limit {MAX_VERTICES:.0e}); choose a larger h_contact or a lower level"
-        )
-    mesh = MeshQuad.init_tensor(rx, zx)
+    if mesh == "tensor":
+        m = tensor_mesh(h_contact * 2**level, r_fine, z_fine, r_out, z_out, level, growth, r_extra)
+    else:
+        hr = h_contact / 2**r_extra
+        m = mesh_surface.surface_quads(hr, r_fine, r_out, z_out, grading, aspect)
+        if m.p.shape[1] > MAX_VERTICES:
+            raise InputError(
+                f"h_contact = {h_contact:.3g} m gives {m.p.shape[1]} vertices "
+                f"(limit {MAX_VERTICES:.0e}); choose a larger h_contact or a lower level"
+            )
+    return _discretise(m, r_contact, h_contact)
+
+
+def _discretise(mesh: MeshQuad, r_contact: float, h_contact: float) -> Discretisation:
+    """Biquadratic bases, surface weights and boundary dof sets of a mesh of the
+    rectangle ``[0, r_out] x [0, z_out]`` (its bounding box)."""
+    r_out, z_out = (float(v) for v in mesh.p.max(axis=1))
     tb = Basis(mesh, ElementQuad2())
     ub = Basis(mesh, ElementVector(ElementQuad2()))
     loc = tb.doflocs
@@ -187,7 +234,7 @@ def build(
         weights_all=wvec[on_top].copy(),
         t_dirichlet=far,
         u_fixed=u_fixed,
-        r_out=float(rx[-1]),
-        z_out=float(zx[-1]),
+        r_out=r_out,
+        z_out=z_out,
         h_contact=h_contact,
     )

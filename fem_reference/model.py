@@ -11,6 +11,7 @@ from . import elasticity, heat
 from .errors import InputError
 from .linalg import Factorised
 from .mesh import Discretisation, build
+from .mesh_surface import ASPECT, GRADING
 from .parameters import Parameters
 
 #: level-0 element size near the contact, in units of the reference length
@@ -28,8 +29,11 @@ FAR = 300.0
 #: too: the isothermal level-0 radius is 1.6% above Hertz with 0 (0.04% with 2), and the
 #: t = 0 state of a heated run is the same isothermal problem.
 R_EXTRA = 2
-#: level-0 geometric growth of the element size outside the fine zone
+#: level-0 geometric growth of the element size outside the fine zone (tensor mesh)
 GROWTH = 2.0
+#: mesh kind used when ``default_geometry`` is not given one (``mesh.MESH_KINDS``): read at
+#: call time, so a benchmark can run both kinds in one process
+MESH = "tensor"
 
 
 def reference_length(prm: Parameters) -> float:
@@ -46,12 +50,17 @@ def default_geometry(
     z_out: float | None = None,
     r_contact: float | None = None,
     r_extra: int | None = None,
+    mesh: str | None = None,
+    grading: float | None = None,
+    aspect: float | None = None,
 ) -> dict:
     """Mesh arguments sized from the Hertz radius, a_cr and the diffusion length.
 
     The far boundaries sit at ``max(FAR a_hertz, 10 sqrt(k t_end))`` (many contact radii and
     many diffusion lengths); the uniform fine zone covers the contact candidates in r and
-    ``max(L, sqrt(k t_end) / 2)`` (capped at the Hertz radius) in depth.
+    ``max(L, sqrt(k t_end) / 2)`` (capped at the Hertz radius) in depth.  ``mesh``
+    (default :data:`MESH`) and ``grading`` (default
+    :data:`fem_reference.mesh_surface.GRADING`) choose the mesh kind (``mesh.build``).
     """
     a_h = prm.hertz_radius
     L = reference_length(prm)
@@ -69,6 +78,9 @@ def default_geometry(
         "level": level,
         "growth": GROWTH,
         "r_extra": R_EXTRA if r_extra is None else int(r_extra),
+        "mesh": MESH if mesh is None else str(mesh),
+        "grading": GRADING if grading is None else float(grading),
+        "aspect": ASPECT if aspect is None else float(aspect),
     }
     for key in ("h_contact", "r_out", "z_out", "r_contact"):
         if not (math.isfinite(geo[key]) and geo[key] > 0):
