@@ -88,12 +88,13 @@ def _event_markers(ax, series: dict) -> None:
                 re_,
                 ls="none",
                 marker=marker,
-                ms=7,
+                # the FE's open marker larger, ringing the BIE's filled one at the same event
+                ms=7 if filled else 11,
                 clip_on=False,
                 mfc=c if filled else "none",
                 mec="k" if filled else c,
                 mew=1.2,
-                zorder=6,
+                zorder=6 if filled else 7,
                 label=f"{name} event: {kind}",
             )
 

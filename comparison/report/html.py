@@ -19,7 +19,7 @@ CSS = """body{font-family:system-ui,sans-serif;max-width:1000px;margin:2em auto;
 table{border-collapse:collapse;margin:.5em 0 1.5em}td,th{border:1px solid #ccc;padding:3px 8px;
 font-size:90%;text-align:left}th{background:#f0f0f0}.PASS{color:#060;font-weight:bold}
 .FAIL{color:#b00;font-weight:bold}
-.mark{font-style:italic;color:#333;background:#f4f4f4}.n{white-space:nowrap}
+.mark{font-style:italic;color:#333;background:#f4f4f4;white-space:nowrap}.n{white-space:nowrap}
 figure{margin:1em 0}figcaption{font-size:90%;color:#444}
 img{max-width:100%}pre{background:#f6f6f6;padding:.5em;font-size:85%;overflow-x:auto}"""
 

@@ -58,13 +58,13 @@ def _snapshot_panel(ax, res: dict[str, Any], snaps: dict, t: float) -> None:
     ax.grid(alpha=0.3)
 
 
-def _shape_lines(ax, res: dict[str, Any], snaps: dict, t: float, colour: str, layer: int) -> None:
+def _shape_lines(ax, res: dict[str, Any], snaps: dict, t: float, colour: str) -> None:
     for lab, snap in snaps.items():
         r, p = _nearest(snap, t)
         a_own = radius_at(res["series"][lab], t)
         if a_own <= 0:
             continue
-        kw, _ = style(lab, colour, layer)
+        kw, _ = style(lab, colour)
         ax.plot(r / a_own, p * np.pi * a_own**2, **kw)
 
 
@@ -93,7 +93,7 @@ def draw_pressure(res: dict[str, Any]):
     for i, t in enumerate(times):
         ax = fig.add_subplot(gs[i // cols, i % cols])
         _snapshot_panel(ax, res, snaps, t)
-        _shape_lines(shape, res, snaps, t, series_colour(i), i)
+        _shape_lines(shape, res, snaps, t, series_colour(i))
         if i // cols == rows - 1 or i + cols >= len(times):
             ax.set_xlabel(r"radius  $r/a_{cr}$")
         if i % cols == 0:

@@ -252,6 +252,9 @@ def region_rows(g: dict[str, Any]) -> list[list[str]]:
 COST_KEYS = ("wall_s", "steps", "unknowns", "rings", "solves", "factorisations", "iterations")
 
 
+#: counters that repeat a setting of the scene (printed as given, not as a computed value)
+SETTINGS = ("dt",)
+
 _COST_WORDS = ("wall", "dof", "node", "level", "dt", "iter", "factor", "back_sub", "xi_nodes")
 
 
@@ -270,7 +273,11 @@ def cost_table(res: dict[str, Any]) -> Table:
             and any(w in k for w in _COST_WORDS)
         }
     )
-    rows = [[k] + [fmt(res["stats"][lab].get(k)) for lab in labels] for k in keys + extra]
+    rows = [
+        [k]
+        + [fmt(res["stats"][lab].get(k), "given" if k in SETTINGS else "value") for lab in labels]
+        for k in keys + extra
+    ]
     return "Cost counters", ["counter"] + labels, rows
 
 
