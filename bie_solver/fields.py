@@ -165,34 +165,12 @@ def _check(a0, t_end, times, r) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _fast_stepper(a0: float, t_end: float, dt, rings, radii: tuple, thermal: bool):
-    """The stepper :func:`bie_solver.fast.solve_fast` builds for these arguments, with the
-    temperature tables on; returns ``(stepper, nsteps, dt)``."""
-    fast = _fast()
-    dt = fast.DEFAULT_DT if dt is None else float(dt)
-    M = fast.default_rings(a0) if rings is None else int(rings)
-    if M > 40:
-        raise InputError(f"rings must be <= 40 for method='fast', got {M}")
-    nsteps = max(1, int(math.ceil(t_end / dt - 1e-9)))
-    if nsteps > MAX_STEPS:
+    """The stepper of :func:`bie_solver.fast.solve_fast` for these arguments (its own
+    ``make_stepper``), with the temperature tables on; returns ``(stepper, nsteps, dt)``."""
+    if dt is not None and math.ceil(t_end / float(dt) - 1e-9) > MAX_STEPS:
         raise InputError(f"dt={dt!r} asks for more than {MAX_STEPS} steps on t_end={t_end!r}")
-    dt = t_end / nsteps
-    # the same grids as solve_fast: the panel follows the largest radius asked for
-    rmax = max([R_MAX_FACTOR * a0] + list(radii))
-    stepper = fast.FastStepper(
-        a0,
-        nsteps * dt,
-        dt,
-        M,
-        radii or (0.0,),  # the fields need the temperature tables
-        thermal,
-        max(20.0, 6.5 / math.sqrt(dt)),
-        fast.DEFAULT_XI_FAR,
-        12.0 / (a0 + rmax),
-        5.0,
-        1e-10,
-        fast.FAR_XI_A,
-    )
-    return stepper, nsteps, dt
+    # the fields need the temperature tables; radius 0 leaves the grids as they are
+    return _fast().make_stepper(a0, t_end, dt, rings, radii or (0.0,), thermal)
 
 
 def solve_with_fields(

@@ -92,7 +92,7 @@ def test_bad_field_inputs_name_the_field():
     with pytest.raises(InputError, match="field times"):
         solve_with_fields(A0, T_END, (T_END + 0.1,))
     with pytest.raises(InputError, match="rings"):
-        solve_with_fields(A0, T_END, (T_END,), rings=41)
+        solve_with_fields(A0, T_END, (T_END,), rings=1)
 
 
 def test_series_in_si_reads_back_with_meshio(run, tmp_path):
