@@ -9,17 +9,24 @@ method="fast", ...)`` on two ladders through the base resolution ``(DT_BASE, M1)
   triple; the coarsest gives the apparent order one level further out;
 * **basis**: ``rings = M1, 1.4 M1, 2 M1`` (:func:`rings_ladder`) at ``dt = 0.05``;
 * **far grid**: one run at ``dt = 0.05, M1`` with ``xi_far = 640`` (twice the default end
-  of the current-interval xi grid), whose difference is added to the band unextrapolated.
+  of the current-interval xi grid), whose difference is added to the band unextrapolated;
+* **cross run**: the finest dt with the finest rings.  The basis error depends on the step
+  (the history grid ends at ``6.5 / sqrt(dt)``), so the basis correction up to the finest
+  rings is taken at the finest dt, and its difference from the same correction at
+  ``dt = 0.05`` is added to the band.
 
 At every table time each quantity gets Celik's three-grid GCI (``comparison.gci``) on
-each ladder.  The table value is the Richardson value ``phi_dt_ext + (phi_M_ext -
-phi_base)``; its band is ``GCI_dt + GCI_M + |xi difference|`` plus the rounding of the
-printed value.  A ladder whose apparent order is not in the plausible range (dt: 0.5-4,
-basis: 0.5-30) or whose behaviour is not monotone falls back to the finest value with the
-band ``3 max(|eps21|, |eps32| / r^p_f) / (r^p_f - 1)`` (Roache's safety factor 3, formal
-order ``p_f`` = 2 in dt, 4 in 1/M).  Quantities are not smooth across topology events,
-so table times are at least :data:`EVENT_MARGIN` away from every event of every run and
-have the same topology in every run.
+each ladder.  The table value is ``phi_dt_ext + [phi(dt1, M3) - phi(dt1, M1)] +
+[phi_M_ext - phi(0.05, M3)]``; its band is ``GCI_dt + GCI_M + |xi difference| + |cross
+difference|`` plus the rounding of the printed value.  The dt ladder counts as asymptotic
+only where the apparent order of the coarser triple agrees with the finest triple's within
+:data:`ORDER_AGREEMENT` (where the error changes sign between levels the order means
+nothing and the GCI is far too small).  Such a ladder, and one whose apparent order is not
+in the plausible range (dt: 0.5-4, basis: 0.5-30) or whose behaviour is not monotone,
+falls back to the finest value with the band ``3 max(|eps21|, |eps32| / r^p_f) / (r^p_f -
+1)`` (Roache's safety factor 3, formal order ``p_f`` = 2 in dt, 4 in 1/M).  Quantities are
+not smooth across topology events, so table times are at least :data:`EVENT_MARGIN` away
+from every event of every run and have the same topology in every run.
 
     python benchmarks/make_tables.py [--a0 2 5 ...] [--jobs 2] [--cache DIR] [--out DIR]
                                      [--runs-only | --from-cache]
@@ -67,6 +74,10 @@ T_GRID = 0.2
 #: minimum distance of a table time from any event [a_cr^2/k]
 EVENT_MARGIN = 0.2
 N_TIMES = 12
+#: largest difference of the apparent dt orders of the finest and the coarser triple for
+#: which the dt ladder counts as asymptotic (the error changing sign between the levels
+#: makes either order meaningless)
+ORDER_AGREEMENT = 0.5
 
 
 #: basis ladders other than ``M1, 1.4 M1, 2 M1``.  a0 = 20 at dt = 0.05 fails at the ring
@@ -87,11 +98,14 @@ def rings_ladder(a0: float) -> tuple[int, ...]:
 
 
 def jobs_for(a0: float) -> list[dict]:
-    """The runs of one a0: the dt ladder at M1, the basis ladder at DT_BASE, the far grid."""
+    """The runs of one a0: the dt ladder at M1, the basis ladder at DT_BASE, the far grid,
+    and the cross run (finest dt, finest basis) that measures how the basis error depends
+    on the step (the history grid ends at ``6.5 / sqrt(dt)``, so it does)."""
     m = rings_ladder(a0)
     out = [dict(a0=a0, dt=dt, rings=m[0], xi_far=None) for dt in DTS]
     out += [dict(a0=a0, dt=DT_BASE, rings=mm, xi_far=None) for mm in m[1:]]
     out.append(dict(a0=a0, dt=DT_BASE, rings=m[0], xi_far=XI_FAR_CHECK))
+    out.append(dict(a0=a0, dt=min(DTS), rings=m[-1], xi_far=None))
     return out
 
 
@@ -200,6 +214,16 @@ def source_note() -> str:
 
 
 # ------------------------------------------------------------------ convergence analysis
+def fallback_band(h, phi, p_formal: float) -> dict:
+    """The finest value with Roache's safety factor 3 at the formal order ``p_formal``:
+    ``3 max(|eps21|, |eps32| / r32^p_f) / (r21^p_f - 1)`` (for a ladder that is not in its
+    asymptotic range)."""
+    r21, r32 = h[1] / h[0], h[2] / h[1]
+    eps21, eps32 = phi[1] - phi[0], phi[2] - phi[1]
+    band = 3.0 * max(abs(eps21), abs(eps32) / r32**p_formal) / (r21**p_formal - 1.0)
+    return dict(value=float(phi[0]), band=band)
+
+
 def ladder_estimate(h, phi, p_range: tuple[float, float], p_formal: float) -> dict:
     """Richardson value and band of one quantity on a three-level ladder.
 
@@ -221,7 +245,7 @@ def ladder_estimate(h, phi, p_range: tuple[float, float], p_formal: float) -> di
         ``p``, ``behaviour``, ``asym`` (Celik's asymptotic ratio), ``fallback``.
     """
     phi1, phi2, phi3 = (float(x) for x in phi)
-    r21, r32 = h[1] / h[0], h[2] / h[1]
+    r21 = h[1] / h[0]
     eps21, eps32 = phi2 - phi1, phi3 - phi2
     if eps21 == 0.0 and eps32 == 0.0:
         return dict(
@@ -241,8 +265,7 @@ def ladder_estimate(h, phi, p_range: tuple[float, float], p_formal: float) -> di
             asym=res.asymptotic_ratio,
             fallback=False,
         )
-    # Roache's safety factor 3 with the formal order: the ladder is not asymptotic here
-    band = 3.0 * max(abs(eps21), abs(eps32) / r32**p_formal) / (r21**p_formal - 1.0)
+    band = fallback_band(h, phi, p_formal)["band"]
     return dict(
         value=phi1,
         band=band,
@@ -253,26 +276,40 @@ def ladder_estimate(h, phi, p_range: tuple[float, float], p_formal: float) -> di
     )
 
 
-def estimate(dts, dt_vals, m_vals, xi_val, rings) -> dict:
+def estimate(dts, dt_vals, m_vals, xi_val, rings, cross_val=None) -> dict:
     """Table value and band of one quantity from its ladders (see the module docstring).
 
     ``dts``, ``dt_vals``: the time steps that ran (finest first, at least three) and the
     values there (rings M1); ``m_vals``: values at ``rings`` (dt = DT_BASE); ``xi_val``:
-    the far-grid check at (DT_BASE, M1).  A fourth dt level gives ``p_dt_coarse``, the
-    apparent order one level further out (evidence of the asymptotic range)."""
+    the far-grid check at (DT_BASE, M1); ``cross_val``: the value at (finest dt, finest
+    rings) or None.  A fourth dt level gives ``p_coarse``, the apparent order one level
+    further out: when it differs from the finest triple's by more than
+    :data:`ORDER_AGREEMENT` the dt ladder is not asymptotic there and falls back.  With
+    the cross run the basis correction up to the finest rings is taken at the finest dt,
+    and the difference from the one at DT_BASE joins the band."""
     e_dt = ladder_estimate(dts[:3], dt_vals[:3], (0.5, 4.0), 2.0)
     e_dt["p_coarse"] = math.nan
     if len(dts) > 3:
         e_dt["p_coarse"] = ladder_estimate(dts[1:4], dt_vals[1:4], (0.0, math.inf), 2.0)["p"]
+        if not e_dt["fallback"] and not abs(e_dt["p"] - e_dt["p_coarse"]) <= ORDER_AGREEMENT:
+            e_dt.update(fallback_band(dts[:3], dt_vals[:3], 2.0), fallback=True)
     e_m = ladder_estimate([1.0 / m for m in rings[::-1]], m_vals[::-1], (0.5, 30.0), 4.0)
     base = m_vals[0]
     xi = abs(xi_val - base)
+    corr_m = e_m["value"] - base
+    cross = 0.0
+    if cross_val is not None:
+        at_fine = cross_val - dt_vals[0]  # rings M1 -> finest, at the finest dt
+        at_base = m_vals[-1] - base  # the same at DT_BASE
+        cross = abs(at_fine - at_base)
+        corr_m = at_fine + (e_m["value"] - m_vals[-1])
     return dict(
-        value=e_dt["value"] + (e_m["value"] - base),
-        band=e_dt["band"] + e_m["band"] + xi,
+        value=e_dt["value"] + corr_m,
+        band=e_dt["band"] + e_m["band"] + xi + cross,
         dt=e_dt,
         rings=e_m,
         xi=xi,
+        cross=cross,
     )
 
 
@@ -304,39 +341,49 @@ def choose_times(runs: list[dict], t_end: float) -> list[int]:
     return sorted(chosen)
 
 
-def _split(runs: list[dict], a0: float) -> tuple[list, list, dict]:
-    """(dt ladder runs in DTS order, basis ladder runs in rings order, far-grid run)."""
+def _split(runs: list[dict], a0: float) -> dict:
+    """The ladders of one a0: ``dt`` (runs in DTS order), ``m`` (rings order), ``xi`` (the
+    far-grid run) and ``cross`` (finest dt and rings, or None when it did not run)."""
     m = rings_ladder(a0)
     key = {(r["dt"], r["rings"], r["xi_far"]): r for r in runs}
-    dt_runs = [key[(dt, m[0], None)] for dt in DTS if (dt, m[0], None) in key]
-    m_runs = [key[(DT_BASE, mm, None)] for mm in m]
-    return dt_runs, m_runs, key[(DT_BASE, m[0], XI_FAR_CHECK)]
+    return dict(
+        dt=[key[(dt, m[0], None)] for dt in DTS if (dt, m[0], None) in key],
+        m=[key[(DT_BASE, mm, None)] for mm in m],
+        xi=key[(DT_BASE, m[0], XI_FAR_CHECK)],
+        cross=key.get((min(DTS), m[-1], None)),
+    )
 
 
-def _quantity(dt_runs, m_runs, xi_run, rings, get) -> dict:
-    dts = [r["dt"] for r in dt_runs]
-    return estimate(dts, [get(r) for r in dt_runs], [get(r) for r in m_runs], get(xi_run), rings)
+def _quantity(lad: dict, rings, get) -> dict:
+    if lad["dt"][0]["dt"] != min(DTS):
+        lad = {**lad, "cross": None}  # the cross run pairs with the finest dt only
+    return estimate(
+        [r["dt"] for r in lad["dt"]],
+        [get(r) for r in lad["dt"]],
+        [get(r) for r in lad["m"]],
+        get(lad["xi"]),
+        rings,
+        None if lad["cross"] is None else get(lad["cross"]),
+    )
 
 
 def tabulate(a0: float, runs: list[dict]) -> dict:
     """Every estimate of one a0: rows (per time and quantity), regions and events."""
-    dt_runs, m_runs, xi_run = _split(runs, a0)
+    lad = _split(runs, a0)
     rings = rings_ladder(a0)
-    every = dt_runs + m_runs + [xi_run]
+    every = lad["dt"] + lad["m"] + [lad["xi"]] + ([lad["cross"]] if lad["cross"] else [])
     ks = choose_times(every, T_END[a0])
-    base = m_runs[0]
+    base = lad["m"][0]
     rows, regions = [], []
     for k in ks:
         est = {
-            q: _quantity(dt_runs, m_runs, xi_run, rings, lambda r, q=q, k=k: r[q][k])
+            q: _quantity(lad, rings, lambda r, q=q, k=k: r[q][k])
             for q in ("a", "b", "delta0", "p_center", "T_center")
         }
         rows.append((base["t"][k], topology(tuple(map(tuple, base["regions"][k]))), est))
         for j in range(len(base["regions"][k])):
             edges = [
-                _quantity(
-                    dt_runs, m_runs, xi_run, rings, lambda r, j=j, e=e, k=k: r["regions"][k][j][e]
-                )
+                _quantity(lad, rings, lambda r, j=j, e=e, k=k: r["regions"][k][j][e])
                 for e in (0, 1)
             ]
             regions.append((base["t"][k], j, edges))
@@ -344,8 +391,8 @@ def tabulate(a0: float, runs: list[dict]) -> dict:
     events = []
     if len(kinds) == 1:
         for i, kind in enumerate(next(iter(kinds))):
-            t_e = _quantity(dt_runs, m_runs, xi_run, rings, lambda r, i=i: r["events"][i][0])
-            r_e = _quantity(dt_runs, m_runs, xi_run, rings, lambda r, i=i: r["events"][i][2])
+            t_e = _quantity(lad, rings, lambda r, i=i: r["events"][i][0])
+            r_e = _quantity(lad, rings, lambda r, i=i: r["events"][i][2])
             events.append((kind, t_e, r_e))
     else:
         print(f"  a0 = {a0:g}: the runs disagree on the event sequence, no event table:")
@@ -390,7 +437,7 @@ def write_tables(a0: float, tab: dict, out: Path) -> dict:
                     f"{e['rings'][k]:.4g}" if isinstance(e["rings"][k], float) else e["rings"][k]
                     for k in ("p", "behaviour", "band")
                 ]
-                + [f"{e['xi']:.2g}"]
+                + [f"{e['xi']:.2g}", f"{e['cross']:.2g}"]
             )
         lines.append(line)
     _write(out / f"a0-{name}.csv", head, lines)
@@ -410,6 +457,7 @@ def write_tables(a0: float, tab: dict, out: Path) -> dict:
             "behaviour_rings",
             "band_rings",
             "xi_far_diff",
+            "cross_diff",
         ],
         conv,
     )
@@ -458,7 +506,7 @@ def report(a0: float, tab: dict, digits: dict, runs: list[dict]) -> None:
     print(f"  table times: {[round(float(t), 4) for t, _, _ in tab['rows']]}")
     print(
         f"  {'quantity':9s} {'p_dt':>19s} {'p_dt coarser':>19s} {'p_M':>19s} {'fb dt/M':>8s}"
-        f" {'rel band med/max':>17s} {'share dt/M/xi':>14s} {'digits':>6s}"
+        f" {'rel band med/max':>17s} {'share dt/M/xi/x':>19s} {'digits':>6s}"
     )
     for q in rt.QUANTITIES:
         live = [est[q] for _, _, est in tab["rows"] if est[q]["band"] > 0]
@@ -470,11 +518,11 @@ def report(a0: float, tab: dict, digits: dict, runs: list[dict]) -> None:
         rel_s = f"{np.median(rel):.1e}/{max(rel):.1e}" if rel else "-"
         tot = sum(e["band"] for e in live)
         share = "/".join(f"{sum(e[k]['band'] for e in live) / tot:.2f}" for k in ("dt", "rings"))
-        share += f"/{sum(e['xi'] for e in live) / tot:.2f}"
+        share += "".join(f"/{sum(e[k] for e in live) / tot:.2f}" for k in ("xi", "cross"))
         dg = f"{min(digits[q])}-{max(digits[q])}" if digits[q] else "-"
         print(
             f"  {q:9s} {_orders(live, 'dt'):>19s} {_orders(live, 'dt', 'p_coarse'):>19s} "
-            f"{_orders(live, 'rings'):>19s} {fb:>8s} {rel_s:>17s} {share:>14s} {dg:>6s}"
+            f"{_orders(live, 'rings'):>19s} {fb:>8s} {rel_s:>17s} {share:>19s} {dg:>6s}"
         )
     for kind, te, re_ in tab["events"]:
         tv, tb, _ = rt.format_value(te["value"], te["band"])
@@ -494,7 +542,7 @@ def build(a0: float, runs: list[dict], out: Path, note: str) -> None:
             print(f"a0 = {a0:g}: SolverError in {r['call']}: {r['error']}")
     ok = [r for r in runs if r["ok"]]
     try:
-        dt_runs, _, _ = _split(ok, a0)
+        dt_runs = _split(ok, a0)["dt"]
     except KeyError as exc:
         print(f"a0 = {a0:g}: no table, the run {exc} is missing")
         return
