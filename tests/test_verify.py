@@ -172,6 +172,14 @@ def test_editing_a_case_source_reruns_it(fakes, tmp_path, monkeypatch):
     assert CALLS == ["good", "good"]
 
 
+def test_code_files_add_and_leave_out(tmp_path):
+    for f in ("a/x.py", "a/b/y.py", "a/b/z.py", "a/__pycache__/x.py"):
+        (tmp_path / f).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / f).write_text("")
+    got = engine.code_files(("a/**/*.py", "!a/b/*", "a/b/z.py"), root=tmp_path)
+    assert [p.relative_to(tmp_path).as_posix() for p in got] == ["a/b/z.py", "a/x.py"]
+
+
 def test_exit_status_and_dossier_of_a_failing_run(fakes, tmp_path, capsys):
     out = tmp_path / "dossier"
     assert main(["verify", "--out", str(out), "--serial", "--quiet", "--cases", "good"]) == 0

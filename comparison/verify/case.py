@@ -28,10 +28,12 @@ CLOSED_FORM_CODE = (
     "comparison/verify/published.py",
 )
 #: sources a scene's result (and its report) depends on: the harness without the dossier
+#: and the commands (``!``: leave out; see :func:`comparison.verify.engine.code_files`)
 SCENE_CODE = (
-    "comparison/*.py",
-    "comparison/report/*.py",
-    "comparison/scenes/*",
+    "comparison/**/*.py",
+    "comparison/scenes/*.toml",
+    "!comparison/verify/*",
+    "!comparison/commands/*",
     "comparison/verify/case.py",
     "comparison/verify/quantity.py",
     "comparison/verify/scene_cases.py",
@@ -70,10 +72,13 @@ class Case:
     cost_s : float
         Rough wall time on one core, seconds: the longest cases are started first.
     code : tuple of str
-        Files (glob patterns relative to the folder holding ``comparison/``) whose bytes
-        key the stored result besides the solver packages: editing them reruns the case.
+        Files (glob patterns relative to the folder holding ``comparison/``; ``!`` leaves
+        matches out) whose bytes key the stored result besides the solver packages:
+        editing them reruns the case.
     links : tuple of (text, href)
         Extra links of the case page.
+    short : str
+        The reference and its source in a few words, for the index ("" : ``reference``).
     """
 
     key: str
@@ -88,6 +93,7 @@ class Case:
     cost_s: float = 1.0
     code: tuple[str, ...] = CLOSED_FORM_CODE
     links: tuple[tuple[str, str], ...] = field(default_factory=tuple)
+    short: str = ""
 
 
 @dataclass

@@ -27,6 +27,7 @@ def closed_form_cases() -> list[Case]:
     return [
         Case(
             key="fe-hertz",
+            short="Hertz contact, closed form (Johnson 1985)",
             title="FE isothermal contact equals Hertz: radius, approach, pressure, load",
             group="finite elements",
             reference="Hertz contact of a sphere R on an elastic half-space: a = [3 P R "
@@ -38,10 +39,11 @@ def closed_form_cases() -> list[Case]:
             "one static solve with the active-set contact",
             run=fe_cases.run_hertz,
             figures=None,
-            cost_s=45.0,
+            cost_s=11.0,
         ),
         Case(
             key="fe-hertz-order",
+            short="Hertz radius; order 1 (Johnson 1985)",
             title="FE contact radius converges to Hertz at first order in the mesh",
             group="finite elements",
             reference="the Hertz radius (as fe-hertz); order 1 expected from the sub-element "
@@ -52,10 +54,11 @@ def closed_form_cases() -> list[Case]:
             "from 0.73 to 1 times 2e5 N on one mesh per level so the exact edge sweeps more "
             "than a node spacing; the worst relative radius error per level",
             run=fe_cases.run_hertz_order,
-            cost_s=36.0,
+            cost_s=13.0,
         ),
         Case(
             key="fe-carslaw-jaeger",
+            short="Carslaw & Jaeger (1959) §10.5, closed form",
             title="FE heat conduction: centre temperature of a uniform disk flux",
             group="finite elements",
             reference="T(0, t) = (2 q sqrt(k t)/lambda) [1/sqrt(pi) - ierfc(a/(2 sqrt(k t)))]",
@@ -69,6 +72,7 @@ def closed_form_cases() -> list[Case]:
         ),
         Case(
             key="fe-carslaw-jaeger-order",
+            short="Carslaw & Jaeger (1959); BDF2 order 2",
             title="FE time integration (BDF2) converges on the Carslaw-Jaeger solution",
             group="finite elements",
             reference="Carslaw-Jaeger centre temperature (as fe-carslaw-jaeger); order 2",
@@ -81,6 +85,7 @@ def closed_form_cases() -> list[Case]:
         ),
         Case(
             key="fe-kummer-bulge",
+            short="Kummer-kernel integral (formulation.md), quadrature",
             title="FE thermoelastic distortion: surface bulge under a disk flux",
             group="finite elements",
             reference="u(r, t) = (delta/(4 pi)) int int q Phi(rho^2/(4k(t-tau))) dA "
@@ -96,6 +101,7 @@ def closed_form_cases() -> list[Case]:
         ),
         Case(
             key="fe-similarity",
+            short="dimensional analysis: a(t) depends on a0 only",
             title="FE depends on the SI inputs only through a0 (similarity)",
             group="finite elements",
             reference="the dimensional analysis of docs/formulation.md: equal a0 gives equal "
@@ -110,6 +116,7 @@ def closed_form_cases() -> list[Case]:
         ),
         Case(
             key="bie-carslaw-jaeger",
+            short="Carslaw & Jaeger (1959) §10.5, closed form",
             title="BIE temperature kernel: uniform disk flux, centre temperature",
             group="integral equations",
             reference="T(0, t) = (16/3) p sqrt(t) [1/sqrt(pi) - ierfc(a/(2 sqrt t))] (units "
@@ -123,6 +130,7 @@ def closed_form_cases() -> list[Case]:
         ),
         Case(
             key="bie-eigenvalue",
+            short="the paper's 1.566; collocation",
             title="Critical eigenvalue beta of the steady problem (the paper's 1.566)",
             group="integral equations",
             reference="the paper's beta = 1.566 (4 digits); an independent collocation "
@@ -138,6 +146,7 @@ def closed_form_cases() -> list[Case]:
         ),
         Case(
             key="bie-isothermal-hertz",
+            short="Hertz contact, closed form (Johnson 1985)",
             title="BIE without heating stays at the Hertz solution",
             group="integral equations",
             reference="Hertz: a = a0, Delta0 = 1, p = (3/(2 pi a0^2)) sqrt(1 - r^2/a0^2)",
@@ -150,6 +159,7 @@ def closed_form_cases() -> list[Case]:
         ),
         Case(
             key="hertz-shape-slope",
+            short="-8/(3 beta), derived; the paper's -0.425",
             title="Hertz-shape model: initial slope -8/(3 beta) (the paper's -0.425)",
             group="integral equations",
             reference="da/dt(0) = -8/(3 beta) = -1.703 per k t/a_cr^2 (-0.425 per 4 k t/a_cr^2)",
@@ -162,6 +172,7 @@ def closed_form_cases() -> list[Case]:
         ),
         Case(
             key="hertz-shape-limit",
+            short="the model's steady root, derived; the paper's 0.783",
             title="Hertz-shape model: steady radius tends to beta/2 = 0.783 like a0^-3",
             group="integral equations",
             reference="root of 1/a^3 - 2/(beta a^2) = 1/a0^3; beta/2 for a0 -> inf",
@@ -174,6 +185,7 @@ def closed_form_cases() -> list[Case]:
         ),
         Case(
             key="gci-celik",
+            short="Celik et al. (2008) Table 1, published",
             title="The GCI procedure reproduces Celik et al. (2008), Table 1",
             group="harness",
             reference="the published p, phi_ext21, e_a21, e_ext21, GCI_fine21 of the first "

@@ -93,7 +93,7 @@ def _index_row(run: CaseRun, href: str) -> list[Cell]:
     return [
         (c.key, href),
         (c.title, None),
-        (f"{c.reference} ({c.source})", None),
+        (c.short or f"{c.reference} ({c.source})", None),
         *qcells,
         (_verdict_label(run.verdict), None),
     ]

@@ -18,18 +18,31 @@ from comparison.sweep import SOLVER_PACKAGES, Store, code_version, run_key, run_
 from comparison.verify.case import Case, CaseRun
 from comparison.verify.catalogue import all_cases
 
-__all__ = ["TASK", "case_code", "run_cases"]
+__all__ = ["TASK", "case_code", "code_files", "run_cases"]
 
 #: task name in the store keys
 TASK = "verify:case"
 _SOURCE_ROOT = Path(__file__).resolve().parents[2]
 
 
+def code_files(patterns: tuple[str, ...], root: Path | None = None) -> list[Path]:
+    """The files ``patterns`` name, in order: a pattern adds its matches, a pattern
+    starting with ``!`` removes them (``("comparison/**/*.py", "!comparison/verify/*")``)."""
+    root = _SOURCE_ROOT if root is None else root
+    files: set[Path] = set()
+    for pat in patterns:
+        drop = pat.startswith("!")
+        hits = {
+            p for p in root.glob(pat.lstrip("!")) if p.is_file() and "__pycache__" not in p.parts
+        }
+        files = files - hits if drop else files | hits
+    return sorted(files)
+
+
 @functools.cache
 def case_code(patterns: tuple[str, ...]) -> str:
-    """Code version of a case: the solver packages plus the files ``patterns`` match."""
-    files = sorted({p for pat in patterns for p in _SOURCE_ROOT.glob(pat) if p.is_file()})
-    return code_version(SOLVER_PACKAGES, extra_files=files)
+    """Code version of a case: the solver packages plus the files ``patterns`` name."""
+    return code_version(SOLVER_PACKAGES, extra_files=code_files(patterns))
 
 
 def _spec(case: Case, root: Path) -> dict:

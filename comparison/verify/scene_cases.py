@@ -18,10 +18,10 @@ from comparison.verify.quantity import Quantity, q_bound, q_match
 
 __all__ = ["SCENE_COSTS", "checks_as_quantities", "run_scene_case", "scene_cases"]
 
-#: rough one-core wall times of the shipped scenes, s (a0-15 and a0-20 are measured in
-#: their files); unknown scenes get DEFAULT_COST
-SCENE_COSTS = {"a0-15": 190.0, "a0-20": 190.0, "a0-10": 60.0, "paper-a0-5": 40.0}
-DEFAULT_COST = 30.0
+#: rough one-core CPU times of the shipped scenes, s (measured by crosscheck verify);
+#: other scenes get DEFAULT_COST
+SCENE_COSTS = {"a0-20": 80.0, "a0-15": 55.0, "paper-a0-5": 35.0, "a0-10": 27.0, "a0-2": 10.0}
+DEFAULT_COST = 6.0
 #: what each tolerance key compares, in words (the FE against the BIE)
 CHECK_NAMES = {
     "radius_rel": "a(t), max relative difference",
@@ -131,6 +131,7 @@ def scene_cases() -> list[Case]:
         out.append(
             Case(
                 key=f"scene-{name}",
+                short="the BIE fast scheme (the other solver)" if both else "none",
                 title=sc.description,
                 group="scene",
                 reference="the BIE fast scheme (the reference solver of every scene)"

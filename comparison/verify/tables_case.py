@@ -111,6 +111,7 @@ def table_cases() -> list[Case]:
                 title=f"FE against the BIE reference tables, a0 = {a0:g}: a, b, Delta, "
                 "p(0), T(0) and the region edges",
                 group="tables",
+                short=f"BIE reference table a0-{a0:g}.csv, with its bands",
                 reference=f"benchmarks/tables/a0-{a0:g}.csv: the converged BIE solution "
                 "(fast scheme, Richardson over dt and basis ladders)",
                 source="comparison.reference_tables; docs/benchmark-tables.md (how the "
@@ -122,7 +123,7 @@ def table_cases() -> list[Case]:
                 "comparison.reference_tables.compare with the band plus the scenes' "
                 "tolerances (a, T(0): 2%; p(0): 5%; Delta: 0.01 Delta(0); b and edges: 0.1 a_cr)",
                 run=functools.partial(run_table_case, a0),
-                cost_s=15.0 * a0,
+                cost_s=3.0 * a0,
                 code=(
                     *CLOSED_FORM_CODE,
                     "comparison/adapters.py",
