@@ -1,7 +1,7 @@
 """Wall time with and without the BLAS thread control (measures and prints; docs/threads.md).
 
     python benchmarks/threads.py [--repeats N] [--level L] [--skip-fem] [--skip-converge]
-                                 [--out DIR]
+                                 [--skip-bie] [--out DIR]
 
 (a) The default FE run (``fem_reference.solve`` through ``comparison.adapters.run_fem``:
     a0 = 5, t_end = 3, the default level) with the control ("on": the software's choice,
@@ -13,6 +13,8 @@
     level 3, whose setup dominates; the 21-minute ``paper-a0-5`` study is too long to
     repeat): "on" as shipped (pool workers at one thread), "off" with the worker
     initializer disabled and ``CROSSCHECK_THREADS=0`` (each worker at BLAS's default).
+(c) The default BIE run (``bie_solver.solve(5, 3)``, fast scheme, and the paper scheme),
+    on and off as in (a), no load of ours.
 
 Every measurement is a fresh Python process whose environment has the thread variables
 (``OPENBLAS_NUM_THREADS``, ``OMP_NUM_THREADS``, ``MKL_NUM_THREADS``,
@@ -98,6 +100,14 @@ def _child_fem(mode: str, level: int) -> dict:
         "blas_threads_seen": sorted(seen),
         "a": [float(x) for x in run.data["a"]],
     }
+
+
+def _child_bie(mode: str, method: str) -> dict:
+    import bie_solver
+
+    t0 = time.perf_counter()
+    res = bie_solver.solve(5.0, 3.0, method=method, threads=0 if mode == "off" else None)
+    return {"wall_s": time.perf_counter() - t0, "a": [float(x) for x in res.a]}
 
 
 def _no_worker_control() -> None:
@@ -198,18 +208,44 @@ def bench_converge(repeats: int, out: Path) -> None:
     print(f"  2 jobs: off / on = {off / on:.2f} (median wall on {on:.1f} s, off {off:.1f} s)")
 
 
+def bench_bie(repeats: int) -> None:
+    print(f"(c) default BIE run: a0 = 5, t_end = 3; {repeats} x (on, off)")
+    for method in ("fast", "paper"):
+        runs = {"on": [], "off": []}
+        for _ in range(repeats):
+            for mode in ("on", "off"):
+                r = _measure(["bie", mode, method])
+                runs[mode].append(r)
+                print(_line(method, mode, r), flush=True)
+        on = np.median([r["wall_s"] for r in runs["on"]])
+        off = np.median([r["wall_s"] for r in runs["off"]])
+        a_on, a_off = np.array(runs["on"][0]["a"]), np.array(runs["off"][0]["a"])
+        da = float(np.max(np.abs(a_off - a_on) / np.abs(a_on)))
+        print(
+            f"  {method}: off / on = {off / on:.2f} (median wall on {on:.2f} s, off {off:.2f} s);"
+            f" max relative difference of a(t) off vs on {da:.1e}",
+            flush=True,
+        )
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=1, help="(on, off) pairs per condition")
     ap.add_argument("--level", type=int, default=2, help="FE level of (a) (default 2)")
     ap.add_argument("--skip-fem", action="store_true", help="skip (a)")
     ap.add_argument("--skip-converge", action="store_true", help="skip (b)")
+    ap.add_argument("--skip-bie", action="store_true", help="skip (c)")
     ap.add_argument("--out", default=None, help="folder for the converge stores (default: temp)")
     ap.add_argument("--child", nargs="+", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.child:
         kind, mode, *rest = args.child
-        res = _child_fem(mode, int(rest[0])) if kind == "fem" else _child_converge(mode, *rest)
+        if kind == "fem":
+            res = _child_fem(mode, int(rest[0]))
+        elif kind == "bie":
+            res = _child_bie(mode, rest[0])
+        else:
+            res = _child_converge(mode, *rest)
         print(json.dumps(res))
         return 0
     print(f"{os.cpu_count()} cores; load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
@@ -221,6 +257,8 @@ def main(argv: list[str] | None = None) -> int:
             out = Path(args.out) if args.out else Path(tmp)
             out.mkdir(parents=True, exist_ok=True)
             bench_converge(args.repeats, out)
+    if not args.skip_bie:
+        bench_bie(max(args.repeats, 2))
     print(f"total {time.perf_counter() - t0:.0f} s; load average now {load1():.2f}")
     return 0
 

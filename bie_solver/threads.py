@@ -3,12 +3,12 @@
 Policy: a run uses :data:`DEFAULT_THREADS` = 1 BLAS thread, whatever the machine. The
 per-step work of :func:`bie_solver.solve` is dense products and solves of a few hundred
 unknowns at most (the fast scheme's basis has at most 40 functions): too little work per
-BLAS call for threads to pay for their start and synchronisation. Measured on 2 cores
-(``benchmarks/threads.py``, ``docs/threads.md``): one thread is as fast as two on a quiet
-machine and several times faster when other processes share the cores, because a spinning
-BLAS thread that loses its core stalls every call. A fixed count also makes the round-off
-independent of the machine's core count (with two threads the a0 = 20, dt = 0.01 centre
-opening went another way).
+BLAS call for a second thread to pay. Measured on 2 shared cores (``benchmarks/threads.py``,
+``docs/threads.md``), the default a0 = 5 run took the same time with one thread and with
+two (ratio 0.95 to 1.11). One thread is chosen because the solver often runs in a process pool
+next to FE runs (N workers with one thread per core each oversubscribe the cores) and
+because a fixed count makes the round-off independent of the machine's core count (at
+round-off level the a0 = 20, dt = 0.01 centre opening has gone one way or the other).
 
 Override, strongest first: the ``threads`` argument of :func:`bie_solver.solve`, then
 the environment variable :data:`ENV_VAR` (``CROSSCHECK_THREADS``, shared with
