@@ -1,18 +1,22 @@
-"""FE reference against the BIE fast solution: a0 = 5, t in [0, 3] (k t / a_cr^2).
+"""FE reference against the BIE fast solution: a0 = 5, t in [0, 3] (k t / a_cr^2), both FE
+meshes side by side in one run.
 
-    python benchmarks/fem_vs_bie.py [--levels 2 3] [--a0 5] [--t-end 3]
+    python benchmarks/fem_vs_bie.py [--levels 1 2 3] [--meshes tensor surface] [--a0 5]
+                                    [--t-end 3] [--ref-dt 0.005] [--ref-rings 28]
 
-Prints, per FE level: wall time (and per phase), unknowns, contact nodes, steps, the maximum
-relative difference of a(t) and of T(0, t) (t >= 0.3, where T is not tiny) against
-``bie_solver.solve(a0, t_end, method="fast")`` on the FE time grid (BIE interpolated
-linearly), and the relative L2 difference of p(r) at t = 0.5, 1, 2, and the relative error of T(0,
-t) at
-the first three FE steps against a BIE run at a quarter of the FE step (the frictional
-flux is switched on at t = 0 and T grows like sqrt(t); see ``fem_reference.heat.step_plan``;
-the 1-D asymptote ``8 sqrt(t) / (pi^1.5 a0^2)`` is not the reference here: p(0) grows as
-the contact shrinks, +2% at t = 0.04).  Measures
-only; nothing is asserted.  To measure an older ``fem_reference`` put its package folder
-first on ``PYTHONPATH``.
+Prints, per FE mesh kind (``fem_reference.model.MESH``: ``tensor`` the graded tensor
+product, ``surface`` the surface-graded mesh, docs/fem-mesh.md) and level: unknowns,
+contact nodes, the contact node spacing (a_cr), wall and CPU time (and per phase), the
+maximum relative difference of a(t) over *all* FE time levels (node-crossing spikes
+included) and of T(0, t) (t >= 0.3, where T is not tiny) against a fine BIE fast run
+(``--ref-dt``, ``--ref-rings``; measured: dt 0.005 against the default step moves a(t) by
+8e-4, 28 rings against 14 by 5e-5), the relative L2 difference of p(r) at t = 0.5, 1, 2
+against the default BIE fast run, and the relative error of T(0, t) at the first three FE
+steps against a BIE run at a quarter of the FE step (the frictional flux is switched on at
+t = 0 and T grows like sqrt(t); see ``fem_reference.heat.step_plan``).  Then the new/old
+ratios of wall time, CPU time and error at each level.  The load average (``uptime``) is
+printed before and after: the machine is shared, so compare ratios within one run and the
+CPU times (one BLAS thread).  Measures only; nothing is asserted.
 """
 
 from __future__ import annotations
@@ -48,68 +52,108 @@ def _first_steps(bie_solver, a0, d, k=3):
     return np.asarray(d["T_center"][1 : k + 1]) / ref - 1
 
 
+def _load() -> str:
+    return " ".join(f"{x:.2f}" for x in os.getloadavg())
+
+
+def _run(fr, model, mesh, level, prm, args, times):
+    """One FE run on mesh kind ``mesh``: (result, CPU seconds)."""
+    model.MESH = mesh  # the solver reads the kind at call time (default_geometry)
+    c0 = time.process_time()
+    res = fr.solve(
+        prm,
+        args.t_end * prm.time_scale,
+        level=level,
+        temperature_radii=[0.0],
+        pressure_times=[t * prm.time_scale for t in times],
+    )
+    return res, time.process_time() - c0
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--levels", type=int, nargs="+", default=[2, 3])
+    ap.add_argument("--levels", type=int, nargs="+", default=[1, 2, 3])
+    ap.add_argument("--meshes", nargs="+", default=["tensor", "surface"])
     ap.add_argument("--a0", type=float, default=5.0)
     ap.add_argument("--t-end", dest="t_end", type=float, default=3.0)
+    ap.add_argument("--ref-dt", dest="ref_dt", type=float, default=0.005)
+    ap.add_argument("--ref-rings", dest="ref_rings", type=int, default=28)
     args = ap.parse_args(argv)
 
     import bie_solver
     import fem_reference as fr
     from comparison.mapping import fem_to_dimensionless, parameters_for_a0
+    from fem_reference import model
 
+    print(f"load average at start: {_load()}")
     times = [t for t in (0.5, 1.0, 2.0) if t <= args.t_end]
     w0 = time.perf_counter()
     bie = bie_solver.solve(
         args.a0, args.t_end, method="fast", temperature_radii=(0.0,), pressure_times=tuple(times)
     )
+    ref = bie_solver.solve(
+        args.a0,
+        args.t_end,
+        method="fast",
+        dt=args.ref_dt,
+        rings=args.ref_rings,
+        temperature_radii=(0.0,),
+    )
     print(
-        f"BIE fast: {time.perf_counter() - w0:.1f} s wall, {bie.stats.get('steps')} steps, "
-        f"{bie.stats.get('rings')} rings"
+        f"BIE fast: default {bie.stats.get('steps')} steps, {bie.stats.get('rings')} rings; "
+        f"reference dt = {args.ref_dt:g}, {args.ref_rings} rings "
+        f"({time.perf_counter() - w0:.1f} s wall for both)"
     )
     kw = parameters_for_a0(args.a0)
     prm = fr.Parameters(**kw)
-    ts = prm.time_scale
     print(f"material {kw}")
-    print(
-        "level  wall_s  setup  precomp  steps_s  unknowns nodes  steps  max|da/a|  at t   "
-        "max|dT/T|  L2 p(" + ", ".join(f"{t:g}" for t in times) + ")  "
-        "T(0) vs BIE(dt/4) at steps 1,2,3  coeffs"
+    head = (
+        "mesh     level  wall_s  cpu_s  setup  precomp  steps_s  unknowns nodes  h/a_cr  "
+        "steps  max|da/a|  at t   max|dT/T|  L2 p(" + ", ".join(f"{t:g}" for t in times) + ")"
+        "  T(0) vs BIE(dt/4) at steps 1,2,3"
     )
+    print(head)
+    rows = {}
     for level in args.levels:
-        res = fr.solve(
-            prm,
-            args.t_end * ts,
-            level=level,
-            temperature_radii=[0.0],
-            pressure_times=[t * ts for t in times],
-        )
-        d = fem_to_dimensionless(res, kw)
-        t = d["t"]
-        a_b = np.interp(t, bie.t, bie.a)
-        rel = np.abs(d["a"] / a_b - 1)
-        T_b = np.interp(t, bie.t, bie.temperature[0.0])
-        m = t >= 0.3
-        relT = np.abs(d["T_center"][m] / T_b[m] - 1)
-        l2 = []
-        for tq in times:
-            rf, pf = d["pressure"][min(d["pressure"], key=lambda x: abs(x - tq))]
-            rb, pb = bie.pressure[tq]
-            l2.append(_l2(np.asarray(rf), np.asarray(pf), np.asarray(rb), np.asarray(pb)))
-        s = res.stats
-        print(
-            f"{level:5d}  {s['wall_s']:6.1f}  {s['wall_setup_s']:5.1f}  "
-            f"{s['wall_precompute_s']:7.1f}"
-            f"  {s['wall_steps_s']:7.1f}  {s['unknowns']:6d}  {s['contact_nodes']:5d}  "
-            f"{s['steps']:5d}"
-            f"  {rel.max():9.2e}  {t[rel.argmax()]:5.2f}  {relT.max():9.2e}  "
-            + "  ".join(f"{x:.2e}" for x in l2)
-            + "  "
-            + " ".join(f"{x:+.2%}" for x in _first_steps(bie_solver, args.a0, d))
-            + f"  {s.get('step_coefficients', 2)}",
-            flush=True,
-        )
+        for mesh in args.meshes:
+            res, cpu = _run(fr, model, mesh, level, prm, args, times)
+            d = fem_to_dimensionless(res, kw)
+            t = d["t"]
+            rel = np.abs(d["a"] / np.interp(t, ref.t, ref.a) - 1)
+            m = t >= 0.3
+            relT = np.abs(d["T_center"][m] / np.interp(t[m], ref.t, ref.temperature[0.0]) - 1)
+            l2 = []
+            for tq in times:
+                rf, pf = d["pressure"][min(d["pressure"], key=lambda x: abs(x - tq))]
+                rb, pb = bie.pressure[tq]
+                l2.append(_l2(np.asarray(rf), np.asarray(pf), np.asarray(rb), np.asarray(pb)))
+            s = res.stats
+            spacing = _spacing(res, prm)
+            rows[mesh, level] = (s["wall_s"], cpu, rel.max())
+            print(
+                f"{mesh:8s} {level:5d}  {s['wall_s']:6.1f}  {cpu:5.1f}  {s['wall_setup_s']:5.1f}  "
+                f"{s['wall_precompute_s']:7.1f}  {s['wall_steps_s']:7.1f}  {s['unknowns']:8d}  "
+                f"{s['contact_nodes']:4d}  {spacing:.4f}  {s['steps']:5d}  {rel.max():9.2e}  "
+                f"{t[rel.argmax()]:5.2f}  {relT.max():9.2e}  "
+                + "  ".join(f"{x:.2e}" for x in l2)
+                + "  "
+                + " ".join(f"{x:+.2%}" for x in _first_steps(bie_solver, args.a0, d)),
+                flush=True,
+            )
+    if len(args.meshes) == 2:
+        old, new = args.meshes
+        print(f"ratios {new}/{old} per level: wall, cpu, max|da/a|")
+        for level in args.levels:
+            (wo, co, eo), (wn, cn, en) = rows[old, level], rows[new, level]
+            print(f"  level {level}: {wn / wo:.2f}  {cn / co:.2f}  {en / eo:.2f}")
+    print(f"load average at end: {_load()}")
+
+
+def _spacing(res, prm) -> float:
+    """Largest node spacing of the contact candidates [a_cr] (the radii of a pressure
+    snapshot; uniform on the surface mesh's band)."""
+    r = np.asarray(next(iter(res.pressure.values()))[0], float)
+    return float(np.diff(r).max() / prm.a_cr)
 
 
 if __name__ == "__main__":

@@ -13,16 +13,39 @@ import numpy as np
 import scipy.sparse as sp
 from skfem import asm
 
-from .forms import elasticity, thermal_load
+from .forms import elasticity_blocks, thermal_load_blocks
 from .mesh import Discretisation
 
 
 def assemble(
     disc: Discretisation, lame: float, mu: float, alpha: float
 ) -> tuple[sp.csr_matrix, sp.csr_matrix]:
-    """Stiffness K [N/m] and thermal-load operator Th [N/K] (K u = f + Th T)."""
-    K = asm(elasticity(lame, mu), disc.ubasis)
-    Th = asm(thermal_load(lame, mu, alpha), disc.tbasis, disc.ubasis)
+    """Stiffness K [N/m] and thermal-load operator Th [N/K] (K u = f + Th T).
+
+    Assembled block by block on the scalar basis and interleaved into the vector basis's
+    numbering (displacement dof ``2 i + a`` is component ``a`` at scalar dof ``i``); the
+    result equals the vector forms ``forms.elasticity`` and ``forms.thermal_load``.
+    """
+    tb = disc.tbasis
+    n = tb.N
+    rows, cols, vals = [], [], []
+    for (a, b), form in elasticity_blocks(lame, mu).items():
+        blk = asm(form, tb).tocoo()
+        rows.append(2 * blk.row + a)
+        cols.append(2 * blk.col + b)
+        vals.append(blk.data)
+    K = sp.coo_matrix(
+        (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(2 * n, 2 * n)
+    )
+    rows, cols, vals = [], [], []
+    for a, form in thermal_load_blocks(lame, mu, alpha).items():
+        blk = asm(form, tb).tocoo()
+        rows.append(2 * blk.row + a)
+        cols.append(blk.col)
+        vals.append(blk.data)
+    Th = sp.coo_matrix(
+        (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(2 * n, n)
+    )
     return K.tocsr(), Th.tocsr()
 
 

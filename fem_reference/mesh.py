@@ -112,6 +112,8 @@ def _unit_pressure(v, w):
 #: largest mesh (vertices) built: level 6 of the default tensor geometry has ~6e5; beyond
 #: the limit the dense per-candidate responses and the factorisations exhaust the memory
 MAX_VERTICES = 2_000_000
+#: lower estimate of the surface mesh's vertices per band element (a priori size check)
+SURFACE_VERTICES_PER_BAND_ELEMENT = 15
 #: mesh kinds of :func:`build`
 MESH_KINDS = ("tensor", "surface")
 
@@ -196,6 +198,13 @@ def build(
         m = tensor_mesh(h_contact * 2**level, r_fine, z_fine, r_out, z_out, level, growth, r_extra)
     else:
         hr = h_contact / 2**r_extra
+        # checked before refining (measured 15-40 vertices per band element)
+        if SURFACE_VERTICES_PER_BAND_ELEMENT * r_fine / hr > MAX_VERTICES:
+            raise InputError(
+                f"h_contact = {h_contact:.3g} m gives about "
+                f"{SURFACE_VERTICES_PER_BAND_ELEMENT * r_fine / hr:.2g} vertices "
+                f"(limit {MAX_VERTICES:.0e}); choose a larger h_contact or a lower level"
+            )
         m = mesh_surface.surface_quads(hr, r_fine, r_out, z_out, grading, aspect)
         if m.p.shape[1] > MAX_VERTICES:
             raise InputError(
@@ -216,6 +225,9 @@ def _discretise(mesh: MeshQuad, r_contact: float, h_contact: float) -> Discretis
     top = mesh.facets_satisfying(lambda x: np.abs(x[1]) < tol, boundaries_only=True)
     fb = FacetBasis(mesh, ElementQuad2(), facets=top)
     wvec = asm(_unit_pressure, fb)
+    # the axis vertex's weight int phi_0 2 pi r dr is exactly 0 for the quadratic trace;
+    # quadrature leaves round-off of either sign, which would make it a pressure node
+    wvec[np.abs(loc[0]) < tol] = 0.0
     on_top = np.nonzero(np.abs(loc[1]) < tol)[0]
     on_top = on_top[np.argsort(loc[0, on_top])]
     cand = on_top[loc[0, on_top] <= r_contact * (1 + 1e-12)]

@@ -30,7 +30,7 @@ ROOT_CELLS = 4
 #: refinement passes allowed (each halves the marked triangles; 2**60 covers any ratio)
 MAX_PASSES = 60
 #: default growth of the element size with the distance to the band (see docs/fem-mesh.md)
-GRADING = 0.5
+GRADING = 1.0
 #: default depth over radial element size (see docs/fem-mesh.md)
 ASPECT = 1.0
 

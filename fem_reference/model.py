@@ -33,7 +33,7 @@ R_EXTRA = 2
 GROWTH = 2.0
 #: mesh kind used when ``default_geometry`` is not given one (``mesh.MESH_KINDS``): read at
 #: call time, so a benchmark can run both kinds in one process
-MESH = "tensor"
+MESH = "surface"
 
 
 def reference_length(prm: Parameters) -> float:
@@ -85,6 +85,9 @@ def default_geometry(
     for key in ("h_contact", "r_out", "z_out", "r_contact"):
         if not (math.isfinite(geo[key]) and geo[key] > 0):
             raise InputError(f"{key} must be a positive finite length [m], got {geo[key]!r}")
+    for key in ("grading", "aspect"):
+        if not (math.isfinite(geo[key]) and geo[key] > 0):
+            raise InputError(f"{key} must be a positive finite number, got {geo[key]!r}")
     return geo
 
 

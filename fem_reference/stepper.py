@@ -29,7 +29,7 @@ from .heat import History, PlannedStep, history_vector, step_plan
 from .linalg import Factorised
 from .model import Model
 from .parameters import Parameters
-from .regions import EventLog, Region, margin
+from .regions import EventLog, Region, active_runs, margin
 
 #: columns per block of the multi-right-hand-side precomputation (bounds the memory)
 CHUNK = 64
@@ -117,14 +117,33 @@ class Setup:
         return 2 * self.nodes + 1
 
     def heat_response(self, hs: Factorised) -> np.ndarray:
-        """``G_c = (c M + K)^-1 H`` [K/N], ``H`` = f V at the candidates' temperature dofs."""
+        """``G_c^T`` (n x N_T) with ``G_c = (c M + K)^-1 H`` [K/N], ``H`` = f V at the
+        candidates' temperature dofs.  Stored transposed, so that the rows of the active
+        candidates are contiguous (``_active_product``).
+
+        The axis node (unit-pressure weight ``w_0 = 0``) gets no heat: its multiplier is not
+        a contact force (``contact.active_set``) and its frictional power ``f V int p phi_0
+        2 pi r dr`` vanishes with the weight.  Its multiplier is a small fraction of its
+        neighbour's, but of either sign; heated by it, the surface mesh put a heat sink of
+        -0.2% of the neighbour's input on the axis at a0 = 5.
+        """
         n = self.nodes.size
-        out = np.empty((self.model.disc.n_temperature, n))
+        out = np.empty((n, self.model.disc.n_temperature))
+        heat = np.where(self.weights > 0, self.prm.heating, 0.0)
         for cols in _blocks(n):
             Hc = np.zeros((self.model.disc.n_temperature, cols.size))
-            Hc[self.nodes[cols], np.arange(cols.size)] = self.prm.heating
-            out[:, cols] = hs.solve(Hc)
+            Hc[self.nodes[cols], np.arange(cols.size)] = heat[cols]
+            out[cols] = hs.solve(Hc).T
         return out
+
+
+def _active_product(GT: np.ndarray, lam: np.ndarray, act: np.ndarray) -> np.ndarray:
+    """``GT.T @ lam`` over the active runs only (``lam`` is zero elsewhere): their rows of
+    ``GT`` are contiguous, and once the contact has shrunk most of it is never read."""
+    out = np.zeros(GT.shape[1])
+    for i, j in active_runs(act):
+        out += lam[i : j + 1] @ GT[i : j + 1]
+    return out
 
 
 def _unit_responses(model: Model, nodes: np.ndarray, heated: bool):
@@ -256,7 +275,7 @@ class CoupledStepper:
         start = {} if setup.heated else {"start_steps": 0}
         self.plan: list[PlannedStep] = step_plan(scheme, self.n_steps, self.dt, **start)
         self._last_use = {ps.rule.c: i for i, ps in enumerate(self.plan)}
-        self._G: dict[float, np.ndarray] = {}  # G_c and S_c of the coefficients in use
+        self._G: dict[float, np.ndarray] = {}  # G_c^T and S_c of the coefficients in use
         self._S: dict[float, np.ndarray] = {}
         self._next = 0  # index of the next planned solve
         self._T = np.zeros(setup.model.disc.n_temperature)
@@ -322,7 +341,7 @@ class CoupledStepper:
             hs = su.model.heat_solver(c)
             if c not in self._G:
                 self._G[c] = su.heat_response(hs)
-                self._S[c] = su.C + su.RT.T @ self._G[c]
+                self._S[c] = su.C + su.RT.T @ self._G[c].T
             T_hist = hs.solve(history_vector(su.model.M, ps.rule, self._history.past(ps)))
             o = su.shape + su.RT.T @ T_hist
             S = self._S[c]
@@ -338,7 +357,7 @@ class CoupledStepper:
             self._seen.add(key)
             self.condition_contact_max = max(self.condition_contact_max, contact.condition(S, act))
         if su.heated:
-            self._T = T_hist + self._G[c] @ lam
+            self._T = T_hist + _active_product(self._G[c], lam, act)
             self._history.add(idx, ps, self._T)
             if self._last_use[c] == idx:  # a start coefficient is not needed again
                 del self._G[c], self._S[c]

@@ -17,6 +17,12 @@ from fem_reference.solver import STATS_ALIASES
 
 N_STEPS = 5  # START_STEPS = 3 sub-stepped levels, then two plain ones
 DT = 0.05  # [a_cr^2/k]
+#: mesh level of the stepper runs: on the surface mesh (fem_reference.mesh_surface) level 0
+#: resolves the first start sub-steps' thermal layer (sqrt(k dt / 8) = 0.08 a_cr) with
+#: 0.2 a_cr elements, and the first surface node beside the axis runs hotter than the axis
+#: by 0.18% after step 1, 0.024% after step 3 (decaying); at level 1 the axis is the
+#: hottest node from step 3 on (the tensor mesh's level 0 was monotone)
+LEVEL = 1
 
 
 @pytest.fixture(scope="module")
@@ -27,7 +33,7 @@ def prm():
 @pytest.fixture(scope="module")
 def setup(prm):
     # the geometry solve() builds for t_end = N_STEPS dt (it depends on t_end)
-    return fr.Setup.build(prm, default_geometry(prm, N_STEPS * (DT * prm.time_scale), 0))
+    return fr.Setup.build(prm, default_geometry(prm, N_STEPS * (DT * prm.time_scale), LEVEL))
 
 
 def test_stepper_state_after_a_few_steps(prm, setup):
@@ -70,7 +76,7 @@ def test_stepper_levels_are_solve_bitwise(prm, setup):
     res = fr.solve(
         prm,
         N_STEPS * (DT * prm.time_scale),
-        level=0,
+        level=LEVEL,
         dt=DT * prm.time_scale,
         temperature_radii=[0.0],
     )
