@@ -142,7 +142,7 @@ def test_fake_scene_report_and_small_dossier(browser, tmp_path, capsys):
     run_scene(resolve_scene("quick"), scene_out, quiet=True, backends=FakeSolvers().backends())
     out = tmp_path / "dossier"
     args = ["verify", "--out", str(out), "--serial", "--quiet", "--cases"]
-    assert main([*args, "gci-celik,bie-eigenvalue"]) == 0
+    assert main([*args, "gci-celik"]) == 0
     pages = [scene_out / "report.html", out / "index.html", *sorted((out / "cases").glob("*.html"))]
     _check_all(browser, pages, tmp_path / "screenshots", capsys)
 

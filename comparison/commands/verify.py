@@ -30,7 +30,11 @@ def add_parser(sub):
     p = sub.add_parser(
         "verify",
         help="the verification dossier: every scene and closed-form case, one page each",
-        description=__doc__.split("\n\n")[1],
+        description="Run every shipped scene, the closed-form cases and the FE against the "
+        "reference tables (in parallel), and write the verification dossier DIR/index.html, "
+        "DIR/index.md and one page per case under DIR/cases/. Results are stored under "
+        "DIR/store; a rerun reuses every case whose code has not changed. Exit status: 0 no "
+        "case fails, 1 a case fails or does not run, 2 bad input.",
     )
     p.add_argument(
         "--out",

@@ -66,7 +66,7 @@ def _verdict_label(v: str) -> str:
 
 
 def _q_cells(q: Quantity) -> list[Cell]:
-    err = "—" if q.error is None else fmt.error(q.error)
+    err = fmt.value(None) if q.error is None else fmt.error(q.error)
     kind = {"rel": " (rel.)", "abs": " (abs.)"}.get(q.kind, "")
     return [
         (q.name, None),
@@ -84,7 +84,7 @@ def _index_row(run: CaseRun, href: str) -> list[Cell]:
     more = len(run.quantities) - 1
     if q is None:
         qcells = [("(no quantity: " + (run.error or "nothing compared") + ")", None)] + [
-            ("—", None)
+            (fmt.value(None), None)
         ] * 4
     else:
         name = q.name + (f" (+{more} more on the page)" if more > 0 else "")
@@ -266,7 +266,9 @@ def write_dossier(runs: Sequence[CaseRun], root: Path, wall_s: float | None = No
     rows_h = [_index_row(r, f"cases/{r.case.key}.html") for r in runs]
     rows_m = [_index_row(r, f"cases/{r.case.key}.md") for r in runs]
     stamp = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
-    took = "" if wall_s is None else f" Wall time of this run: {fmt.value(wall_s)} s."
+    took = (
+        "" if wall_s is None else f" The cases took {fmt.value(wall_s)} s of wall time in this run."
+    )
     intro = (
         "Everything this framework verifies, and how it came out: the closed-form and "
         "published-number cases, then the shipped scenes (the FE against the BIE). Each row "
