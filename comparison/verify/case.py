@@ -62,13 +62,10 @@ class Case:
     method : str
         How the computed value is obtained (solver, settings, sampling).
     run : callable
-        ``run(out_dir) -> dict`` with ``quantities`` (list of :class:`Quantity` as JSON,
-        the headline quantity first: the index shows it)
-        and ``series`` (data for the figures); a module-level function (it is pickled to
-        the workers).
-    figures : callable or None
-        ``figures(result, folder) -> [(caption, path)]``, drawn in the main process from
-        the stored result.
+        ``run(dossier_folder) -> dict`` with ``quantities`` (list of :class:`Quantity` as
+        JSON, the headline quantity first: the index shows it) and ``series`` (data for
+        the figures). A worker finds the case by its key in the catalogue, so ``run``
+        need not be picklable (the scenes use ``functools.partial``).
     cost_s : float
         Rough wall time on one core, seconds: the longest cases are started first.
     code : tuple of str
@@ -89,7 +86,6 @@ class Case:
     uncertainty: str
     method: str
     run: Callable[[Path], dict[str, Any]]
-    figures: Callable[[dict[str, Any], Path], list[tuple[str, Path]]] | None = None
     cost_s: float = 1.0
     code: tuple[str, ...] = CLOSED_FORM_CODE
     links: tuple[tuple[str, str], ...] = field(default_factory=tuple)
