@@ -86,7 +86,24 @@ def run_cases(
     specs = [_spec(c, root) for c in ordered]
     code = code_version(())  # the package version; each spec holds its own code hash
     _forget_missing_scene_runs(store, ordered, specs, code)
-    rep = run_sweep(run_spec, specs, store, executor, code=code, task=TASK, progress=progress)
+    keys = {run_key(TASK, spec, code): c.key for c, spec in zip(ordered, specs)}
+    announced = {k for k in keys if store.path(k).is_file()}
+
+    def named(done: int, total: int, msg: str) -> None:
+        # the sweep says how many are done, not which: name the records that appeared
+        new = [keys[k] for k in keys if k not in announced and store.path(k).is_file()]
+        announced.update(k for k in keys if store.path(k).is_file())
+        progress(done, total, ", ".join(new) + ("" if msg == "ok" else f" failed: {msg}"))
+
+    rep = run_sweep(
+        run_spec,
+        specs,
+        store,
+        executor,
+        code=code,
+        task=TASK,
+        progress=None if progress is None else named,
+    )
     runs: list[CaseRun | None] = [None] * len(cases)
     for j, i in enumerate(order):
         rec = rep.records[j]
