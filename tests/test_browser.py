@@ -60,7 +60,9 @@ def browser(tmp_path_factory, pytestconfig):
         reason = "no chromium on this machine (as root: apt-get install -y chromium)"
     if reason is not None:
         # the reason on the terminal, not only in the -rs summary
-        pytestconfig.get_terminal_writer().line(f"\ntest_browser skipped: {reason}")
+        capture = pytestconfig.pluginmanager.getplugin("capturemanager")
+        with capture.global_and_fixture_disabled():
+            print(f"\ntest_browser skipped: {reason}", file=sys.stderr)
         pytest.skip(reason)
     with sync_playwright() as pw:
         ctx = pw.chromium.launch_persistent_context(
