@@ -2,13 +2,13 @@
 
 Policy: a run uses :data:`DEFAULT_THREADS` = 1 BLAS thread, whatever the machine. The
 per-step work of :func:`fem_reference.solve` is sparse back-substitutions with the SuperLU
-factors (``linalg.Factorised``, level-2 BLAS on small supernodes) and a dense contact
-system of a few hundred unknowns: too little work per BLAS call for threads to pay for
-their start and synchronisation, and a BLAS thread that loses its core to another process
-stalls the call it belongs to. Measured on 2 shared cores (``benchmarks/threads.py``,
-``docs/threads.md``), the default run took 2.3 to 3.1 times longer with the library's
-default of two threads than with one. A fixed count also makes the round-off independent
-of the machine's core count.
+factors (``linalg.Factorised``) and a dense contact system of a few hundred unknowns: too
+little work per BLAS call for threads to pay for their start and synchronisation, and a
+BLAS thread that loses its core to another process stalls the call it belongs to.
+Measured on 2 shared cores (``benchmarks/threads.py``, ``docs/threads.md``), the default
+run took 4.2 to 8.7 times longer with the library's default of two threads than with one
+(2.3 to 3.1 on the former tensor-product mesh). A fixed count also makes the round-off
+independent of the machine's core count.
 
 Override, strongest first: the ``threads`` argument of :func:`fem_reference.solve`, then
 the environment variable :data:`ENV_VAR` (``CROSSCHECK_THREADS``, shared with
