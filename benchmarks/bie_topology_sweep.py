@@ -23,10 +23,9 @@ import sys
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 
-from threadpoolctl import threadpool_limits
-
 import bie_solver
 from bie_solver.fast import DEFAULT_DT
+from comparison.executor import init_worker
 
 A0S = (0.3, 0.5, 1, 2, 3, 5, 7, 9, 10, 11, 12, 13, 14, 15, 17, 20, 25, 30, 40, 50)
 DTS = (None, 0.005, 0.01, 0.02, 0.03, 0.05, 0.1)
@@ -39,11 +38,9 @@ def run_one(a0: float, dt: float | None, t_end: float = T_END) -> dict:
     """One run reduced to what the table and the checks need (plain JSON)."""
     t0 = time.perf_counter()
     try:
-        # one BLAS thread: the runs go through a process pool (two per core would
-        # oversubscribe), and results must not depend on the thread count (they do at
-        # round-off, which decides the a0 = 20, dt = 0.01 centre opening: see README)
-        with threadpool_limits(1):
-            res = bie_solver.solve(float(a0), t_end, dt=dt)
+        # bie_solver.solve uses one BLAS thread by default (docs/threads.md), and the
+        # pool's workers start with one (comparison.executor.init_worker)
+        res = bie_solver.solve(float(a0), t_end, dt=dt)
     except bie_solver.SolverError as exc:
         return {
             "a0": a0,
@@ -138,7 +135,7 @@ def _logged(log: str | None, cases: list) -> list[dict]:
     return [r for r in rows if (r["a0"], r.get("dt_asked")) in wanted]
 
 
-def sweep(a0s, dts, jobs: int, log: str | None = None) -> list[dict]:
+def sweep(a0s, dts, jobs: int, log: str | None = None, cheap_first: bool = False) -> list[dict]:
     """Every (a0, dt) run; with ``log``, each result is appended to that JSON-lines file
     as it completes (a long sweep leaves its finished part behind), and the runs already
     in it are not run again."""
@@ -146,8 +143,9 @@ def sweep(a0s, dts, jobs: int, log: str | None = None) -> list[dict]:
     out = _logged(log, cases)
     done = {(r["a0"], r.get("dt_asked")) for r in out}
     cases = [c for c in cases if c not in done]
-    # the slowest (large a0, small dt) first, so the pool's tail is short
-    cases.sort(key=lambda c: -c[0] / (c[1] or DEFAULT_DT))
+    # the slowest (large a0, small dt) first, so the pool's tail is short; or the cheapest
+    # first, so that a sweep stopped early has covered most of the grid
+    cases.sort(key=lambda c: (1 if cheap_first else -1) * c[0] / (c[1] or DEFAULT_DT))
 
     def keep(r):
         out.append(r)
@@ -159,7 +157,7 @@ def sweep(a0s, dts, jobs: int, log: str | None = None) -> list[dict]:
         for c in cases:
             keep(run_one(*c))
         return out
-    with ProcessPoolExecutor(jobs) as pool:
+    with ProcessPoolExecutor(jobs, initializer=init_worker) as pool:
         for fut in as_completed([pool.submit(run_one, *c) for c in cases]):
             keep(fut.result())
     return out
@@ -208,14 +206,17 @@ def main(argv=None) -> int:
     ap.add_argument(
         "--log", help="append each finished run to this JSON-lines file (a rerun resumes)"
     )
+    ap.add_argument("--cheap-first", action="store_true", help="run the cheapest cases first")
+    ap.add_argument("--dt", nargs="+", help="only these steps ('default' for the default)")
     ap.add_argument("--a0", type=float, nargs="+", help="only these a0 (default: the grid)")
     args = ap.parse_args(argv)
-    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     a0s, dts = (QUICK_A0S, QUICK_DTS) if args.quick else (A0S, DTS)
     if args.a0:
         a0s = tuple(args.a0)
+    if args.dt:
+        dts = tuple(None if d == "default" else float(d) for d in args.dt)
     t0 = time.perf_counter()
-    results = sweep(a0s, dts, args.jobs, args.log)
+    results = sweep(a0s, dts, args.jobs, args.log, args.cheap_first)
     pairs = [p for a0 in a0s for p in compare_events([r for r in results if r["a0"] == a0])]
     print_table(results, pairs)
     print(f"wall time of the sweep: {time.perf_counter() - t0:.0f} s with {args.jobs} jobs")

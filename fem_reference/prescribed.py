@@ -120,7 +120,7 @@ def prescribed_flux(
             u = model.elastic.solve(model.Th @ T)
             surface[keep.pop(0)] = (d.surface_all_r.copy(), u[2 * d.surface_all + 1])
     counters["wall_s"] = time.perf_counter() - wall0
-    counters["dofs"] = d.n_displacement + d.n_temperature
+    counters["unknowns"] = d.n_displacement + d.n_temperature
     return {
         "t": np.asarray(ts),
         "temperature": {r: np.asarray(v) for r, v in temps.items()},

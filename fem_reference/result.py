@@ -69,9 +69,8 @@ class Result:
         ``contact_nodes``, ``factorisations``, ``contact_problems`` (t = 0 plus output
         steps plus start sub-steps), ``start_substeps``, ``step_coefficients`` (distinct
         heat step matrices), ``condition_bound``, ``level``, ``scheme``, ``h_contact_m``,
-        ``r_out_m``, ``z_out_m``, ``r_extra``.  Former names kept as aliases (same values)
-        while the harness reads them: ``dofs`` = ``unknowns``, ``active_set_iterations`` =
-        ``iterations`` (:data:`fem_reference.solver.STATS_ALIASES`).
+        ``r_out_m``, ``z_out_m``, ``r_extra``, ``blas_threads`` (the BLAS thread count of
+        the run, 0: not controlled; ``fem_reference.threads``).
     params : Parameters
     fields : dict
         ``{t [s]: {"T", "u_r", "u_z", "sigma_rr", "sigma_zz", "sigma_theta", "sigma_rz",

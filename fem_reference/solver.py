@@ -29,9 +29,6 @@ from .stepper import CoupledStepper, Setup
 #: above it a RuntimeWarning is emitted, since ~1e-16 * condition is then no longer small
 #: against the 1e-10 load equilibrium and the 0.1% accuracies the model is checked to
 CONDITION_BOUND = 1e12
-#: former stats names -> the names shared with bie_solver; the former ones stay in the
-#: stats (same values) while comparison/ and benchmarks/ read them
-STATS_ALIASES = {"dofs": "unknowns", "active_set_iterations": "iterations"}
 
 
 def solve(
@@ -177,7 +174,7 @@ def _stats(
     cnt, disc, geo = su.counters, su.model.disc, su.geometry
     cond_f = cnt.get("condition_factorised_max", 1.0)
     plan = stepper.plan
-    st = Stats(
+    return Stats(
         {
             "wall_s": wall,
             "steps": stepper.n_steps,
@@ -211,8 +208,6 @@ def _stats(
             "r_extra": geo["r_extra"],
         }
     )
-    st.update({old: st[new] for old, new in STATS_ALIASES.items()})
-    return st
 
 
 def _warn_condition(value: float, what: str, warned: dict) -> None:

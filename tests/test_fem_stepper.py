@@ -13,7 +13,6 @@ from comparison.mapping import parameters_for_a0
 from fem_reference.heat import START_STEPS, START_SUBSTEPS
 from fem_reference.model import default_geometry
 from fem_reference.result import Stats
-from fem_reference.solver import STATS_ALIASES
 
 N_STEPS = 5  # START_STEPS = 3 sub-stepped levels, then two plain ones
 DT = 0.05  # [a_cr^2/k]
@@ -133,8 +132,7 @@ def test_stats_shared_names_and_aliases(run):
     assert st["steps"] == len(st["per_step_iterations"]) == len(run.t) - 1
     assert st["iterations"] > sum(st["per_step_iterations"]) > 0  # + the Hertz problem
     assert st["solves"] >= st["contact_nodes"] * (1 + st["step_coefficients"])
-    for old, new in STATS_ALIASES.items():
-        assert st[old] == st[new], old
+    assert "dofs" not in st and "active_set_iterations" not in st  # the former aliases
     assert "back_substitutions" not in st and "contact_solves" not in st
 
 
@@ -149,7 +147,7 @@ def test_stats_repr_summarises_long_series(run):
     assert type(full) is dict and full["per_step_iterations"] == st["per_step_iterations"]
     doc = json.loads(json.dumps(run.to_json()))
     assert doc["stats"]["per_step_iterations"] == st["per_step_iterations"]
-    assert doc["stats"]["unknowns"] == st["unknowns"] == doc["stats"]["dofs"]
+    assert doc["stats"]["unknowns"] == st["unknowns"]
 
 
 def test_stats_repr_keeps_short_series():

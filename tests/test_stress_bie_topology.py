@@ -22,9 +22,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from threadpoolctl import threadpool_limits
 
 import bie_solver
+from comparison.executor import init_worker
 
 _SPEC = importlib.util.spec_from_file_location(
     "bie_topology_sweep", Path(__file__).parents[1] / "benchmarks" / "bie_topology_sweep.py"
@@ -43,7 +43,6 @@ CI_DTS = (None, 0.01, 0.03, 0.1)
 
 @pytest.fixture(scope="module")
 def grid_results():
-    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     return sweep.sweep(CI_A0S, CI_DTS, jobs=min(2, os.cpu_count() or 1))
 
 
@@ -73,7 +72,7 @@ def _observed_order(a0: float, t_end: float) -> tuple[float, float]:
     vanishing moves a to the next interval's edge; a level next to the jump measures
     where each run put the event, not the error of a)."""
     dts = (0.04, 0.02, 0.01)
-    with ProcessPoolExecutor(2) as pool:
+    with ProcessPoolExecutor(2, initializer=init_worker) as pool:
         res = list(pool.map(_run, [a0] * 3, [t_end] * 3, dts))
     errs, errs_away = [], []
     for c, f in zip(res[:-1], res[1:]):
@@ -88,8 +87,7 @@ def _observed_order(a0: float, t_end: float) -> tuple[float, float]:
 
 
 def _run(a0, t_end, dt):
-    with threadpool_limits(1):  # one BLAS thread per pool worker, as in the sweep
-        return bie_solver.solve(a0, t_end, dt=dt)
+    return bie_solver.solve(a0, t_end, dt=dt)  # one BLAS thread (docs/threads.md)
 
 
 @pytest.mark.slow
