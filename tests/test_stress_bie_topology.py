@@ -46,7 +46,7 @@ def grid_results():
     return sweep.sweep(CI_A0S, CI_DTS, jobs=min(2, os.cpu_count() or 1))
 
 
-@pytest.mark.sweep
+@pytest.mark.slow
 def test_no_solver_error_and_admissible_levels(grid_results):
     failed = [(r["a0"], r["dt"], r["error"]) for r in grid_results if not r["ok"]]
     assert not failed, failed
@@ -57,7 +57,7 @@ def test_no_solver_error_and_admissible_levels(grid_results):
         assert r["unresolved_levels"] <= 3, where  # a few steps after a separation
 
 
-@pytest.mark.sweep
+@pytest.mark.slow
 def test_event_times_agree_between_neighbouring_steps(grid_results):
     bad = []
     for a0 in CI_A0S:
