@@ -248,7 +248,9 @@ def test_tolerance_keys_are_the_checks_the_verdict_judges():
 
 def test_beta_and_the_scale_formulas_have_one_definition_in_comparison():
     """a_cr is defined with the paper's beta = 1.566 in comparison.mapping only; the scene
-    validator's a0 and the mapping's scales are the same formulas."""
+    validator's a0 and the mapping's scales are the same formulas.  The verification
+    references (comparison/verify/references.py) write the published value out from its
+    source on purpose, independently of the code they check."""
     from pathlib import Path
 
     from comparison import mapping
@@ -259,6 +261,6 @@ def test_beta_and_the_scale_formulas_have_one_definition_in_comparison():
         for p in root.rglob("*.py")
         if "1.566" in p.read_text(encoding="utf-8")
     )
-    assert holders == ["mapping.py"], holders
+    assert holders == ["mapping.py", "verify/references.py"], holders
     si = mapping.parameters_for_a0(7.0, speed=0.3, radius=0.2)
     assert a0_from_si(**si) == mapping.scales(si)["a0"]

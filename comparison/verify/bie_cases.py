@@ -18,7 +18,11 @@ from bie_solver import steady
 from bie_solver import thermal_kernels as tk
 from comparison.verify.case import result
 from comparison.verify.quantity import q_abs, q_bound, q_rel, q_window
-from comparison.verify.references import carslaw_jaeger_centre_dimensionless
+from comparison.verify.references import (
+    BETA_FIVE_DIGITS,
+    BETA_PAPER,
+    carslaw_jaeger_centre_dimensionless,
+)
 
 __all__ = [
     "BETA_PAPER",
@@ -30,8 +34,6 @@ __all__ = [
     "run_isothermal_hertz",
 ]
 
-#: the paper's rounded eigenvalue, written out (the cases do not read the code's)
-BETA_PAPER = 1.566
 #: (disk radius a [a_cr], time t [a_cr^2/k]) of the kernel check: early, unit, late, wide
 CJ_POINTS = ((1.0, 0.01), (1.0, 1.0), (0.3, 5.0), (4.0, 2.0))
 #: refinement levels of the eigenvalue study
@@ -59,14 +61,14 @@ def run_critical_eigenvalue(out_dir: Path | None = None) -> dict:
     lam_c = steady.eigenvalue_collocation(EIGEN_LEVELS[-1])
     qs = [
         q_abs(
-            "beta = pi / Lambda_1 (Richardson), vs the paper's 1.566",
+            f"beta = pi / Lambda_1 (Richardson), vs the paper's {BETA_PAPER}",
             BETA_PAPER,
             beta,
             5e-4,
             given=True,
         ),
-        # the fifth digit (1.5660): docs/verification.md, "Anchors"
-        q_abs("beta to five digits", 1.5660, beta, 5e-5, given=True),
+        # the fifth digit: docs/verification.md, "Anchors"
+        q_abs("beta to five digits", BETA_FIVE_DIGITS, beta, 5e-5, given=True),
         q_abs("Lambda_1, Galerkin vs collocation (N = 128)", lam_c, lam[-1], 1e-8),
         q_window("observed order (N = 32, 64, 128)", orders[-1], 3.3, 4.7, 4.0),
         q_bound("|Lambda_1(128) - Lambda_1(64)|", diffs[-1], 1e-7),

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from comparison.verify import bie_cases, fe_cases, published
 from comparison.verify.case import Case
+from comparison.verify.references import BETA_PAPER
 from comparison.verify.scene_cases import scene_cases
 from comparison.verify.tables_case import table_cases
 
@@ -127,12 +128,12 @@ CLOSED_FORM_CASES: tuple[Case, ...] = (
     ),
     Case(
         key="bie-eigenvalue",
-        short="the paper's 1.566; collocation",
-        title="Critical eigenvalue beta of the steady problem (the paper's 1.566)",
+        short=f"the paper's {BETA_PAPER}; collocation",
+        title=f"Critical eigenvalue beta of the steady problem (the paper's {BETA_PAPER})",
         group="integral equations",
-        reference="the paper's beta = 1.566 (4 digits); an independent collocation "
+        reference=f"the paper's beta = {BETA_PAPER} (4 digits); an independent collocation "
         "discretisation of the same eigenproblem",
-        source="the seed paper, section 3 (beta = 1.566, after Barber 1976); "
+        source=f"the seed paper, section 3 (beta = {BETA_PAPER}, after Barber 1976); "
         "bie_solver.steady.eigenvalue_collocation",
         uncertainty="the published value is rounded: +-5e-4; the collocation value at "
         "N = 128 differs from the Galerkin one by 7e-10",

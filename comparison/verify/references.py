@@ -10,7 +10,8 @@ model and the integral equations share none of it):
 * :func:`kummer_bulge`: the thermoelastic surface displacement of the half-space under a
   surface heat flux, the Kummer-kernel formula of docs/formulation.md ("The surface
   fields"), converted to SI and evaluated by adaptive quadrature (``epsrel`` 1e-8);
-* :data:`CELIK_TABLE1`: Celik et al. (2008), Table 1, first column.
+* :data:`CELIK_TABLE1`: Celik et al. (2008), Table 1, first column;
+* :data:`BETA_PAPER`: the source paper's rounded eigenvalue of the steady problem.
 """
 
 from __future__ import annotations
@@ -21,6 +22,8 @@ import numpy as np
 from scipy import integrate, interpolate, special
 
 __all__ = [
+    "BETA_FIVE_DIGITS",
+    "BETA_PAPER",
     "CELIK_TABLE1",
     "carslaw_jaeger_centre",
     "carslaw_jaeger_centre_dimensionless",
@@ -28,6 +31,12 @@ __all__ = [
     "ierfc",
     "kummer_bulge",
 ]
+
+#: the paper's rounded eigenvalue, written out (the cases do not read the code's)
+BETA_PAPER = 1.566
+#: the eigenvalue to five digits (docs/verification.md, "Anchors": 1.5660051 by two
+#: independent discretisations)
+BETA_FIVE_DIGITS = 1.5660
 
 
 def ierfc(x):
