@@ -32,8 +32,9 @@ R_EXTRA = 2
 #: level-0 geometric growth of the element size outside the fine zone (tensor mesh)
 GROWTH = 2.0
 #: mesh kind used when ``default_geometry`` is not given one (``mesh.MESH_KINDS``): read at
-#: call time, so a benchmark can run both kinds in one process
-MESH = "surface"
+#: call time, so a benchmark can run both kinds in one process.  ``"surface"`` meets the
+#: a0 = 5 targets but not yet two slow refinement checks (docs/fem-mesh.md, "What is left")
+MESH = "tensor"
 
 
 def reference_length(prm: Parameters) -> float:
