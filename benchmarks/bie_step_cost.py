@@ -3,9 +3,9 @@
 Runs a0 = 20 (disk, disk + ring, two annuli, annulus) at the default step and basis and
 reads the wall time per step of each topology from ``stats["topology_wall_s"]``; then
 runs the same a0 and step on the disk phase alone (t <= 6, before the ring separates)
-with a basis of as many unknowns as each topology has (capped at the disk basis limit of
-40), and prints the ratio.  One process, one run after the other: the ratios come from
-one run of this script.
+with a basis of as many unknowns as each topology has (the disk basis takes up to
+``bie_solver.fast.MAX_M`` = 80 functions), and prints the ratio.  One process, one run
+after the other: the ratios come from one run of this script.
 
     python benchmarks/bie_step_cost.py [--a0 20] [--t-end 15]
 """
@@ -16,7 +16,7 @@ import argparse
 import sys
 
 import bie_solver
-from bie_solver.fast import default_rings
+from bie_solver.fast import MAX_M, default_rings
 
 
 def unknowns(topology: str, M: int) -> int:
@@ -50,7 +50,7 @@ def main(argv=None) -> int:
     for topo, n in st["topology_steps"].items():
         per = st["topology_wall_s"][topo] / n
         N = unknowns(topo, M)
-        Md = min(40, N)
+        Md = min(MAX_M, N)
         if Md not in disk_cost:
             ref = bie_solver.solve(args.a0, 6.0, rings=Md)
             disk_cost[Md] = (
