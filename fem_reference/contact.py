@@ -191,6 +191,11 @@ GAP_FIT_SKIP = 2
 #: how far (in node intervals) the gap estimate may move the edge from the interval between
 #: the last active and the first inactive node
 GAP_FIT_REACH = 1
+#: the gap fit is used only while its farthest node lies within this fraction of the
+#: contact interval's width from the edge: further out the gap is no longer the edge's
+#: s^(3/2) series (tensor level 0, a0 = 5 settled at a ~ a_cr with fit nodes 0.3-0.6 a_cr
+#: out: settled-radius error 4.2% with the fit, 3.0% without)
+GAP_FIT_SPAN = 0.2
 
 
 def _edge_from_gaps(r: np.ndarray, gap: np.ndarray, r_act: float, first: float) -> float | None:
@@ -220,22 +225,25 @@ def _edge_from_gaps(r: np.ndarray, gap: np.ndarray, r_act: float, first: float) 
     return float(ok[np.argmin(np.abs(ok - 0.5 * (lo + hi)))])
 
 
-def _outer_edge(r, p, gap, active, j, stiffness) -> float:
-    """Edge after active node j (next node inactive): the gap fit, else the local fit."""
+def _outer_edge(r, p, gap, active, j, stiffness, width) -> float:
+    """Edge after active node j (next node inactive): the gap fit, else the local fit;
+    ``width`` [m] is the contact interval's (``GAP_FIT_SPAN``)."""
     k0 = j + 1 + GAP_FIT_SKIP
     k1 = k0 + GAP_FIT_NODES
-    if k1 <= r.size and not active[j + 1 : k1].any():
+    near = k1 <= r.size and r[k1 - 1] - r[j] <= GAP_FIT_SPAN * width
+    if near and not active[j + 1 : k1].any():
         est = _edge_from_gaps(r[k0:k1], gap[k0:k1], r[j], r[j + 1])
         if est is not None:
             return est
     return _edge_between(r[j], r[j + 1], p[j], gap[j + 1], stiffness)
 
 
-def _inner_edge(r, p, gap, active, i, stiffness) -> float:
+def _inner_edge(r, p, gap, active, i, stiffness, width) -> float:
     """Edge before active node i > 0 (node i - 1 inactive): mirror of :func:`_outer_edge`."""
     k1 = i - 1 - GAP_FIT_SKIP
     k0 = k1 - GAP_FIT_NODES
-    if k0 >= 0 and not active[k0 + 1 : i].any():
+    near = k0 >= 0 and r[i] - r[k0 + 1] <= GAP_FIT_SPAN * width
+    if near and not active[k0 + 1 : i].any():
         sel = slice(k1, k0, -1)
         est = _edge_from_gaps(-r[sel], gap[sel], -r[i], -r[i - 1])
         if est is not None:
@@ -294,8 +302,9 @@ def region(
     for i, j in active_runs(active):
         if j + 1 >= r.size:
             raise SolverError(f"contact reached the last candidate node (r = {r[j]:.4g} m)")
-        r_out = _outer_edge(r, p, gap, active, j, stiffness)
-        r_in = 0.0 if i == 0 else _inner_edge(r, p, gap, active, i, stiffness)
+        width = r[j] - r[i] if i > 0 else r[j]
+        r_out = _outer_edge(r, p, gap, active, j, stiffness, width)
+        r_in = 0.0 if i == 0 else _inner_edge(r, p, gap, active, i, stiffness, width)
         out.append((r_in, r_out))
     return normalise(out)
 
