@@ -91,6 +91,9 @@ DEFAULT_XI_FAR = 320.0
 FAR_XI_A = 600.0
 #: topology changes tried within one step before giving up
 MAX_ATTEMPTS = 8
+#: accepted levels an interval born at an event counts as young: when a widened hole
+#: converges back to the same root, a young interval beside it is taken to vanish
+YOUNG_LEVELS = 3
 #: Resolution limit of a separation.  Just after a ring separates next to a disk edge the
 #: gap is narrower than the disk basis resolves near its edge (about ``a / (2 M^2)``): the
 #: disk then pulls by a hair (measured: -1.5e-4 of the pressure scale, a0 = 30, dt =
@@ -246,6 +249,7 @@ class FastStepper:
             trial, name, r = ev.remove_feature(trial, kind, i, j)
             found.append((t_prev + frac * self.dt, name, r))
         seen: dict = {}
+        widened: set = set()  # topologies whose hole was widened in this step
         best = None  # least violating solved candidate (see UNRESOLVED)
         for attempt in range(MAX_ATTEMPTS):
             key = trial.key()
@@ -286,6 +290,15 @@ class FastStepper:
             base = ev.Trial(lev.central, lev.edges.copy(), trial.tracks)
             opener = ev.open_separation if v.what == "pressure" else ev.open_contact
             trial, name, r = opener(base, v, t_e)
+            if name == "widen" and key in widened:
+                # the widened start fell back to the same root: a young interval next to
+                # the hole is vanishing in this step (a0 = 12, dt = 0.02, t = 4.48)
+                young = tr.newborn_interval(base, t_n, young=YOUNG_LEVELS, t_prev=t_prev)
+                if young is not None:
+                    kind, i, j, t_e = young
+                    trial, name, r = ev.remove_feature(base, kind, i, j)
+            if name == "widen":
+                widened.add(key)
             found.append((t_e, name, r))
         if best is not None and best[0] <= UNRESOLVED:
             self._accept_unresolved(n, best, found, solves0, MAX_ATTEMPTS)

@@ -40,26 +40,32 @@ def predict_edge(tr: ev.Track, t_n: float, outer: bool) -> float:
     return _extrapolate(v[-4:], 3) if outer else _extrapolate(v[-3:], 2)
 
 
-def newborn_interval(trial: ev.Trial, t_n: float):
-    """The narrowest interval with an edge born in this step, as a shrink to remove, or None.
+def newborn_interval(trial: ev.Trial, t_n: float, young: int = 0, t_prev: float | None = None):
+    """The narrowest interval with an edge born at a recent event, as a shrink to remove
+    (kind, i, j, located time), or None.
 
     Two events can fall in one step: a ring separates next to the axis and the small disk
     it leaves inside vanishes before the end of the step (a0 = 12, dt = 0.03, t = 4.47: the
     disk of radius 0.09 left by the separation has no smooth-edge root at ``t_n``).  The
-    disk-plus-ring start then fails to converge and the net topology (the annulus) is the
-    one to solve; the vanishing is dated half way from the birth to the end of the step.
+    disk-plus-ring start then fails to converge, or converges to a spurious root, and the
+    net topology (the annulus) is the one to solve.  ``young`` is the number of accepted
+    levels an edge may have (0: born in this step); the vanishing is dated half way from
+    the birth (or from ``t_prev``, whichever is later) to the end of the step.
     """
     best = None
     for kind, i, j in ev.removable(trial):
         if kind != "interval":
             continue
-        born = [trial.tracks[k].birth for k in (i, j) if k >= 0 and not trial.tracks[k].values]
+        born = [
+            trial.tracks[k].birth for k in (i, j) if k >= 0 and len(trial.tracks[k].values) <= young
+        ]
         born = [b for b in born if b is not None]
         if not born:
             continue
         w = ev.square_width(trial.x, i, j)
+        start = born[0][0] if t_prev is None else max(born[0][0], t_prev)
         if best is None or w < best[0]:
-            best = (w, kind, i, j, 0.5 * (born[0][0] + t_n))
+            best = (w, kind, i, j, 0.5 * (start + t_n))
     return None if best is None else best[1:]
 
 

@@ -98,19 +98,25 @@ def test_second_order_in_dt_through_the_events(a0):
     assert 1.7 <= p_away <= 2.6, (p_max, p_away)
 
 
+@pytest.fixture(scope="module")
+def a0_12_fine():
+    return bie_solver.solve(a0=12.0, t_end=4.8, dt=0.01)
+
+
 @pytest.mark.slow
-def test_separation_and_vanishing_in_one_step():
-    """a0 = 12, dt = 0.03: between t = 4.44 and 4.47 a ring separates next to the axis and
-    the small disk it leaves inside vanishes, both in one step (at dt = 0.01 the ring lives
-    0.023).  The disk-plus-ring start has no root at the end of the step; the step must
-    solve the net topology, the annulus, and record the centre opening inside the step."""
-    res = bie_solver.solve(a0=12.0, t_end=4.8, dt=0.03)
-    kinds = [e[1] for e in res.stats["events"]]
-    assert kinds == ["centre-opens"], res.stats["events"]
-    t_open = res.stats["events"][0][0]
-    assert 4.44 - 0.03 <= t_open <= 4.47, t_open
+@pytest.mark.parametrize("dt", [0.02, 0.03])
+def test_separation_and_vanishing_in_one_step(dt, a0_12_fine):
+    """a0 = 12: near t = 4.44 a ring separates next to the axis and the small disk it
+    leaves inside vanishes 0.027 later (at dt = 0.01 both are resolved).  At dt = 0.03 both
+    fall in one step: the disk-plus-ring start has no root at the end of the step.  At
+    dt = 0.02 the disk lives one level, and the next step's disk-plus-ring root is spurious
+    (the hole closes to 0.01 and the disk grows threefold), so the widened hole falls back
+    to it.  Either way the step must solve the net topology, the annulus, and record the
+    centre opening inside the step, where the fine run puts it."""
+    res = bie_solver.solve(a0=12.0, t_end=4.8, dt=dt)
+    opens = [e[0] for e in res.stats["events"] if e[1] == "centre-opens"]
+    assert len(opens) == 1, res.stats["events"]
     assert res.regions[-1][0][0] > 0  # an annulus at t = 4.8
     assert res.stats["equilibrium_error"] <= 1e-10
-    fine = bie_solver.solve(a0=12.0, t_end=4.8, dt=0.01)
-    opens = [e[0] for e in fine.stats["events"] if e[1] == "centre-opens"]
-    assert len(opens) == 1 and abs(opens[0] - t_open) <= 2 * 0.03, (fine.stats["events"], t_open)
+    fine = [e[0] for e in a0_12_fine.stats["events"] if e[1] == "centre-opens"]
+    assert len(fine) == 1 and abs(fine[0] - opens[0]) <= 2 * dt, (a0_12_fine.stats["events"], opens)
