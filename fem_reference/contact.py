@@ -185,7 +185,7 @@ def _edge_between(r_in: float, r_out: float, p_in: float, g_out: float, stiffnes
 
 
 #: the gap estimate of an edge fits ``g^(2/3)`` at ``GAP_FIT_NODES`` inactive nodes beyond
-#: the ``GAP_FIT_SKIP`` nearest ones (docs/fem-mesh.md, "Edge estimate")
+#: the ``GAP_FIT_SKIP`` nearest ones (docs/fem-mesh.md, "The edge estimate")
 GAP_FIT_NODES = 4
 GAP_FIT_SKIP = 2
 #: how far (in node intervals) the gap estimate may move the edge from the interval between

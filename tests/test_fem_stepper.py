@@ -10,6 +10,7 @@ import pytest
 
 import fem_reference as fr
 from comparison.mapping import parameters_for_a0
+from fem_reference import threads as fr_threads
 from fem_reference.heat import START_STEPS, START_SUBSTEPS
 from fem_reference.model import default_geometry
 from fem_reference.result import Stats
@@ -79,9 +80,11 @@ def test_stepper_levels_are_solve_bitwise(prm, setup):
         dt=DT * prm.time_scale,
         temperature_radii=[0.0],
     )
-    st = fr.CoupledStepper(setup, "bdf2", N_STEPS, res.stats["dt_s"])
-    found = [st.step() for _ in range(N_STEPS)]
-    states = [fr.CoupledStepper(setup, "bdf2", N_STEPS, res.stats["dt_s"]).state]
+    # the same BLAS thread count as solve() (its policy), or the last digits differ
+    with fr_threads.limited(res.stats["blas_threads"]):
+        st = fr.CoupledStepper(setup, "bdf2", N_STEPS, res.stats["dt_s"])
+        found = [st.step() for _ in range(N_STEPS)]
+        states = [fr.CoupledStepper(setup, "bdf2", N_STEPS, res.stats["dt_s"]).state]
     states += [f.state for f in found]
     assert [s.t for s in states] == res.t.tolist()
     assert [s.a for s in states] == res.a.tolist()
