@@ -55,3 +55,18 @@ def int_in(lo: int, hi: int | None = None) -> Callable[[str], int]:
         return v
 
     return parse
+
+
+def add_threads_option(parser, max_threads: int) -> None:
+    """``--threads N`` (0..``max_threads``) of ``crosscheck bie`` and ``fem``
+    (docs/threads.md); each solver package gives its own ``max_threads``."""
+    parser.add_argument(
+        "--threads",
+        type=int_in(0, max_threads),
+        default=None,
+        metavar="N",
+        help=(
+            f"BLAS threads of the run, 0..{max_threads} (0: the BLAS libraries' own "
+            "setting; default: $CROSSCHECK_THREADS, else 1; docs/threads.md)"
+        ),
+    )

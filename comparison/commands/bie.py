@@ -31,12 +31,10 @@ from comparison.revolve import SEGMENTS_RANGE
 from comparison.scenes import A0_RANGE
 from comparison.vtk_outputs import check_revolve, field_times, si_scales, write_bie
 
-from .argtypes import float_in, int_in, positive_float
+from .argtypes import add_threads_option, float_in, int_in, positive_float
 
 _a0 = float_in(*A0_RANGE)
 _rings = int_in(2)
-_THREADS_MAX = max_threads()
-_threads = int_in(0, _THREADS_MAX)
 _segments = int_in(*SEGMENTS_RANGE)
 
 
@@ -78,16 +76,7 @@ def add_parser(sub):
         metavar="FILE",
         help="write the result as JSON to FILE",
     )
-    p.add_argument(
-        "--threads",
-        type=_threads,
-        default=None,
-        metavar="N",
-        help=(
-            f"BLAS threads of the run, 0..{_THREADS_MAX} (0: the BLAS libraries' own "
-            "setting; default: $CROSSCHECK_THREADS, else 1; docs/threads.md)"
-        ),
-    )
+    add_threads_option(p, max_threads())
     p.add_argument(
         "--vtk",
         dest="vtk_dir",

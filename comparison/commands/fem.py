@@ -29,14 +29,12 @@ from comparison.scenes import A0_RANGE
 from comparison.vtk_outputs import check_revolve, field_times, write_fem
 from fem_reference.threads import max_threads
 
-from .argtypes import float_in, int_in, positive_float
+from .argtypes import add_threads_option, float_in, int_in, positive_float
 
 PRESSURE_TIMES = (0.5, 1.0, 2.0)
 
 _a0 = float_in(*A0_RANGE)
 _level = int_in(0, 6)
-_THREADS_MAX = max_threads()
-_threads = int_in(0, _THREADS_MAX)
 _segments = int_in(*SEGMENTS_RANGE)
 
 
@@ -85,16 +83,7 @@ def add_parser(sub):
         metavar="DIR",
         help="also write the fields (T, u, stresses) as a .pvd/.vtu series to DIR",
     )
-    p.add_argument(
-        "--threads",
-        type=_threads,
-        default=None,
-        metavar="N",
-        help=(
-            f"BLAS threads of the run, 0..{_THREADS_MAX} (0: the BLAS libraries' own "
-            "setting; default: $CROSSCHECK_THREADS, else 1; docs/threads.md)"
-        ),
-    )
+    add_threads_option(p, max_threads())
     p.add_argument(
         "--revolve",
         type=_segments,
