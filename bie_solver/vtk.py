@@ -187,16 +187,12 @@ def read_field_data(vtu: str | os.PathLike) -> dict[str, float | str]:
     return out
 
 
-def _write_pvd(pvd: Path, entries: list[tuple[float, str]], sc) -> Path:
-    note = (
-        "timestep: time t in s; lengths in m (x = r on the surface z = 0); "
-        f"k t / a_cr^2 = t / {sc['time_scale']:.6g} s"
-        if sc
-        else "timestep: time k t / a_cr^2; lengths in a_cr (x = r on the surface z = 0)"
-    )
+def write_collection(pvd: Path, entries: list[tuple[float, str]], comment: str) -> Path:
+    """Write a ParaView collection ``pvd`` of ``(timestep, file)`` entries atomically, with
+    ``comment`` (the units) in its header; ``--`` is not allowed inside an XML comment."""
     lines = [
         '<?xml version="1.0"?>',
-        f"<!-- BIE surface fields. {note} -->",
+        f"<!-- {comment.replace('--', '-')} -->",
         '<VTKFile type="Collection" version="0.1" byte_order="LittleEndian">',
         "  <Collection>",
         *(
@@ -210,4 +206,15 @@ def _write_pvd(pvd: Path, entries: list[tuple[float, str]], sc) -> Path:
     tmp = pvd.parent / (pvd.name + ".tmp")
     tmp.write_text("\n".join(lines))
     os.replace(tmp, pvd)
+    return pvd
+
+
+def _write_pvd(pvd: Path, entries: list[tuple[float, str]], sc) -> Path:
+    note = (
+        "timestep: time t in s; lengths in m (x = r on the surface z = 0); "
+        f"k t / a_cr^2 = t / {sc['time_scale']:.6g} s"
+        if sc
+        else "timestep: time k t / a_cr^2; lengths in a_cr (x = r on the surface z = 0)"
+    )
+    write_collection(pvd, entries, f"BIE surface fields. {note}")
     return pvd

@@ -22,12 +22,11 @@ from __future__ import annotations
 import os
 import re
 from pathlib import Path
-from xml.sax.saxutils import quoteattr
 
 import meshio
 import numpy as np
 
-from bie_solver.vtk import insert_field_data_xml
+from bie_solver.vtk import insert_field_data_xml, write_collection
 from comparison.errors import SceneError
 from fem_reference.vtk import read_pvd
 
@@ -218,21 +217,4 @@ def revolve_series(pvd: str | os.PathLike, n: int, stem: str | None = None) -> P
     text = (note.group(1).strip() + "; " if note else "") + (
         f"revolved about the axis (x = 0, along y) in {n} segments"
     )
-    lines = [
-        '<?xml version="1.0"?>',
-        f"<!-- {text.replace('--', '-')} -->",
-        '<VTKFile type="Collection" version="0.1" byte_order="LittleEndian">',
-        "  <Collection>",
-        *(
-            f'    <DataSet timestep="{t!r}" group="" part="0" file={quoteattr(f)}/>'
-            for t, f in entries
-        ),
-        "  </Collection>",
-        "</VTKFile>",
-        "",
-    ]
-    out_pvd = pvd.parent / f"{stem}.pvd"
-    tmp = pvd.parent / (out_pvd.name + ".tmp")
-    tmp.write_text("\n".join(lines))
-    os.replace(tmp, out_pvd)
-    return out_pvd
+    return write_collection(pvd.parent / f"{stem}.pvd", entries, text)
