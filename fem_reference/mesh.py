@@ -155,6 +155,7 @@ def build(
     mesh: str = "tensor",
     grading: float = mesh_surface.GRADING,
     aspect: float = 1.0,
+    heated_length: float = 0.0,
 ) -> Discretisation:
     """Build the mesh and the dof sets.
 
@@ -186,6 +187,9 @@ def build(
         Growth of the element size with the distance to the band (``"surface"``).
     aspect : float
         Depth over radial element size (``"surface"``).
+    heated_length : float
+        Diffusion length ``sqrt(k t_end)`` of the run [m] (``"surface"``: sets the heated-zone
+        cap, :func:`fem_reference.mesh_surface.heated_cap`; 0: no cap).
     """
     if mesh not in MESH_KINDS:
         raise InputError(f"mesh must be one of {', '.join(MESH_KINDS)}, got {mesh!r}")
@@ -205,7 +209,9 @@ def build(
                 f"{SURFACE_VERTICES_PER_BAND_ELEMENT * r_fine / hr:.2g} vertices "
                 f"(limit {MAX_VERTICES:.0e}); choose a larger h_contact or a lower level"
             )
-        m = mesh_surface.surface_quads(hr, r_fine, r_out, z_out, grading, aspect)
+        cap = mesh_surface.heated_cap(heated_length, level)
+        zone = mesh_surface.HEATED_ZONE * heated_length
+        m = mesh_surface.surface_quads(hr, r_fine, r_out, z_out, grading, aspect, cap, zone)
         if m.p.shape[1] > MAX_VERTICES:
             raise InputError(
                 f"h_contact = {h_contact:.3g} m gives {m.p.shape[1]} vertices "

@@ -4,7 +4,9 @@ The truncated half-space ``0 <= r <= r_out``, ``0 <= z <= z_out`` is tiled by sq
 cells, split into right isosceles triangles and refined by scikit-fem's conforming
 red-green-blue refinement (``MeshTri.refined(marked)``, longest-edge closure) until every
 triangle is no larger than ``t + grading * d``, where ``d`` is its distance to the contact
-band ``{z = 0, 0 <= r <= band}`` and ``t`` the size on the band.  Longest-edge bisection of
+band ``{z = 0, 0 <= r <= band}`` and ``t`` the size on the band, and, in the heated zone
+within ``HEATED_ZONE l_T`` of the band (``l_T = sqrt(k t_end)``), no larger than a cap that
+halves with the level (:func:`heated_cap`).  Longest-edge bisection of
 right isosceles triangles only ever produces right isosceles triangles (two similarity
 classes), so the angles stay bounded at every level.  Each triangle is then split into three
 quadrilaterals (centroid to edge midpoints), so the biquadratic element, the quad VTK
@@ -33,6 +35,20 @@ MAX_PASSES = 60
 GRADING = 1.0
 #: default depth over radial element size (see docs/fem-mesh.md)
 ASPECT = 1.0
+#: heated-zone cap: element size <= l_T / (HEATED_CELLS 2**level) within HEATED_ZONE l_T of
+#: the band, l_T = sqrt(k t_end) the diffusion length of the run.  Without it the zone beyond
+#: the band keeps its elements at every level (grading 1: as large as their distance from the
+#: band) and the level changes only the band: the Kummer bulge error stalled at 2.2e-4 from
+#: level 1 on and the a0 = 20 centre opening moved by 0.19 a_cr^2/k between levels 0 and 1.
+#: The temperature field beyond the band decays like erfc(d / (2 l_T)): at d = 2 l_T it is
+#: 16% of its band value (erfc(1)), so the zone holds the heat that drives the distortion and
+#: the thermal bulge; beyond it the grading takes over.  4 elements per l_T at level 0 puts
+#: the level-0 size at l_T / 4, the tensor mesh's fine-zone depth rule (``z_fine`` = l_T / 2
+#: at 2 elements of h0, i.e. its level-0 size is of that order), and halving it per level
+#: gives the heated field the same order of convergence as the band (docs/fem-mesh.md:
+#: bulge errors 9.8e-5, 5.6e-5, 2.2e-5 at levels 0-2 with these constants).
+HEATED_CELLS = 4.0
+HEATED_ZONE = 2.0
 
 
 def root_cell(size: float, r_out: float, z_out: float) -> float:
@@ -52,8 +68,29 @@ def _band_distance(x: np.ndarray, band: float) -> np.ndarray:
     return np.hypot(dr, x[1])
 
 
-def _marked(m: MeshTri, size: float, band: float, grading: float) -> np.ndarray:
-    """Triangles larger than the local target ``size + grading * d`` (``d``: the smallest
+def heated_cap(heated_length: float, level: int) -> float:
+    """Largest quadrilateral size in the heated zone [m]: ``l_T / (HEATED_CELLS 2**level)``
+    (``inf`` without a diffusion length, ``l_T = 0``: an isothermal or t = 0 problem)."""
+    if heated_length <= 0:
+        return math.inf
+    return heated_length / (HEATED_CELLS * 2.0**level)
+
+
+def _target(d: np.ndarray, size: float, grading: float, cap: float, zone: float) -> np.ndarray:
+    """Target size at distance ``d`` from the band [m]: ``size + grading d``, at most ``cap``
+    within ``zone`` of the band and growing again at the same rate beyond it (so the target
+    stays continuous and the refinement closure only ever grades by factors of two)."""
+    target = size + grading * d
+    if math.isfinite(cap):
+        capped = max(cap, size) + grading * np.maximum(d - zone, 0.0)
+        target = np.minimum(target, capped)
+    return target
+
+
+def _marked(
+    m: MeshTri, size: float, band: float, grading: float, cap: float = math.inf, zone: float = 0.0
+) -> np.ndarray:
+    """Triangles larger than the local target (:func:`_target`; ``d``: the smallest
     distance of the triangle's vertices to the band; a triangle that touches the band has a
     vertex on it, since the band lies on the boundary).
 
@@ -65,11 +102,19 @@ def _marked(m: MeshTri, size: float, band: float, grading: float) -> np.ndarray:
     edges = np.stack([p[:, 1] - p[:, 0], p[:, 2] - p[:, 1], p[:, 0] - p[:, 2]], axis=1)
     diam = np.sqrt((edges**2).sum(axis=0)).max(axis=0)
     d = _band_distance(p.reshape(2, -1), band).reshape(3, -1).min(axis=0)
-    return np.nonzero(diam > math.sqrt(2.0) * (size + grading * d) * (1 + 1e-9))[0]
+    target = _target(d, size, grading, cap, zone)
+    return np.nonzero(diam > math.sqrt(2.0) * target * (1 + 1e-9))[0]
 
 
 def graded_triangles(
-    size: float, band: float, r_out: float, z_out: float, grading: float, aspect: float = 1.0
+    size: float,
+    band: float,
+    r_out: float,
+    z_out: float,
+    grading: float,
+    aspect: float = 1.0,
+    cap: float = math.inf,
+    zone: float = 0.0,
 ) -> MeshTri:
     """Right isosceles triangles of size ``size`` on the band, ``size + grading d`` beyond.
 
@@ -86,13 +131,16 @@ def graded_triangles(
     aspect : float
         Depth over radial size of every element: the triangulation is built on
         ``[0, r_out] x [0, z_out / aspect]`` and stretched in z.
+    cap, zone : float
+        Largest triangle leg within ``zone`` of the band [m] (``inf``: no cap), in the
+        unstretched coordinates.
     """
     zs = z_out / aspect
     b = root_cell(size, r_out, zs)
     nr, nz = math.ceil(r_out / b - 1e-9), math.ceil(zs / b - 1e-9)
     m = MeshTri.init_tensor(b * np.arange(nr + 1.0), b * np.arange(nz + 1.0))
     for _ in range(MAX_PASSES):
-        marked = _marked(m, size, band, grading)
+        marked = _marked(m, size, band, grading, cap, zone)
         if marked.size == 0:
             return MeshTri(np.vstack([m.p[0], aspect * m.p[1]]), m.t)
         m = m.refined(marked)
@@ -133,10 +181,14 @@ def surface_quads(
     z_out: float,
     grading: float = GRADING,
     aspect: float = 1.0,
+    cap: float = math.inf,
+    zone: float = 0.0,
 ) -> MeshQuad:
     """Quadrilaterals of radial size ``size`` on the band (:func:`graded_triangles` at twice
-    the size, :func:`split_to_quads`); arguments as for :func:`graded_triangles`."""
-    tri = graded_triangles(2.0 * size, band, r_out, z_out, grading, aspect)
+    the size, :func:`split_to_quads`), at most ``cap`` [m] within ``zone`` [m] of the band;
+    other arguments as for :func:`graded_triangles`."""
+    # each triangle becomes quadrilaterals of half its leg: triangle sizes are twice the quads'
+    tri = graded_triangles(2.0 * size, band, r_out, z_out, grading, aspect, 2.0 * cap, zone)
     return renumbered(split_to_quads(tri))
 
 

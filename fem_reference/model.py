@@ -32,9 +32,10 @@ R_EXTRA = 2
 #: level-0 geometric growth of the element size outside the fine zone (tensor mesh)
 GROWTH = 2.0
 #: mesh kind used when ``default_geometry`` is not given one (``mesh.MESH_KINDS``): read at
-#: call time, so a benchmark can run both kinds in one process.  ``"surface"`` meets the
-#: a0 = 5 targets but not yet two slow refinement checks (docs/fem-mesh.md, "What is left")
-MESH = "tensor"
+#: call time, so a benchmark can run both kinds in one process.  ``"surface"`` (refined along
+#: the contact band and in the heated zone, docs/fem-mesh.md) has 3x fewer unknowns than
+#: ``"tensor"`` at level 2 and 7x fewer at level 3 for a smaller a(t) error
+MESH = "surface"
 
 
 def reference_length(prm: Parameters) -> float:
@@ -82,6 +83,7 @@ def default_geometry(
         "mesh": MESH if mesh is None else str(mesh),
         "grading": GRADING if grading is None else float(grading),
         "aspect": ASPECT if aspect is None else float(aspect),
+        "heated_length": diff,
     }
     for key in ("h_contact", "r_out", "z_out", "r_contact"):
         if not (math.isfinite(geo[key]) and geo[key] > 0):

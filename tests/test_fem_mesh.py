@@ -121,3 +121,32 @@ def test_triangles_are_right_isosceles():
 def test_unknown_mesh_kind_is_an_input_error(prm):
     with pytest.raises(InputError, match="^mesh must be one of"):
         build(**default_geometry(prm, 0.0, 0, mesh="hex"))
+
+
+def test_heated_zone_cap_halves_with_the_level(prm):
+    """Within HEATED_ZONE l_T of the band no quadrilateral exceeds l_T / (4 2**level), and
+    without a diffusion length (t_end = 0) the cap is off (the same mesh as before it)."""
+    t_end = 3.0 * prm.time_scale
+    l_t = np.sqrt(prm.diffusivity * t_end)
+    for level in (0, 1):
+        geo = default_geometry(prm, t_end, level, mesh="surface")
+        assert geo["heated_length"] == pytest.approx(l_t)
+        d = build(**geo)
+        m = d.mesh
+        p = m.p[:, m.t]  # (2, 4, n_quads)
+        dist = np.hypot(np.maximum(p[0] - geo["r_fine"], 0.0), p[1]).max(axis=0)
+        inside = dist <= mesh_surface.HEATED_ZONE * l_t
+        # the quads of a triangle of leg L have area L^2 / 6 each; the size convention is
+        # L / 2 (the band's quads are h_contact / 2**r_extra wide on triangles of leg 2x that)
+        area = d.tbasis.dx.sum(axis=1)
+        size = 0.5 * np.sqrt(6.0 * area)
+        cap = mesh_surface.heated_cap(l_t, level)
+        assert cap == pytest.approx(l_t / (4 * 2**level))
+        # the largest heated-zone element is the cap (within one halving), not larger
+        assert cap / 2 < size[inside].max() <= cap * (1 + 1e-9)
+    assert mesh_surface.heated_cap(0.0, 3) == np.inf
+    geo0 = default_geometry(prm, 0.0, 0, mesh="surface")
+    cold = build(**geo0).mesh
+    hr = geo0["h_contact"] / 2 ** geo0["r_extra"]
+    off = mesh_surface.surface_quads(hr, geo0["r_fine"], geo0["r_out"], geo0["z_out"])
+    assert cold.p.shape == off.p.shape
