@@ -8,6 +8,8 @@ computed on a ladder of resolutions ``h`` (grid size, time step, 1/rings, ...):
   discretization in CFD applications", ASME J. Fluids Eng. 130, 078001: apparent order
   by fixed-point iteration (non-constant refinement ratios and the oscillatory case),
   extrapolated value, approximate and extrapolated relative errors, ``GCI_fine``.
+* :func:`roy_gci` -- the same band with the observed order bounded by the formal one and
+  a factor of safety of 3 when the two differ by more than 10% (Roy 2010, below).
 * :func:`least_squares_order` -- a fit of ``phi(h) = phi_ext + C h^p`` to the finest
   ``n`` levels (n >= 3; with n > 3 the fit is over-determined and the residual says how
   well the ladder follows a single power law).
@@ -32,10 +34,20 @@ __all__ = [
     "LSOrder",
     "loglog_slope",
     "SAFETY_FACTOR",
+    "roy_gci",
+    "ROY_SAFETY",
 ]
 
 #: Celik et al. (2008): safety factor of the three-grid GCI
 SAFETY_FACTOR = 1.25
+#: Roy (2010) and Oberkampf & Roy (2010), "Verification and Validation in Scientific
+#: Computing", Cambridge UP, sec. 8.6.3 (after Roache 1998, "Verification and Validation in
+#: Computational Science and Engineering", Hermosa, ch. 5): when the observed order p differs
+#: from the formal order p_f by more than ROY_TOLERANCE p_f the solutions are not shown to be
+#: asymptotic, so the GCI uses the factor of safety 3 and the order min(max(0.5, p), p_f)
+ROY_SAFETY = 3.0
+ROY_TOLERANCE = 0.1
+ROY_MIN_ORDER = 0.5
 
 
 class GCIError(ValueError):
@@ -120,6 +132,35 @@ def richardson(phi_fine: float, phi_coarse: float, r: float, p: float) -> float:
     """
     rp = r**p
     return (rp * phi_fine - phi_coarse) / (rp - 1.0)
+
+
+def roy_gci(g: GCIResult, p_formal: float) -> tuple[float, float, float]:
+    """Relative band of the finest value with the observed order checked against the formal.
+
+    Within ``ROY_TOLERANCE p_formal`` of the formal order: Celik's ``GCI21`` (factor 1.25,
+    observed order).  Otherwise (not in the asymptotic range): ``3 e_a21 / (r21^q - 1)``,
+    ``q = min(max(0.5, p), p_formal)`` (Roy 2010; :data:`ROY_SAFETY`).  An observed order far
+    above the formal one (e.g. 6 on a first-order quantity whose error changes sign inside
+    the ladder) would otherwise make the band orders of magnitude narrower than the error.
+
+    Parameters
+    ----------
+    g : GCIResult
+        A three-grid result of :func:`celik_gci` with a finite order.
+    p_formal : float
+        Formal order of the discretisation in ``h`` (> 0).
+
+    Returns
+    -------
+    (gci, safety, order) : tuple of float
+        The relative band (multiply by ``|phi1|``), the factor of safety and the order used.
+    """
+    if not (p_formal > 0 and math.isfinite(g.p)):
+        raise GCIError(f"p_formal must be > 0 and the observed order finite, got {p_formal}, {g.p}")
+    if abs(g.p - p_formal) <= ROY_TOLERANCE * p_formal:
+        return g.gci_fine21, SAFETY_FACTOR, g.p
+    q = min(max(ROY_MIN_ORDER, g.p), p_formal)
+    return ROY_SAFETY * g.e_a21 / (g.r21**q - 1.0), ROY_SAFETY, q
 
 
 def _sorted_triplet(h: Sequence[float], phi: Sequence[float]) -> tuple[np.ndarray, np.ndarray]:

@@ -303,3 +303,29 @@ def test_bie_fast_dt_ladder_is_second_order(tmp_path):
         assert 1.7 < r["p_ls"] < 2.3, msg
         assert 1.7 < r["p_celik"] < 2.3, msg
     assert rows["a(t=1)"]["behaviour"] == "monotone"
+
+
+def test_order_far_above_the_formal_one_widens_the_band():
+    """A first-order quantity whose error changes sign inside the ladder (an FE radius a(t=X)
+    on the level ladder) can look monotone with a fitted order of 6, which makes Celik's
+    band 1e-7 wide: Roy's rule (observed order bounded by the formal 1, factor of safety 3)
+    gives a band of the size of the finest difference, and a value 1.6e-4 away (the BIE's in
+    the measured paper-a0-5 study) agrees."""
+    h = [0.25, 0.5, 1.0]
+    phi = [1.000003, 1.0002, 1.0128]  # differences 2e-4 and 1.26e-2: p = log2(63) ~ 6
+    plain = analyse(h, phi)
+    assert plain["behaviour"] == "monotone" and plain["p_celik"] == pytest.approx(6.0, abs=0.01)
+    assert plain["band"] < 1e-5 and abs(plain["value"] - 1.00016) > plain["band"]
+    roy = analyse(h, phi, p_formal=1.0)
+    assert roy["band_rule"] == "GCI-Roy" and roy["p_gci"] == 1.0 and roy["value"] == phi[0]
+    assert roy["band"] == pytest.approx(3.0 * abs(phi[1] - phi[0]) / (2.0 - 1.0), rel=1e-9)
+    assert abs(roy["value"] - 1.00016) < roy["band"]
+    # an order within 10% of the formal one keeps Celik's band and the extrapolation
+    sq = [1.0 + x**2 for x in (0.1, 0.2, 0.4)]
+    kept = analyse([0.1, 0.2, 0.4], sq, p_formal=2.0)
+    assert kept["band_rule"] == "GCI" and kept["value"] == pytest.approx(1.0, rel=1e-9)
+    assert kept["band"] == pytest.approx(analyse([0.1, 0.2, 0.4], sq)["band"])
+    # an order below the formal one (0.7 of 2): factor 3 with the observed order
+    low = [1.0 + x**0.7 for x in (0.1, 0.2, 0.4)]
+    r = analyse([0.1, 0.2, 0.4], low, p_formal=2.0)
+    assert r["band_rule"] == "GCI-Roy" and r["p_gci"] == pytest.approx(0.7, rel=1e-6)

@@ -12,9 +12,9 @@ from typing import Any
 
 import numpy as np
 
-from comparison.gci import GCIError, celik_gci, least_squares_order
+from comparison.gci import ROY_SAFETY, GCIError, celik_gci, least_squares_order, roy_gci
 
-__all__ = ["RANGE_SAFETY", "P_BOUNDS", "analyse", "agreement"]
+__all__ = ["RANGE_SAFETY", "P_BOUNDS", "FORMAL_ORDER", "analyse", "agreement"]
 
 
 # ---------------------------------------------------------------------------- analysis
@@ -22,15 +22,35 @@ __all__ = ["RANGE_SAFETY", "P_BOUNDS", "analyse", "agreement"]
 RANGE_SAFETY = 1.25
 #: least-squares order search interval; an order on its bound is reported as such
 P_BOUNDS = (0.05, 12.0)
+#: formal order of each (solver, vary) ladder, for Roy's bounded-order GCI
+#: (:func:`comparison.gci.roy_gci`); ladders not listed keep Celik's band.  FE: BDF2 in dt;
+#: the contact radius is first order in the radial spacing (docs/fem-mesh.md) and bounds the
+#: level and together ladders (a faster quantity, T, then gets a wider, safe band).  BIE fast:
+#: second order in dt (trapezoidal product integration; tests/test_convergence.py)
+FORMAL_ORDER = {
+    ("fem", "dt"): 2.0,
+    ("fem", "level"): 1.0,
+    ("fem", "dt+level"): 1.0,
+    ("bie-fast", "dt"): 2.0,
+}
 
 
-def analyse(h: Sequence[float], phi: Sequence[float], n_fit: int | None = None) -> dict:
+def analyse(
+    h: Sequence[float],
+    phi: Sequence[float],
+    n_fit: int | None = None,
+    p_formal: float | None = None,
+) -> dict:
     """Order by least squares on the finest ``n_fit`` levels + Celik GCI of the 3 finest.
 
     ``n_fit`` None: all levels up to 4 (the finest four). Returns a flat dict (a table row)
     that also carries the ``value`` and ``band`` used for cross-solver statements:
 
     * monotone ladder: ``value = phi_ext21`` (Richardson), ``band = GCI21 |phi1|``;
+    * monotone, but with ``p_formal`` given and Celik's order more than 10% away from it
+      (Roy 2010, :func:`comparison.gci.roy_gci`): not asymptotic, so no extrapolation,
+      ``value = phi1`` and ``band = 3 e_a21 |phi1| / (r21^q - 1)``, ``q`` the observed order
+      bounded to ``[0.5, p_formal]``;
     * otherwise (oscillatory, divergent, unchanged): no extrapolation, ``value = phi1`` and
       ``band = max(GCI21 |phi1|, 1.25 (max - min) of the three finest values)`` -- the
       power law behind the GCI does not hold there, the data range does.
@@ -87,7 +107,14 @@ def analyse(h: Sequence[float], phi: Sequence[float], n_fit: int | None = None) 
             band_celik=math.nan,
             note=str(exc),
         )
-    if row["behaviour"] == "monotone":
+    if row["behaviour"] == "monotone" and p_formal is not None:
+        gci, fs, q = roy_gci(g, p_formal)
+        if fs == ROY_SAFETY:
+            row.update(value=float(phi[0]), band=gci * abs(phi[0]), band_rule="GCI-Roy")
+        else:
+            row.update(value=row["phi_ext21"], band=row["band_celik"], band_rule="GCI")
+        row.update(p_formal=p_formal, p_gci=q)
+    elif row["behaviour"] == "monotone":
         row.update(value=row["phi_ext21"], band=row["band_celik"], band_rule="GCI")
     elif row["behaviour"] == "error":
         row.update(value=math.nan, band=math.nan, band_rule="-")

@@ -78,7 +78,9 @@ def agreement_text(agree: list[dict]) -> str:
     n_ok = sum(a["agree"] for a in agree)
     lines.append(
         f"\n{n_ok} of {len(agree)} quantities agree within the sum of their bands "
-        "(GCI: Richardson value ± Celik GCI on a monotone ladder; range: finest "
+        "(GCI: Richardson value ± Celik GCI on a monotone ladder; GCI-Roy: finest value "
+        "± 3 e_a21 / (r^q - 1), q the observed order bounded by the formal one, when the "
+        "observed order is more than 10% from the formal one (Roy 2010); range: finest "
         "value ± 1.25 x the spread of the three finest levels otherwise)."
     )
     return "\n".join(lines)
