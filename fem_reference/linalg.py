@@ -3,6 +3,8 @@ condition estimates."""
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import LinearOperator, onenormest, splu
@@ -20,8 +22,9 @@ class Factorised:
         Dofs held at zero.
     counters : dict
         Incremented in place: ``factorisations``, ``back_substitutions`` (one per right-hand
-        side, the condition estimate's solves excluded); ``condition_factorised_max``, the
-        largest 1-norm condition estimate so far.
+        side, the condition estimate's solves excluded) and their CPU seconds
+        ``cpu_back_substitution_s``; ``condition_factorised_max``, the largest 1-norm
+        condition estimate so far.
 
     Attributes
     ----------
@@ -83,12 +86,16 @@ class Factorised:
 
     def solve(self, b: np.ndarray) -> np.ndarray:
         """Solve for one vector (N,) or several columns (N, m)."""
+        t0 = time.process_time()
         b = np.asarray(b, float)
         x = np.zeros_like(b)
         sol = self.lu.solve(np.ascontiguousarray(b[self.free]))
         x[self.free] = sol
         ncols = 1 if b.ndim == 1 else b.shape[1]
         self.counters["back_substitutions"] = self.counters.get("back_substitutions", 0) + ncols
+        self.counters["cpu_back_substitution_s"] = (
+            self.counters.get("cpu_back_substitution_s", 0.0) + time.process_time() - t0
+        )
         if not np.all(np.isfinite(sol)):
             raise SolverError("linear solve produced non-finite values")
         return x

@@ -24,10 +24,15 @@ from .record import Recorder
 from .result import Result, Stats
 from .stepper import CoupledStepper, Setup
 
-#: documented bound of the condition estimates in ``stats["condition_max"]`` (2-norm of the
-#: scaled dense contact system per step, 1-norm estimate of every sparse factorisation):
-#: above it a RuntimeWarning is emitted, since ~1e-16 * condition is then no longer small
-#: against the 1e-10 load equilibrium and the 0.1% accuracies the model is checked to
+#: documented bound of the condition estimates in ``stats["condition_max"]`` (1-norm
+#: estimates, of the scaled dense contact system per active set and of every Jacobi-scaled
+#: sparse factorisation): above it a RuntimeWarning is emitted, since the relative forward
+#: error of a backward-stable solve, bounded by ~1e-16 * kappa_1 in the 1-norm, is then no
+#: longer small against the 1e-10 load equilibrium and the 0.1% accuracies the model is
+#: checked to.  The bound is the same as for the former 2-norm of the contact system: the
+#: error bound holds in the norm of the condition number, and for the m x m system
+#: kappa_2 / m <= kappa_1 <= m kappa_2 (the estimate itself is a lower bound of kappa_1,
+#: in practice within a factor 3)
 CONDITION_BOUND = 1e12
 
 
@@ -106,7 +111,7 @@ def solve(
     RuntimeWarning
         A condition estimate exceeds :data:`CONDITION_BOUND` (once per run).
     """
-    wall0 = time.perf_counter()
+    wall0, cpu0 = time.perf_counter(), time.process_time()
     inp = inputs.validate(
         prm, t_end, level, dt, scheme, rtol, pressure_times, fields_at, temperature_radii, progress
     )
@@ -124,7 +129,8 @@ def solve(
         rec = Recorder(setup, dt, inp.pressure_times, inp.fields_at, inp.temperature_radii)
         per_step = _march(stepper, rec, progress)
         wall_steps = time.perf_counter() - t_steps - rec.wall_fields_s
-        res = rec.result(_stats(stepper, rec, per_step, wall_steps, time.perf_counter() - wall0))
+        wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
+        res = rec.result(_stats(stepper, rec, per_step, wall_steps, wall, cpu))
         _warn_condition(res.stats["condition_factorised_max"], "sparse factorisation", warned)
         _warn_condition(res.stats["condition_contact_max"], "dense contact system", warned)
         if inp.rtol is not None:
@@ -167,7 +173,12 @@ def _march(stepper: CoupledStepper, rec: Recorder, progress) -> list[int]:
 
 
 def _stats(
-    stepper: CoupledStepper, rec: Recorder, per_step: list[int], wall_steps: float, wall: float
+    stepper: CoupledStepper,
+    rec: Recorder,
+    per_step: list[int],
+    wall_steps: float,
+    wall: float,
+    cpu: float,
 ) -> Stats:
     """The stats of a finished run (names: :class:`~fem_reference.result.Result`)."""
     su = stepper.setup
@@ -190,6 +201,9 @@ def _stats(
             "wall_precompute_s": su.wall_precompute_s,
             "wall_steps_s": wall_steps,
             "wall_fields_s": rec.wall_fields_s,
+            "cpu_s": cpu,
+            "cpu_back_substitution_s": cnt.get("cpu_back_substitution_s", 0.0),
+            **{f"cpu_{part}_s": v for part, v in stepper.cpu.items()},
             "displacement_dofs": disc.n_displacement,
             "temperature_dofs": disc.n_temperature,
             "contact_nodes": su.r.size,

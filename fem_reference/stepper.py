@@ -1,15 +1,22 @@
 """The coupled time step: heat history, contact solve on the candidates, update.
 
 Every step is reduced to back-substitutions plus a small dense problem on the contact
-candidates (docs/methods.md): with ``X = K^-1 E_z`` (elastic response to unit nodal forces on
-the candidates' u_z), ``C = E_z^T X``, ``R = (Th^T X)^T`` (candidates' u_z per nodal
-temperature) and, per step-matrix coefficient c, ``G_c = (c M + K)^-1 H`` (temperature per
-unit nodal force, ``H`` puts ``f V`` at the candidates' temperature dofs), a step costs one
-heat solve for the history ``T_hist``, one dense product ``R T_hist`` and the active-set
-loop on ``S = C + R G_c``; then ``T^n = T_hist + G_c lambda``.
+candidates (docs/methods.md).  With ``X = K^-1 E_z`` (elastic response to unit nodal forces
+on the candidates' u_z), ``C = E_z^T X``, ``U = Th^T X`` (N_T x n: the candidates' u_z per
+nodal temperature is ``U^T T``) and ``H`` (N_T x n: ``f V`` at the candidates' temperature
+dofs), a step of step matrix ``A_c = c M + K`` solves ``A_c T^n = M h + H lambda`` (``M h``
+the history, ``heat.history_vector``).  Per coefficient c the precomputation is
+``V_c = A_c^-1 U`` (n back-substitutions; ``A_c`` is symmetric), so that
+
+* the candidates' thermal u_z of the history is ``U^T A_c^-1 M h = V_c^T (M h)``: one dense
+  product per step, and no separate history solve;
+* the same-step thermal response is ``U^T A_c^-1 H = V_c^T H``, i.e. the columns ``nodes``
+  of ``V_c^T`` scaled by ``f V``: ``S_c = C + V_c^T H`` needs no dense N_T x n x n product;
+* after the contact solve, ``T^n = A_c^-1 (M h + H lambda)``: the one back-substitution of
+  the step.
 
 :class:`Setup` holds what does not depend on the time step (mesh, factorisations, ``C``,
-``R``), so the companion runs of the ``rtol`` estimate share it with the main run.
+``U``), so the companion runs of the ``rtol`` estimate share it with the main run.
 :class:`CoupledStepper` marches one plan in the manner of ``scipy.integrate.OdeSolver``:
 built from a setup and a step, ``step()`` advances one output level and returns what it
 found, ``state`` is the solution at the last level.
@@ -29,10 +36,15 @@ from .heat import History, PlannedStep, history_vector, step_plan
 from .linalg import Factorised
 from .model import Model
 from .parameters import Parameters
-from .regions import EventLog, Region, active_runs, margin
+from .regions import EventLog, Region, margin
 
 #: columns per block of the multi-right-hand-side precomputation (bounds the memory)
 CHUNK = 64
+#: parts of a march timed in CPU seconds (``CoupledStepper.cpu``; the back-substitutions
+#: are timed by the factorisations, ``linalg.Factorised``): the per-coefficient responses
+#: ``V_c``, ``S_c`` (their back-substitutions included), the per-step history product
+#: ``V_c^T (M h)``, the active-set solves, the condition estimates
+CPU_PARTS = ("responses", "history_product", "contact_solve", "condition")
 
 
 def _blocks(n: int):
@@ -63,7 +75,8 @@ class Setup:
     C : (n, n) ndarray
         Candidates' u_z per unit nodal force [m/N] (symmetrised).
     RT : (N_T, n) ndarray or None
-        Candidates' u_z per unit nodal temperature, transposed [m/K]; None without heating.
+        ``U = Th^T X``: the candidates' u_z per unit nodal temperature, transposed [m/K];
+        None without heating.
     wall_setup_s, wall_precompute_s : float
         Wall time of the model (assembly, factorisation) and of ``C``, ``RT`` [s].
     """
@@ -116,10 +129,9 @@ class Setup:
         """Displacement dofs u_z of the candidates."""
         return 2 * self.nodes + 1
 
-    def heat_response(self, hs: Factorised) -> np.ndarray:
-        """``G_c^T`` (n x N_T) with ``G_c = (c M + K)^-1 H`` [K/N], ``H`` = f V at the
-        candidates' temperature dofs.  Stored transposed, so that the rows of the active
-        candidates are contiguous (``_active_product``).
+    @property
+    def heat(self) -> np.ndarray:
+        """``f V`` at every candidate [W/N], the columns of ``H``; 0 at the axis node.
 
         The axis node (unit-pressure weight ``w_0 = 0``) gets no heat: its multiplier is not
         a contact force (``contact.active_set``) and its frictional power ``f V int p phi_0
@@ -127,27 +139,27 @@ class Setup:
         neighbour's, but of either sign; heated by it, the surface mesh put a heat sink of
         -0.2% of the neighbour's input on the axis at a0 = 5.
         """
+        return np.where(self.weights > 0, self.prm.heating, 0.0)
+
+    def thermal_response(self, hs: Factorised) -> np.ndarray:
+        """``V_c^T = (A_c^-1 U)^T`` (n x N_T) [m/W]: the candidates' u_z per unit nodal heat
+        load of a step with matrix ``A_c`` (``hs``, factorised).  Stored transposed, so that
+        the per-step product ``V_c^T (M h)`` reads contiguous rows."""
         n = self.nodes.size
         out = np.empty((n, self.model.disc.n_temperature))
-        heat = np.where(self.weights > 0, self.prm.heating, 0.0)
         for cols in _blocks(n):
-            Hc = np.zeros((self.model.disc.n_temperature, cols.size))
-            Hc[self.nodes[cols], np.arange(cols.size)] = heat[cols]
-            out[cols] = hs.solve(Hc).T
+            out[cols] = hs.solve(self.RT[:, cols]).T
         return out
 
-
-def _active_product(GT: np.ndarray, lam: np.ndarray, act: np.ndarray) -> np.ndarray:
-    """``GT.T @ lam`` over the active runs only (``lam`` is zero elsewhere): their rows of
-    ``GT`` are contiguous, and once the contact has shrunk most of it is never read."""
-    out = np.zeros(GT.shape[1])
-    for i, j in active_runs(act):
-        out += lam[i : j + 1] @ GT[i : j + 1]
-    return out
+    def step_matrix(self, VT: np.ndarray) -> np.ndarray:
+        """``S_c = C + V_c^T H`` [m/N]: the candidates' u_z per unit nodal force, thermal
+        expansion of the same step's frictional heat included (``VT`` from
+        :meth:`thermal_response`)."""
+        return self.C + VT[:, self.nodes] * self.heat
 
 
 def _unit_responses(model: Model, nodes: np.ndarray, heated: bool):
-    """``C`` (n x n) and ``RT = Th^T X`` (N_T x n) in column blocks; the full
+    """``C`` (n x n) and ``RT = U = Th^T X`` (N_T x n) in column blocks; the full
     ``X = K^-1 E_z`` is never stored."""
     disc = model.disc
     n = nodes.size
@@ -258,7 +270,10 @@ class CoupledStepper:
     iterations, contact_problems : int
         Active-set iterations and contact problems so far (the t = 0 problem included).
     condition_contact_max : float
-        Largest 2-norm condition of the scaled dense contact system met so far.
+        Largest 1-norm condition estimate (``contact.condition_estimate``) of the scaled
+        dense contact system over the (coefficient, active set) pairs met so far.
+    cpu : dict
+        CPU seconds of the parts :data:`CPU_PARTS` so far.
 
     Raises
     ------
@@ -275,25 +290,20 @@ class CoupledStepper:
         start = {} if setup.heated else {"start_steps": 0}
         self.plan: list[PlannedStep] = step_plan(scheme, self.n_steps, self.dt, **start)
         self._last_use = {ps.rule.c: i for i, ps in enumerate(self.plan)}
-        self._G: dict[float, np.ndarray] = {}  # G_c^T and S_c of the coefficients in use
+        self._V: dict[float, np.ndarray] = {}  # V_c^T and S_c of the coefficients in use
         self._S: dict[float, np.ndarray] = {}
+        self.cpu = dict.fromkeys(CPU_PARTS, 0.0)
         self._next = 0  # index of the next planned solve
         self._T = np.zeros(setup.model.disc.n_temperature)
         self._history = History(self.plan, self._T)
         self._log = EventLog(setup.r)
         self._seen: set = set()  # (c, active set) pairs whose condition is known
-        lam, delta, act, gap, its = contact.active_set(
-            setup.C,
-            setup.shape,
-            setup.prm.load,
-            np.zeros(setup.r.size, bool),
-            0,
-            setup.r,
-            max_iterations,
-        )
+        self._act = np.zeros(setup.r.size, bool)
+        self.iterations = self.contact_problems = 0
+        self.condition_contact_max = 1.0
+        # the isothermal t = 0 problem has S = C, the c = 0 key (heated steps have c > 0)
+        lam, delta, act, gap, _ = self._contact(setup.C, setup.shape, 0, 0.0)
         self._act = act
-        self.iterations, self.contact_problems = its, 1
-        self.condition_contact_max = contact.condition(setup.C, act)
         self.state, _ = self._level(0, 0.0, lam, delta, act, gap, self._T, setup.C)
         self.status = "running" if self.plan else "finished"
 
@@ -339,31 +349,48 @@ class CoupledStepper:
         c = ps.rule.c if su.heated else 0.0
         if su.heated:
             hs = su.model.heat_solver(c)
-            if c not in self._G:
-                self._G[c] = su.heat_response(hs)
-                self._S[c] = su.C + su.RT.T @ self._G[c].T
-            T_hist = hs.solve(history_vector(su.model.M, ps.rule, self._history.past(ps)))
-            o = su.shape + su.RT.T @ T_hist
+            if c not in self._V:
+                t0 = time.process_time()
+                self._V[c] = su.thermal_response(hs)
+                self._S[c] = su.step_matrix(self._V[c])
+                self.cpu["responses"] += time.process_time() - t0
+            t0 = time.process_time()
+            Mh = history_vector(su.model.M, ps.rule, self._history.past(ps))
+            o = su.shape + self._V[c] @ Mh
+            self.cpu["history_product"] += time.process_time() - t0
             S = self._S[c]
         else:
-            T_hist, o, S = self._T, su.shape, su.C
+            o, S = su.shape, su.C
+        lam, delta, act, gap, its = self._contact(S, o, ps.step, c)
+        if su.heated:
+            Mh[su.nodes] += su.heat * lam
+            self._T = hs.solve(Mh)
+            self._history.add(idx, ps, self._T)
+            if self._last_use[c] == idx:  # a start coefficient is not needed again
+                del self._V[c], self._S[c]
+                su.model.drop_heat_solver(c)
+        self._act = act
+        return lam, delta, act, gap, S, its
+
+    def _contact(self, S: np.ndarray, o: np.ndarray, step: int, c: float):
+        """The active-set solve from the last active set, and the condition estimate of
+        its dense system when the pair (coefficient, active set) is new."""
+        t0 = time.process_time()
+        factors: dict = {}
         lam, delta, act, gap, its = contact.active_set(
-            S, o, su.prm.load, self._act, ps.step, su.r, self.max_iterations
+            S, o, self.setup.prm.load, self._act, step, self.setup.r, self.max_iterations, factors
         )
+        t1 = time.process_time()
+        self.cpu["contact_solve"] += t1 - t0
         self.iterations += its
         self.contact_problems += 1
         key = (c, act.tobytes())
         if key not in self._seen:  # the active set changes every few steps only
             self._seen.add(key)
-            self.condition_contact_max = max(self.condition_contact_max, contact.condition(S, act))
-        if su.heated:
-            self._T = T_hist + _active_product(self._G[c], lam, act)
-            self._history.add(idx, ps, self._T)
-            if self._last_use[c] == idx:  # a start coefficient is not needed again
-                del self._G[c], self._S[c]
-                su.model.drop_heat_solver(c)
-        self._act = act
-        return lam, delta, act, gap, S, its
+            cond = contact.condition_estimate(factors)
+            self.condition_contact_max = max(self.condition_contact_max, cond)
+            self.cpu["condition"] += time.process_time() - t1
+        return lam, delta, act, gap, its
 
     def _level(self, step, t, lam, delta, act, gap, T, S) -> tuple[State, list]:
         """The state of an output level, its region, and its events (logged)."""
