@@ -202,15 +202,18 @@ def build(
         m = tensor_mesh(h_contact * 2**level, r_fine, z_fine, r_out, z_out, level, growth, r_extra)
     else:
         hr = h_contact / 2**r_extra
-        # checked before refining (measured 15-40 vertices per band element)
-        if SURFACE_VERTICES_PER_BAND_ELEMENT * r_fine / hr > MAX_VERTICES:
-            raise InputError(
-                f"h_contact = {h_contact:.3g} m gives about "
-                f"{SURFACE_VERTICES_PER_BAND_ELEMENT * r_fine / hr:.2g} vertices "
-                f"(limit {MAX_VERTICES:.0e}); choose a larger h_contact or a lower level"
-            )
         cap = mesh_surface.heated_cap(heated_length, level)
         zone = mesh_surface.HEATED_ZONE * heated_length
+        # checked before refining (measured 15-40 vertices per band element; the heated
+        # zone adds at least one vertex per capped element of its area)
+        estimate = SURFACE_VERTICES_PER_BAND_ELEMENT * r_fine / hr
+        if math.isfinite(cap):
+            estimate += (r_fine + zone) * zone / max(cap, hr) ** 2
+        if estimate > MAX_VERTICES:
+            raise InputError(
+                f"h_contact = {h_contact:.3g} m gives about {estimate:.2g} vertices "
+                f"(limit {MAX_VERTICES:.0e}); choose a larger h_contact or a lower level"
+            )
         m = mesh_surface.surface_quads(hr, r_fine, r_out, z_out, grading, aspect, cap, zone)
         if m.p.shape[1] > MAX_VERTICES:
             raise InputError(
