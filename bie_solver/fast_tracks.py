@@ -81,4 +81,6 @@ def match_events(net: list, found: list) -> list:
             out.append((best[0], kind, r))
         else:  # e.g. a merge read off two removals: the last time
             out.append((max((f[0] for f in found), default=math.nan), kind, r))
-    return out
+    # in time order: two rings separating in one step are found in the order of the
+    # attempts (a0 = 50, dt = 0.1, t = 12.2), not of their times
+    return sorted(out, key=lambda e: (math.isnan(e[0]), e[0]))

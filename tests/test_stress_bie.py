@@ -167,19 +167,9 @@ def test_settles_to_steady_radius_small_a0(a0, t_end, dt):
     assert rel < SETTLE_TOL, f"a0 = {a0}: a({t_end}) = {res.a[-1]:.6g} vs steady {a_inf:.6g}"
 
 
-BASIS_LIMIT = pytest.mark.xfail(
-    strict=True,
-    raises=SolverError,
-    reason="a0 = 50, dt = 0.1: a ring separating inside the annulus near t = 11.9 leaves a "
-    "gap narrower than the 40-function basis resolves (the region cycles; its least "
-    "violation, 1.9e-3 of the pressure scale, is above the 1e-3 resolution limit of "
-    "bie_solver.fast.UNRESOLVED); a finer basis near narrow gaps is not built yet",
-)
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize(
-    "a0", [0.3, 1.0, 2.0, 3.0, 5.0, 10.0, 20.0, pytest.param(50.0, marks=BASIS_LIMIT)]
+    "a0", [0.3, 1.0, 2.0, 3.0, 5.0, 10.0, 20.0, 50.0]
 )
 def test_settles_to_steady_radius_long_run(a0):
     """a(t) within 0.5 % of the steady radius at t = 50 (for a0 = 5 it needs t ~ 30),
