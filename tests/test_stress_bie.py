@@ -168,9 +168,7 @@ def test_settles_to_steady_radius_small_a0(a0, t_end, dt):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(
-    "a0", [0.3, 1.0, 2.0, 3.0, 5.0, 10.0, 20.0, 50.0]
-)
+@pytest.mark.parametrize("a0", [0.3, 1.0, 2.0, 3.0, 5.0, 10.0, 20.0, 50.0])
 def test_settles_to_steady_radius_long_run(a0):
     """a(t) within 0.5 % of the steady radius at t = 50 (for a0 = 5 it needs t ~ 30),
     through the annulus, ring and two-annuli windows of a0 = 10, 20 and 50."""
