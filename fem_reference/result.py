@@ -58,14 +58,22 @@ class Result:
         estimates' excluded), ``iterations`` (active-set iterations, the t = 0 Hertz
         problem and the start sub-steps included), ``per_step_iterations`` (per output
         step, its sub-steps summed; the Hertz problem's are the rest of ``iterations``),
-        ``condition_max`` (max of ``condition_contact_max``, the 2-norm condition of the
-        scaled dense contact system per active set, and ``condition_factorised_max``, the
-        1-norm estimate of every Jacobi-scaled sparse factorisation), ``events`` (a list
+        ``condition_max`` (max of ``condition_contact_max``, the 1-norm condition estimate
+        of the scaled dense contact system per active set, LAPACK ``dgecon`` on its LU, and
+        ``condition_factorised_max``, the 1-norm estimate of every Jacobi-scaled sparse
+        factorisation; for the m x m contact system ``kappa_2 / m <= kappa_1 <= m kappa_2``),
+        ``events`` (a list
         of ``(t [s], kind, r [m])`` between consecutive levels, kind one of
         ``fem_reference.regions.KINDS``, timed inside the step), ``dt_s``; with ``rtol``:
         ``dt_error_estimate``, ``dt_error_order``, ``wall_s_error_estimate``.
         FE only: ``wall_setup_s``, ``wall_factorise_s``, ``wall_precompute_s``,
-        ``wall_steps_s``, ``wall_fields_s``, ``displacement_dofs``, ``temperature_dofs``,
+        ``wall_steps_s``, ``wall_fields_s``, ``cpu_s`` (CPU seconds of the whole run) and
+        its parts ``cpu_back_substitution_s`` (every sparse back-substitution, wherever
+        called), ``cpu_responses_s`` (the per-step-coefficient responses ``V_c``, ``S_c``,
+        their back-substitutions included), ``cpu_history_product_s`` (the per-step dense
+        product ``V_c^T (M h)``), ``cpu_contact_solve_s`` (active-set loops),
+        ``cpu_condition_s`` (contact condition estimates; ``fem_reference.stepper``),
+        ``displacement_dofs``, ``temperature_dofs``,
         ``contact_nodes``, ``factorisations``, ``contact_problems`` (t = 0 plus output
         steps plus start sub-steps), ``start_substeps``, ``step_coefficients`` (distinct
         heat step matrices), ``condition_bound``, ``level``, ``scheme``, ``h_contact_m``,
