@@ -329,3 +329,19 @@ def test_order_far_above_the_formal_one_widens_the_band():
     low = [1.0 + x**0.7 for x in (0.1, 0.2, 0.4)]
     r = analyse([0.1, 0.2, 0.4], low, p_formal=2.0)
     assert r["band_rule"] == "GCI-Roy" and r["p_gci"] == pytest.approx(0.7, rel=1e-6)
+
+
+def test_ladder_without_a_power_law_uses_the_data_range():
+    """The FE together ladder of paper-a0-5's a(t = 1) (measured, surface mesh, levels 0-3):
+    the three finest look monotone with an order of 10.2 and a finest difference of 3e-6,
+    while the four levels fit no power law (least-squares order on its bound).  Celik's and
+    Roy's bands (1e-9 and 9e-6) are far below the error (the BIE's value, 2.895962, lies
+    3.9e-4 away); the data range of the three finest is the band."""
+    h = [0.008928571428571428, 0.017857142857142856, 0.03571428571428571, 0.07142857142857142]
+    phi = [2.895575287414473, 2.8955721588987906, 2.8919001445129613, 2.9042686810075096]
+    row = analyse(h, phi, p_formal=1.0)
+    assert row["behaviour"] == "monotone" and row["p_celik"] > 10
+    assert row["note"].startswith("p_ls on its search bound")
+    assert row["band_rule"] == "range" and row["value"] == phi[0]
+    assert row["band"] == pytest.approx(1.25 * (phi[0] - phi[2]), rel=1e-9)
+    assert abs(row["value"] - 2.895962) < row["band"]

@@ -51,6 +51,8 @@ def analyse(
       (Roy 2010, :func:`comparison.gci.roy_gci`): not asymptotic, so no extrapolation,
       ``value = phi1`` and ``band = 3 e_a21 |phi1| / (r21^q - 1)``, ``q`` the observed order
       bounded to ``[0.5, p_formal]``;
+    * monotone on the three finest, but the least-squares order of the finest four on its
+      search bound (no power law): as non-monotone, below;
     * otherwise (oscillatory, divergent, unchanged): no extrapolation, ``value = phi1`` and
       ``band = max(GCI21 |phi1|, 1.25 (max - min) of the three finest values)`` -- the
       power law behind the GCI does not hold there, the data range does.
@@ -107,14 +109,19 @@ def analyse(
             band_celik=math.nan,
             note=str(exc),
         )
-    if row["behaviour"] == "monotone" and p_formal is not None:
+    # a least-squares order on its search bound over the finest four levels: the ladder is
+    # no power law even where its three finest values look monotone (an FE radius a(t = X)
+    # read off a nodal active set: 10.2 from three levels, 12 from four), so the GCI's
+    # premise fails and the data range is the band, as for a non-monotone ladder
+    power_law = not row["note"].startswith("p_ls on its search bound")
+    if row["behaviour"] == "monotone" and p_formal is not None and power_law:
         gci, fs, q = roy_gci(g, p_formal)
         if fs == ROY_SAFETY:
             row.update(value=float(phi[0]), band=gci * abs(phi[0]), band_rule="GCI-Roy")
         else:
             row.update(value=row["phi_ext21"], band=row["band_celik"], band_rule="GCI")
         row.update(p_formal=p_formal, p_gci=q)
-    elif row["behaviour"] == "monotone":
+    elif row["behaviour"] == "monotone" and power_law:
         row.update(value=row["phi_ext21"], band=row["band_celik"], band_rule="GCI")
     elif row["behaviour"] == "error":
         row.update(value=math.nan, band=math.nan, band_rule="-")
