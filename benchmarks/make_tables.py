@@ -80,11 +80,11 @@ N_TIMES = 12
 ORDER_AGREEMENT = 0.5
 
 
-#: basis ladders other than ``M1, 1.4 M1, 2 M1``.  a0 = 20 at dt = 0.05 fails at the ring
-#: separation with 32, 34, 36 and 40 functions: SolverError "the contact region cycles at
-#: t = 6.35 (...) the basis does not resolve the pressure there (rings = 40; try more)" from
-#: bie_solver.solve(20, 8.4, method='fast', dt=0.05, rings=40, pressure_times=...,
-#: temperature_radii=(0.0,)) (36: at t = 6.45); 20, 24 and 28 functions run
+#: basis ladders other than ``M1, 1.4 M1, 2 M1``.  The shipped a0 = 20 tables were built with
+#: 20, 24, 28 because, before commit b51a0ec (the far grid of a separated region), the run at
+#: dt = 0.05 cycled at the ring separation (t = 6.35) with 32, 34, 36 and 40 functions; with
+#: that commit 32 and 40 functions run clean to t = 15 (measured), so the standard ladder
+#: 20, 28, 40 is possible on the next rebuild of the tables
 RINGS_OVERRIDE = {20.0: (20, 24, 28)}
 
 
