@@ -47,7 +47,8 @@ def _child(args) -> None:
     flat = [x for reg in res.regions for iv in reg for x in iv]
     shapes = [len(reg) for reg in res.regions]
     np.savez(args.out, t=res.t, a=res.a, T0=res.temperature[0.0], flat=flat, shapes=shapes)
-    st = {k: v for k, v in res.stats.items() if isinstance(v, (int, float, str))}
+    st = {k: v.item() if isinstance(v, np.generic) else v for k, v in res.stats.items()}
+    st = {k: v for k, v in st.items() if isinstance(v, (int, float, str))}
     st.update(cpu_outer_s=cpu, wall_outer_s=wall, a_cr=prm.a_cr, module=fr.__file__)
     Path(args.out).with_suffix(".json").write_text(json.dumps(st, default=float))
 

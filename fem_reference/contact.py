@@ -36,21 +36,15 @@ def _saddle(S: np.ndarray, act: np.ndarray) -> tuple[np.ndarray, float]:
     return A, sc
 
 
-def _solve_fixed(S: np.ndarray, o: np.ndarray, P: float, act: np.ndarray, factors=None):
-    """Forces and approach of a fixed active set; ``factors`` (a dict, optional) receives
-    the LU of the saddle matrix for :func:`condition_estimate` (``lu``, ``piv``, ``norm1``)."""
+def _solve_fixed(S: np.ndarray, o: np.ndarray, P: float, act: np.ndarray):
     idx = np.nonzero(act)[0]
     m = idx.size
     A, sc = _saddle(S, act)
     rhs = np.concatenate([-o[idx], [sc * P]])
-    norm1 = float(np.abs(A).sum(axis=0).max())  # before getrf overwrites A
-    lu, piv, info = lapack.dgetrf(A, overwrite_a=True)
-    if info == 0:
-        sol, info = lapack.dgetrs(lu, piv, rhs)
-    if info != 0:
-        raise SolverError(f"contact system singular on an active set of {m} nodes")
-    if factors is not None:
-        factors.update(lu=lu, piv=piv, norm1=norm1)
+    try:
+        sol = np.linalg.solve(A, rhs)
+    except np.linalg.LinAlgError:
+        raise SolverError(f"contact system singular on an active set of {m} nodes") from None
     lam = np.zeros_like(o)
     lam[idx] = sol[:m]
     delta = sol[m] * sc
@@ -59,23 +53,24 @@ def _solve_fixed(S: np.ndarray, o: np.ndarray, P: float, act: np.ndarray, factor
 
 def condition(S: np.ndarray, act: np.ndarray) -> float:
     """2-norm condition number of the (scaled) dense contact system of an active set (an
-    SVD: the exact value that :func:`condition_estimate` bounds)."""
+    SVD: the exact value that :func:`condition_estimate` approximates)."""
     A, _ = _saddle(S, act)
     return float(np.linalg.cond(A))
 
 
-def condition_estimate(factors: dict) -> float:
-    """1-norm condition estimate ``||A||_1 ||A^-1||_1`` of a dense contact system from the
-    LU that solved it (``factors`` of :func:`active_set`): LAPACK ``dgecon``, O(m^2) on top
-    of the factors, where the SVD of :func:`condition` costs several times the LU itself
-    (a0 = 20, level 2: 17 s of 84 s CPU).  ``dgecon`` estimates ``||A^-1||_1`` from below,
-    in practice within a factor 3 (Higham, Accuracy and Stability, ch. 15); for an m x m
-    matrix ``kappa_2 / m <= kappa_1 <= m kappa_2``."""
-    if not factors:
-        return 1.0
-    if factors["norm1"] == 0.0:
+def condition_estimate(S: np.ndarray, act: np.ndarray) -> float:
+    """1-norm condition estimate ``||A||_1 ||A^-1||_1`` of the (scaled) dense contact
+    system of an active set: LU (LAPACK ``dgetrf``) and ``dgecon``, a few times cheaper
+    than the SVD of :func:`condition` (a0 = 20, level 2: the SVDs took 17 s of 84 s CPU).
+    ``dgecon`` estimates ``||A^-1||_1`` from below, in practice within a factor 3 (Higham,
+    Accuracy and Stability of Numerical Algorithms, 2002, ch. 15); for the m x m system
+    ``kappa_2 / m <= kappa_1 <= m kappa_2``.  Infinite for a singular system."""
+    A, _ = _saddle(S, act)
+    norm1 = float(np.abs(A).sum(axis=0).max())
+    lu, _, info = lapack.dgetrf(A)
+    if info != 0 or norm1 == 0.0:
         return float("inf")
-    rcond, info = lapack.dgecon(factors["lu"], factors["norm1"], norm="1")
+    rcond, info = lapack.dgecon(lu, norm1, norm="1")
     return 1.0 / rcond if info == 0 and rcond > 0 else float("inf")
 
 
@@ -107,7 +102,6 @@ def active_set(
     step: int,
     r: np.ndarray,
     max_iter: int = 50,
-    factors: dict | None = None,
 ):
     """Primal-dual active-set solution of the contact problem of one step.
 
@@ -135,9 +129,6 @@ def active_set(
         Candidate radii [m], for error messages.
     max_iter : int
         Bound of the iterations (both phases together).
-    factors : dict, optional
-        Receives the LU of the returned active set's saddle matrix, for
-        :func:`condition_estimate` (the last solve of the loop is of that set).
 
     Returns
     -------
@@ -155,7 +146,7 @@ def active_set(
     seen = [act.copy()]
     single = False
     for it in range(1, max_iter + 1):
-        lam, delta = _solve_fixed(S, o, P, act, factors)
+        lam, delta = _solve_fixed(S, o, P, act)
         gap = o - delta + S @ lam
         gap[act] = 0.0
         new = np.where(act, lam > 0.0, gap < 0.0)

@@ -376,9 +376,8 @@ class CoupledStepper:
         """The active-set solve from the last active set, and the condition estimate of
         its dense system when the pair (coefficient, active set) is new."""
         t0 = time.process_time()
-        factors: dict = {}
         lam, delta, act, gap, its = contact.active_set(
-            S, o, self.setup.prm.load, self._act, step, self.setup.r, self.max_iterations, factors
+            S, o, self.setup.prm.load, self._act, step, self.setup.r, self.max_iterations
         )
         t1 = time.process_time()
         self.cpu["contact_solve"] += t1 - t0
@@ -387,7 +386,7 @@ class CoupledStepper:
         key = (c, act.tobytes())
         if key not in self._seen:  # the active set changes every few steps only
             self._seen.add(key)
-            cond = contact.condition_estimate(factors)
+            cond = contact.condition_estimate(S, act)
             self.condition_contact_max = max(self.condition_contact_max, cond)
             self.cpu["condition"] += time.process_time() - t1
         return lam, delta, act, gap, its

@@ -1,0 +1,84 @@
+"""The FE stepper's cheap forms equal the direct ones: the per-coefficient responses
+``V_c = A_c^-1 U`` against ``G_c = A_c^-1 H`` computed column by column, one step against
+its history solve plus thermal update, and the 1-norm contact condition estimate against
+the exact 1- and 2-norm condition numbers."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import fem_reference as fr
+from comparison.mapping import parameters_for_a0
+from fem_reference import contact
+from fem_reference.heat import history_vector
+from fem_reference.model import default_geometry
+
+
+@pytest.fixture(scope="module")
+def case():
+    prm = fr.Parameters(**parameters_for_a0(5.0))
+    dt = 0.05 * prm.time_scale
+    setup = fr.Setup.build(prm, default_geometry(prm, 5 * dt, 0))
+    return prm, dt, setup
+
+
+def test_step_matrix_is_the_direct_thermal_response(case):
+    """``S_c = C + V_c^T H`` equals ``C + U^T G_c`` with ``G_c`` solved per heated node."""
+    prm, dt, su = case
+    hs = su.model.heat_solver(1.5 / dt)
+    VT = su.thermal_response(hs)
+    N = su.model.disc.n_temperature
+    H = np.zeros((N, su.nodes.size))
+    H[su.nodes, np.arange(su.nodes.size)] = su.heat
+    direct = su.C + su.RT.T @ hs.solve(H)
+    S = su.step_matrix(VT)
+    thermal = direct - su.C
+    assert np.abs(thermal).max() > 1e-3 * np.abs(su.C).max()  # the heat term is not small
+    np.testing.assert_allclose(S, direct, rtol=0, atol=1e-12 * np.abs(direct).max())
+    assert su.heat[0] == 0.0 and np.all(su.heat[1:] == prm.heating)  # no heat on the axis
+
+
+def test_a_step_equals_history_solve_plus_update(case):
+    """One stepper solve: the gap offset ``V_c^T M h`` is ``U^T T_hist`` of the history
+    solve, and ``T^n`` is ``T_hist + G_c lambda`` (the former two-solve form)."""
+    prm, dt, su = case
+    st = fr.CoupledStepper(su, "bdf2", 5, dt)
+    for _ in range(4):  # past the start sub-steps: the plain BDF2 coefficient
+        st.step()
+    idx = st._next
+    ps = st.plan[idx]
+    past = [T.copy() for T in st._history.past(ps)]
+    hs = su.model.heat_solver(ps.rule.c)
+    T_hist = hs.solve(history_vector(su.model.M, ps.rule, past))
+    rec = st.step()
+    lam = rec.state.lam
+    H = np.zeros((su.model.disc.n_temperature, su.nodes.size))
+    H[su.nodes, np.arange(su.nodes.size)] = su.heat
+    expect_T = T_hist + hs.solve(H @ lam)
+    np.testing.assert_allclose(rec.state.T, expect_T, rtol=0, atol=1e-12 * expect_T.max())
+    # the gaps of the step follow from the direct offset and the step matrix
+    o = su.shape + su.RT.T @ T_hist
+    S = su.C + su.RT.T @ hs.solve(H)
+    gap = o - rec.state.delta + S @ lam
+    inactive = ~rec.state.active
+    scale = np.abs(o).max()
+    np.testing.assert_allclose(rec.state.gap[inactive], gap[inactive], atol=1e-11 * scale)
+
+
+def test_contact_condition_estimate_against_exact_norms():
+    rng = np.random.default_rng(7)
+    m = 40
+    B = rng.standard_normal((m, m))
+    S = (B @ B.T + 0.05 * np.eye(m)) * 1e-9  # SPD compliance [m/N], widely spread spectrum
+    act = np.ones(m, bool)
+    act[[3, 17]] = False
+    A, _ = contact._saddle(S, act)
+    k1, k2 = np.linalg.cond(A, 1), np.linalg.cond(A)
+    est = contact.condition_estimate(S, act)
+    assert k1 / 3 <= est <= k1 * (1 + 1e-9), (est, k1)
+    n = A.shape[0]
+    assert k2 / n <= est <= n * k2  # the documented relation to the former 2-norm value
+    assert contact.condition(S, act) == pytest.approx(k2, rel=1e-12)
+    singular = np.zeros((3, 3))
+    assert contact.condition_estimate(singular, np.array([True, True, False])) == np.inf
