@@ -38,15 +38,15 @@ ASPECT = 1.0
 #: heated-zone cap: element size <= l_T / (HEATED_CELLS 2**level) within HEATED_ZONE l_T of
 #: the band, l_T = sqrt(k t_end) the diffusion length of the run.  Without it the zone beyond
 #: the band keeps its elements at every level (grading 1: as large as their distance from the
-#: band) and the level changes only the band: the Kummer bulge error stalled at 2.2e-4 from
-#: level 1 on and the a0 = 20 centre opening moved by 0.19 a_cr^2/k between levels 0 and 1.
-#: The temperature field beyond the band decays like erfc(d / (2 l_T)): at d = 2 l_T it is
-#: 16% of its band value (erfc(1)), so the zone holds the heat that drives the distortion and
-#: the thermal bulge; beyond it the grading takes over.  4 elements per l_T at level 0 puts
-#: the level-0 size at l_T / 4, the tensor mesh's fine-zone depth rule (``z_fine`` = l_T / 2
-#: at 2 elements of h0, i.e. its level-0 size is of that order), and halving it per level
-#: gives the heated field the same order of convergence as the band (docs/fem-mesh.md:
-#: bulge errors 9.8e-5, 5.6e-5, 2.2e-5 at levels 0-2 with these constants).
+#: band) and the level refines only the band: the Kummer bulge error stalled at 2.2e-4 from
+#: level 1 on.  The temperature beyond the band falls like erfc(d / (2 l_T)), to 16% of its
+#: band value at d = 2 l_T (erfc(1)): the zone holds the heat that drives the distortion.
+#: Measured bulge errors at levels 0-2 (tests/test_fem_subproblems.py): this cap 9.6e-5,
+#: 5.8e-5, 2.5e-5; two elements per l_T 2.5e-4, 7.0e-5, 5.8e-5 and a zone of one l_T
+#: 2.5e-4, 7.4e-5, 7.0e-5 (both stall from level 1 to 2); a cap growing to 5x across the zone
+#: 2.6e-4, 2.2e-4, 7.4e-5 (stalls from 0 to 1).  Growing to 3x converges (2.5e-4, 7.0e-5,
+#: 2.5e-5) with 37% fewer a0 = 5 unknowns at level 2, but its a0 = 20 level-0 centre opening
+#: is 0.156 from level 1's (the uniform cap: 0.107 at the then dt, docs/fem-mesh.md)
 HEATED_CELLS = 4.0
 HEATED_ZONE = 2.0
 

@@ -33,8 +33,9 @@ R_EXTRA = 2
 GROWTH = 2.0
 #: mesh kind used when ``default_geometry`` is not given one (``mesh.MESH_KINDS``): read at
 #: call time, so a benchmark can run both kinds in one process.  ``"surface"`` (refined along
-#: the contact band and in the heated zone, docs/fem-mesh.md) has 3x fewer unknowns than
-#: ``"tensor"`` at level 2 and 7x fewer at level 3 for a smaller a(t) error
+#: the contact band and in the heated zone, docs/fem-mesh.md): a0 = 5 to t = 3 at levels 2
+#: and 3, max a(t) error 1.6e-3 and 8.2e-4 against the tensor mesh's 2.8e-3 and 1.1e-3, with
+#: 1.04x and 0.77x its unknowns
 MESH = "surface"
 
 
