@@ -83,11 +83,12 @@ def default_rings(a0: float) -> int:
 
 
 DEFAULT_XI_FAR = 320.0
-#: default end of the far grid times the outer radius, ``xi_far = min(320, FAR_XI_A / a)``.
+#: default far-grid end times the outer radius: ``xi_far = min(320, max(120, FAR_XI_A / a))``.
 #: Measured truncation error of a(t) against xi_far = 640-1280 (t <= 2): a0 = 20: 3e-8 at
 #: 320, 3e-7 at 160, 1.2e-6 at 80 (xi_far a >= 720), 3.2e-6 with no far grid; a0 = 5: 5.8e-7
 #: at 320, 2.2e-6 at 160; a0 = 2: 1.1e-6 at 320, 1.4e-5 at 160.  600 keeps the truncation
-#: near 1e-6, 50 times below the default dt error, and a0 = 50 needs no far grid at all.
+#: near 1e-6, 50 times below the default dt error.  The grid ends at least at
+#: ``fast_steps.XI_FAR_MIN = 120`` (the topology decisions need it; see there).
 FAR_XI_A = 600.0
 #: topology changes tried within one step before giving up
 MAX_ATTEMPTS = 8

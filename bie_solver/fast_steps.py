@@ -18,6 +18,16 @@ from .errors import SolverError
 THERM = 8.0 * math.pi * C_T
 
 
+#: the far grid (with ``far_xa``) ends at least here, for a lone disk too: the topology
+#: decisions compare a disk level with the separated region it would become, and both must
+#: see the current interval's short-wave heat alike.  With the disk's grid ending at
+#: ``600 / a`` (a0 = 25, dt = 0.05, t = 8.95: 60) the disk showed a negative zone 0.09 wide
+#: (1.5e-3 of the pressure scale) while the disk-plus-ring, on the separated regions' grid
+#: (120), had no hole (Newton closed it to 0.001 and stalled); with 120 for both the run is
+#: clean to t = 15
+XI_FAR_MIN = 120.0
+
+
 class History:
     """The xi grids, the lag-weight tables and the stored level transforms.
 
@@ -50,8 +60,8 @@ class History:
         """Far grid for the current outer radius: only the current interval lives there
         (its right hat ``A0 ~ 1/(2 xi^2)`` on the new level, its left hat on ``prev``, the
         level before; older intervals are below 1e-18), so the panel follows ``a``; with
-        ``far_xa`` the grid also ends at ``far_xa / length`` (``length`` the region's
-        smallest length, default ``a``; the grid is empty below ``xi_near``)
+        ``far_xa`` the grid also ends at ``max(XI_FAR_MIN, far_xa / length)`` (``length``
+        the region's smallest length, default ``a``; the grid is empty below ``xi_near``)
         (oscillation ``cos(xi (r + s))``, ``r + s <= 2.5 a``: a panel of ``5/a`` holds two
         periods, well inside what 10 Gauss points integrate)."""
         xi_far = self.xi_far if xi_far is None else min(xi_far, self.xi_far)
@@ -60,7 +70,8 @@ class History:
             # smallest length (a lone disk's transforms are functions of a xi; next to a
             # hole the pressure varies on the hole's width): a large disk needs a shorter
             # grid, a narrow hole does not
-            xi_far = min(xi_far, self.far_xa / (a if length is None else length))
+            shortened = self.far_xa / (a if length is None else length)
+            xi_far = min(xi_far, max(XI_FAR_MIN, shortened))
         if xi_far > self.xi_near:
             self.xf, self.wf = hk.xi_grid(xi_far, self.far_panel / a, start=self.xi_near)
         else:
