@@ -14,6 +14,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
+from scipy import linalg as la
 
 _KEYS = (
     "equilibrium_error",
@@ -24,6 +25,25 @@ _KEYS = (
     "attempts",
     "unknowns",
 )
+
+
+def condition_1norm(matrix: np.ndarray) -> float:
+    """LAPACK's estimate (``gecon``) of the 1-norm condition number of ``matrix``.
+
+    From an LU factorisation (``getrf``) instead of an SVD: a few ``O(n^2)`` solves on top
+    of the ``O(n^3 / 3)`` factorisation, against the SVD's ``O(n^3)`` with a larger
+    constant; the estimate is within a small factor of ``||A||_1 ||A^-1||_1`` (Higham,
+    *Accuracy and Stability of Numerical Algorithms*, sec. 15.3), which is within a factor
+    ``n`` of the 2-norm condition.  A singular or non-finite matrix gives ``inf``.
+    """
+    a = np.asarray(matrix, dtype=float)
+    if not np.all(np.isfinite(a)):
+        return float("inf")
+    lu, _, info = la.lapack.dgetrf(a)
+    if info > 0:
+        return float("inf")
+    rcond, _ = la.lapack.dgecon(lu, float(np.linalg.norm(a, 1)), norm="1")
+    return float("inf") if rcond == 0 else float(1.0 / rcond)
 
 
 class StepLog:
@@ -52,7 +72,7 @@ class StepLog:
         """Record an accepted level of topology ``name`` solved with ``matrix`` (the last
         collocation matrix, for the condition number) after ``attempts`` topologies and
         ``solves`` linear solves."""
-        self.cond_max = max(self.cond_max, float(np.linalg.cond(matrix)))
+        self.cond_max = max(self.cond_max, condition_1norm(matrix))
         self.topology_steps[name] = self.topology_steps.get(name, 0) + 1
         wall = time.perf_counter() - self._t_step
         self.topology_wall[name] = self.topology_wall.get(name, 0.0) + wall
@@ -62,7 +82,11 @@ class StepLog:
         self.per_step["iterations"].append(solves)
 
     def stats(self, M: int) -> dict:
-        """The per-level entries of ``Result.stats`` (``M``: the basis size)."""
+        """The per-level entries of ``Result.stats`` (``M``: the basis size).
+
+        ``condition_max`` is the largest LAPACK 1-norm condition estimate
+        (:func:`condition_1norm`) of the accepted levels' collocation matrices.
+        """
         ps = self.per_step
         its = ps["iterations"]
         steps = self.topology_steps
