@@ -27,11 +27,17 @@ from functools import lru_cache
 import numpy as np
 from scipy import special as sp
 
+from . import hankel as hk
 
+
+@lru_cache(maxsize=256)
 def cheb_nodes(Q: int) -> np.ndarray:
-    """Chebyshev points of the first kind, descending from near +1."""
+    """Chebyshev points of the first kind, descending from near +1 (read-only, cached:
+    every operator of every level uses the same few sizes)."""
     j = np.arange(1, Q + 1)
-    return np.cos((2 * j - 1) * np.pi / (2 * Q))
+    x = np.cos((2 * j - 1) * np.pi / (2 * Q))
+    x.flags.writeable = False
+    return x
 
 
 def colloc_nodes(Q: int) -> np.ndarray:
@@ -40,12 +46,15 @@ def colloc_nodes(Q: int) -> np.ndarray:
     return np.cos(i * np.pi / (Q + 1))
 
 
+@lru_cache(maxsize=64)
 def coef_matrix(Q: int) -> np.ndarray:
-    """Node values -> Chebyshev coefficients ``g_n`` (``G = sum g_n T_n``)."""
+    """Node values -> Chebyshev coefficients ``g_n`` (``G = sum g_n T_n``); read-only,
+    one per ``Q`` for the run (every operator of a level applies it)."""
     x = cheb_nodes(Q)
     n = np.arange(Q)
     Cm = (2.0 / Q) * np.cos(np.outer(n, np.arccos(x)))
     Cm[0] /= 2
+    Cm.flags.writeable = False
     return Cm
 
 
@@ -138,10 +147,10 @@ def elastic_outside(
     Q: int, a: float, b: float, r: np.ndarray, Qf: int = 600, ell=None
 ) -> np.ndarray:
     """Boussinesq displacement at ``r`` outside ``[b, a]`` (dense Gauss-Chebyshev)."""
-    xf = cheb_nodes(Qf)
+    xf, Im = gauss_chebyshev(Q, Qf)
     sf = Map(a, b, ell).s(xf)
     Lk = ring_kernel(np.asarray(r, float)[:, None], sf[None, :])
-    return (1 / Qf) * Lk @ interp_matrix(Q, xf)
+    return (1 / Qf) * Lk @ Im
 
 
 def transform(Q: int, a: float, b: float, xi: np.ndarray, Qf: int, ell=None) -> np.ndarray:
@@ -161,9 +170,11 @@ def transform(Q: int, a: float, b: float, xi: np.ndarray, Qf: int, ell=None) -> 
     xs = xi[order]
     for idx in np.array_split(np.arange(xs.size), min(N_BANDS, xs.size)):
         q = min(Qf, _round_up(q_points(float(xs[idx[-1]]), a, b, Q, ell)))
-        xf, Im = _quadrature(Q, q)
+        xf, Im = gauss_chebyshev(Q, q)
         sf = mp.s(xf)
-        out[order[idx]] = (sp.j0(np.outer(xs[idx], sf)) * (sf * np.pi / q)[None, :]) @ Im
+        Jq = hk.j0_outer(xs[idx], sf)
+        Jq *= (sf * np.pi / q)[None, :]
+        out[order[idx]] = Jq @ Im
     return out
 
 
@@ -176,7 +187,7 @@ def _round_up(q: int, step: int = 32) -> int:
 
 
 @lru_cache(maxsize=256)
-def _quadrature(Q: int, Qf: int) -> tuple[np.ndarray, np.ndarray]:
+def gauss_chebyshev(Q: int, Qf: int) -> tuple[np.ndarray, np.ndarray]:
     """Gauss-Chebyshev nodes of size ``Qf`` and the interpolation matrix onto them."""
     xf = cheb_nodes(Qf)
     Im = interp_matrix(Q, xf)

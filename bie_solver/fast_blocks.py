@@ -36,6 +36,7 @@ class DiskBlock:
         self.rho = np.sqrt(1.0 - self.w**2)
         self.E1 = fd.elastic_inside(M, self.w)
         self.p0 = fd.p2k0(M)
+        self._gauss = np.polynomial.legendre.leggauss(M + 4)  # of load()
 
     def points(self, e) -> np.ndarray:
         return e[0] * self.rho
@@ -70,7 +71,7 @@ class DiskBlock:
 
     def load(self, e, c) -> float:
         """``2 pi int p r dr`` by Gauss-Legendre in ``w`` (independent of the load row)."""
-        xg, wg = np.polynomial.legendre.leggauss(self.size + 4)
+        xg, wg = self._gauss
         wv, ww = (xg + 1) / 2, wg / 2
         r = e[0] * np.sqrt(1 - wv**2)
         return 2 * math.pi * e[0] ** 2 * np.sum(ww * fd.pressure(c, e[0], r) * wv)
@@ -98,6 +99,9 @@ class AnnulusBlock:
         self.size = Q
         self.xc = fa.colloc_nodes(Q)
         self.ep, self.em = fa.edge_rows(Q)
+        # fixed sample abscissae of samples() and their interpolation matrix
+        self._ys = np.cos(np.linspace(0, np.pi, 203)[1:-1])
+        self._Is = fa.interp_matrix(Q, self._ys)
 
     @staticmethod
     def _abl(e):
@@ -134,15 +138,15 @@ class AnnulusBlock:
 
     def samples(self, e, G) -> tuple[np.ndarray, np.ndarray]:
         mp = fa.Map(*self._abl(e))
-        y = np.cos(np.linspace(0, np.pi, 203)[1:-1])
-        p = fa.interp_matrix(self.size, y) @ G / (np.sqrt(1 - y**2) * mp.ds(y))
+        y = self._ys
+        p = self._Is @ G / (np.sqrt(1 - y**2) * mp.ds(y))
         return mp.s(y)[::-1], p[::-1]
 
     def load(self, e, G) -> float:
         mp = fa.Map(*self._abl(e))
         Qf = 4 * self.size
-        xf = fa.cheb_nodes(Qf)
-        Gf = fa.interp_matrix(self.size, xf) @ G
+        xf, Im = fa.gauss_chebyshev(self.size, Qf)
+        Gf = Im @ G
         return 2 * np.pi * (np.pi / Qf) * np.sum(Gf * mp.s(xf))
 
     def midpoints(self, e) -> np.ndarray:

@@ -101,8 +101,8 @@ def _sph_even_small(M: int, x: np.ndarray) -> np.ndarray:
     """``j_{2k}(x)``, ``k < M``, for ``x <= 2M + 4``: power series below 1, Miller's downward
     recurrence normalised by ``sum (2n+1) j_n^2 = 1`` above (stable, vectorised).  The
     growth ``j_0 / j_{2M+45}`` reaches ``(4M+91)!!`` for small ``x``, beyond the double
-    range from M = 41 on, so values above 1e150 are rescaled as the recurrence goes (the
-    normalisation removes the scale)."""
+    range from M = 41 on, so large values are rescaled as the recurrence goes (the
+    normalisation removes the scale; :func:`_miller_even`)."""
     out = np.empty((x.size, M))
     tiny = x < 1.0
     xs = x[tiny]
@@ -117,27 +117,47 @@ def _sph_even_small(M: int, x: np.ndarray) -> np.ndarray:
         out[tiny] = xs[:, None] ** n * _lead(M)[None, :] * acc
     xl = x[~tiny]
     if xl.size:
-        nst = int(2 * M + 45)
-        jp = np.zeros_like(xl)
-        j = np.full_like(xl, 1e-150)
-        norm = np.zeros_like(xl)
-        res = np.zeros((xl.size, M))
-        for n in range(nst, 0, -1):
-            # j holds j_n, jp holds j_{n+1}
-            if n < 2 * M and n % 2 == 0:
-                res[:, n // 2] = j
-            norm += (2 * n + 1) * j * j
-            j, jp = (2 * n + 1) / xl * j - jp, j
+        out[~tiny] = _miller_even(M, xl)
+    return out
+
+
+def _miller_even(M: int, x: np.ndarray) -> np.ndarray:
+    """``j_{2k}(x)``, ``k < M``, ``x >= 1``: Miller's downward recurrence from
+    ``n = 2M + 45``, normalised by ``sum (2n+1) j_n^2 = 1``; values above ``1e150`` are
+    rescaled by ``1e-150`` as the recurrence goes (the normalisation removes the scale).
+
+    The arrays are short (the nodes with ``a xi <= 2M + 4``) and a disk level evaluates
+    this at every secant iteration, so the per-order array operations count: the overflow
+    test is skipped while a scalar bound of ``max |j_n|`` (``|j_{n-1}| <= (2n+1)/min(x)
+    |j_n| + |j_{n+1}|``) says no value can exceed ``1e150``, which leaves every value
+    bit for bit as with the test at every order.
+    """
+    nst = int(2 * M + 45)
+    jp = np.zeros_like(x)
+    j = np.full_like(x, 1e-150)
+    norm = np.zeros_like(x)
+    res = np.zeros((x.size, M))
+    inv_min = 1.0 / float(np.min(x))
+    bound, bound_p = 1e-150, 0.0  # bounds of max|j|, max|jp|
+    for n in range(nst, 0, -1):
+        # j holds j_n, jp holds j_{n+1}
+        if n < 2 * M and n % 2 == 0:
+            res[:, n // 2] = j
+        norm += (2 * n + 1) * j * j
+        j, jp = (2 * n + 1) / x * j - jp, j
+        # (1 + 1e-12): covers the rounding of the recurrence and of inv_min (~1e-15 a step)
+        bound, bound_p = ((2 * n + 1) * inv_min * bound + bound_p) * (1 + 1e-12), bound
+        if bound > 1e150:
             big = np.abs(j) > 1e150
             if big.any():
                 j[big] *= 1e-150
                 jp[big] *= 1e-150
                 norm[big] *= 1e-300
                 res[big] *= 1e-150
-        res[:, 0] = j
-        norm += j * j
-        out[~tiny] = res / np.sqrt(norm)[:, None]
-    return out
+            bound, bound_p = float(np.max(np.abs(j))), float(np.max(np.abs(jp)))
+    res[:, 0] = j
+    norm += j * j
+    return res / np.sqrt(norm)[:, None]
 
 
 def pressure(c: np.ndarray, a: float, r: np.ndarray) -> np.ndarray:

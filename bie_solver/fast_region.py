@@ -16,7 +16,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import special as sp
 
 from . import fast_steps as fs
 from . import hankel as hk
@@ -207,7 +206,7 @@ class RegionSystem:
             np.max(np.abs(x - self._far_at)) <= FAR_REFRESH * smallest_feature(self.central, x)
         ):
             return
-        J = sp.j0(np.outer(self.points(x), self.h.xf))
+        J = hk.j0_outer(self.points(x), self.h.xf)
         self.Tfar = (J * self.h.wxaf) @ self.phi(x, self.h.xf)
         self.hfar = J @ (self.h.wxbf * self.h.Pf_prev)
         self._far_at = np.array(x, dtype=float)
@@ -235,11 +234,13 @@ class RegionSystem:
         J = None
         Tm = self.Tfar
         if self.thermal:
-            J = sp.j0(np.outer(r, self.h.xi))
+            J = hk.j0_outer(r, self.h.xi)
             if g is None:
                 Tm = (J * self.h.wxa) @ Phi + self.Tfar
             else:
-                Tm = (sp.j0(np.outer(r, g.xi)) * g.wxa) @ self.phi(x, g.xi) + self.Tfar
+                Jt = hk.j0_outer(r, g.xi)
+                Jt *= g.wxa
+                Tm = Jt @ self.phi(x, g.xi) + self.Tfar
         load = np.concatenate([bk.load_row(e) for bk, e in zip(self.blocks, self._edges(x))])
         u, d0, self.last_matrix = fs.assemble_and_solve(
             self.a0, self.elastic(x), Tm, J, hist_w, r, load, self.hfar

@@ -9,7 +9,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import special as sp
 
 from . import hankel as hk
 from .constants import BETA, C_T  # noqa: F401  (BETA: fast.py reads fs.BETA)
@@ -54,6 +53,7 @@ class History:
             self.Ce, self.Be = hk.lag_weights(self.xi, dt, nsteps, "erf")
             self.cute = hk.cutoffs(self.Ce)
         self.P = np.zeros((nsteps + 1, self.xi.size))
+        self._hist_n, self._hist_sum = -1, None
         self.set_far(a0)
 
     def set_far(self, a, prev=None, xi_far=None, length=None):
@@ -89,33 +89,44 @@ class History:
         """Far-grid thermal displacement at ``r`` of the previous level (left hat)."""
         if not self.xf.size:
             return np.zeros(np.size(r))
-        return sp.j0(np.outer(r, self.xf)) @ (self.wxbf * self.Pf_prev)
+        return hk.j0_outer(r, self.xf) @ (self.wxbf * self.Pf_prev)
+
+    def _history(self, n):
+        """``hk.history`` of level ``n`` (levels ``0 .. n-1``), kept for the level's
+        checks: the trials of step ``n`` only write ``P[n]``, so the sum computed for the
+        step's right-hand side is the one :meth:`displacement` needs (bit for bit)."""
+        if self._hist_n != n:
+            self._hist_sum = hk.history(self.C, self.B, self.cut, self.P, n)
+            self._hist_n = n
+        return self._hist_sum
 
     def hist_disp_weights(self, n):
         """xi-quadrature factor of the part of u_T(t_n) known before level n is solved."""
-        return THERM * self.wq * self.xi * hk.history(self.C, self.B, self.cut, self.P, n)
+        return THERM * self.wq * self.xi * self._history(n)
 
     def store(self, n, level):
         """Record level ``n`` (a trial or the accepted one) in the transforms."""
         Phi = level.Phi if level.Phi is not None else level.transform_matrix(self.xi)
         level.Phi = Phi
         self.P[n] = Phi @ level.coef
+        if n < self._hist_n:  # an earlier level rewritten: the kept sum is stale
+            self._hist_n = -1
         if self.xf.size:
             self.Pf = level.transform(self.xf)
 
     def temperature(self, n, radii):
         J = hk.history(self.Ce, self.Be, self.cute, self.P, n) + self.Ce[0] * self.P[n]
-        near = sp.j0(np.outer(radii, self.xi)) @ (self.wq * J)
-        far = sp.j0(np.outer(radii, self.xf)) @ (
+        near = hk.j0_outer(radii, self.xi) @ (self.wq * J)
+        far = hk.j0_outer(radii, self.xf) @ (
             self.wf * (self.Cef * self.Pf + self.Bef * self.Pf_prev)
         )
         return (8.0 / 3.0) * (near + far)
 
     def displacement(self, r, n):
         """Thermal displacement u_T(r, t_n) from all stored levels (level n included)."""
-        H = hk.history(self.C, self.B, self.cut, self.P, n) + self.C[0] * self.P[n]
-        near = sp.j0(np.outer(r, self.xi)) @ (self.wq * self.xi * H)
-        far = sp.j0(np.outer(r, self.xf)) @ (self.wxaf * self.Pf + self.wxbf * self.Pf_prev)
+        H = self._history(n) + self.C[0] * self.P[n]
+        near = hk.j0_outer(r, self.xi) @ (self.wq * self.xi * H)
+        far = hk.j0_outer(r, self.xf) @ (self.wxaf * self.Pf + self.wxbf * self.Pf_prev)
         return THERM * near + far
 
 

@@ -64,6 +64,16 @@ def xi_grid(
     return nodes, weights
 
 
+def j0_outer(r, xi) -> np.ndarray:
+    """``J0(r_i xi_k)``, shape ``(len(r), len(xi))``: ``j0(np.outer(r, xi))`` with the
+    Bessel function written over the product array.  The arrays are large (collocation or
+    check radii times the ~2000 near-grid nodes) and a fresh temporary costs page faults
+    comparable to the J0 evaluations themselves (measured: a third of the time of the
+    two-temporary form); the values are the same bit for bit."""
+    x = np.multiply.outer(np.ravel(np.asarray(r, dtype=float)), np.ravel(np.asarray(xi, float)))
+    return sp.j0(x, out=x)
+
+
 def _alternating(W: np.ndarray, denom) -> np.ndarray:
     """sum_k (-1)^k W^{2k} / (k! denom(k)) over the first ``_NSER`` terms."""
     W2 = W * W

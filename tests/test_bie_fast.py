@@ -112,6 +112,62 @@ def test_spherical_bessel_recurrences_match_scipy():
     assert np.max(np.abs(fd.transform(M, x) - ref)) < 1e-14
 
 
+def test_miller_recurrence_with_rescaling_matches_scipy():
+    """80 functions: the downward recurrence passes 1e150 several times for x near 1
+    (rescaled; the overflow test runs only when its bound says it may fire)."""
+    M = 80
+    x = np.concatenate([np.linspace(1.0, 3.0, 400), np.linspace(3.0, 2 * M + 4, 400)])
+    ref = np.stack([sp.spherical_jn(2 * k, x) for k in range(M)], 1)
+    got = fd._sph_even_small(M, x)
+    assert np.all(np.isfinite(got))
+    assert np.max(np.abs(got - ref)) < 1e-14
+
+
+def test_j0_outer_is_j0_of_the_outer_product():
+    r = np.linspace(0.0, 30.0, 37)
+    xi = np.linspace(0.0, 120.0, 501)
+    assert np.array_equal(hk.j0_outer(r, xi), sp.j0(np.outer(r, xi)))
+
+
+def test_check_displacement_reuses_the_step_history_sum():
+    """The history sum kept from the step's right-hand side is the one a fresh
+    ``hk.history`` gives, also after an earlier level is rewritten (kept sum dropped)."""
+    hist = fs.History(3.0, 0.05, 12, 20.0, 20.0, 0.5, False)
+    rng = np.random.default_rng(3)
+    hist.P[:] = rng.standard_normal(hist.P.shape) / (1.0 + hist.xi)
+    r = np.linspace(0.0, 4.0, 9)
+
+    def direct(n):
+        H = hk.history(hist.C, hist.B, hist.cut, hist.P, n) + hist.C[0] * hist.P[n]
+        return fs.THERM * (sp.j0(np.outer(r, hist.xi)) @ (hist.wq * hist.xi * H))
+
+    n = 7
+    w = hist.hist_disp_weights(n)
+    ref_w = fs.THERM * hist.wq * hist.xi * hk.history(hist.C, hist.B, hist.cut, hist.P, n)
+    assert np.array_equal(w, ref_w)
+    level = SimpleNamespace(Phi=np.eye(hist.xi.size), coef=rng.standard_normal(hist.xi.size))
+    hist.store(n, level)
+    assert np.array_equal(hist.displacement(r, n), direct(n))
+    hist.store(n - 2, level)  # an earlier level rewritten
+    assert np.array_equal(hist.displacement(r, n), direct(n))
+
+
+def test_condition_estimate_is_the_lapack_one_norm_estimate():
+    from bie_solver.fast_log import condition_1norm
+
+    rng = np.random.default_rng(5)
+    for scale in (0.0, 4.0, 9.0):
+        U, _ = np.linalg.qr(rng.standard_normal((60, 60)))
+        V, _ = np.linalg.qr(rng.standard_normal((60, 60)))
+        A = U @ np.diag(np.logspace(0, -scale, 60)) @ V
+        exact = np.linalg.cond(A, 1)
+        est = condition_1norm(A)
+        # gecon estimates ||A^-1||_1 from below; in practice within a factor of a few
+        assert exact / 10 <= est <= exact * (1 + 1e-8)
+    assert condition_1norm(np.zeros((4, 4))) == math.inf
+    assert condition_1norm(np.full((3, 3), np.nan)) == math.inf
+
+
 # ---------------------------------------------------------------- isothermal limit
 
 
