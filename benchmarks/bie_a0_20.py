@@ -2,10 +2,11 @@
 
 The case of issue 9's cost target (30 s or less on the project machine): a disk, a disk
 plus a ring, two annuli and an annulus in one run.  Prints the wall and CPU time, the
-steps, linear solves and wall time per topology (``stats["topology_wall_s"]``) and, with
-``--profile``, the cProfile top entries by own time (the profiler inflates the times; the
-ratios between entries are what it tells).  Run it with one BLAS thread, as the solver's
-timings in the docs are:
+steps, linear solves, the wall and CPU time per topology (``stats["topology_wall_s"]``,
+``stats["topology_cpu_s"]``; on a shared machine the CPU time is the comparable one) and,
+with ``--profile``, the cProfile top entries by own time (the profiler inflates the times;
+the ratios between entries are what it tells).  Run it with one BLAS thread, as the
+solver's timings in the docs are:
 
     OPENBLAS_NUM_THREADS=1 python benchmarks/bie_a0_20.py [--a0 20] [--t-end 15] [--profile]
 """
@@ -38,10 +39,10 @@ def report(res, wall: float, cpu: float, a0: float, t_end: float) -> None:
         f"functions): wall {wall:.1f} s, CPU {cpu:.1f} s, load average {load:.1f}"
     )
     print(f"steps {st['steps']}, solves {st['solves']}, far updates {st['far_updates']}")
-    print(f"{'topology':>16} {'steps':>6} {'wall s':>8} {'ms/step':>8}")
+    print(f"{'topology':>16} {'steps':>6} {'wall s':>8} {'CPU s':>8} {'CPU ms/step':>12}")
     for topo, n in st["topology_steps"].items():
-        w = st["topology_wall_s"][topo]
-        print(f"{topo:>16} {n:6d} {w:8.2f} {1e3 * w / n:8.2f}")
+        w, c = st["topology_wall_s"][topo], st["topology_cpu_s"][topo]
+        print(f"{topo:>16} {n:6d} {w:8.2f} {c:8.2f} {1e3 * c / n:12.2f}")
     print("events:", ", ".join(f"{k} t={t:.4f} r={r:.4f}" for t, k, r in st["events"]))
 
 

@@ -3,7 +3,8 @@
 :class:`StepLog` collects, for each accepted level, the checks of
 :class:`~bie_solver.fast_checks.LevelCheck` (load error, least pressure and gap, residual
 between collocation points), the topology attempts, the unknowns and the linear solves,
-and per topology the number of steps and their wall time.  :meth:`StepLog.stats` turns
+and per topology the number of steps, their wall time and the process's CPU time in
+them (on a shared machine the CPU time is the comparable one).  :meth:`StepLog.stats` turns
 them into the ``stats`` entries of :class:`~bie_solver.result.Result` (names shared with
 the paper scheme and the FE where they mean the same: ``iterations``, ``solves``,
 ``unknowns``).
@@ -55,8 +56,10 @@ class StepLog:
         self.unresolved: list = []  # (t, relative violation) of UNRESOLVED steps
         self.topology_steps: dict[str, int] = {}
         self.topology_wall: dict[str, float] = {}  # wall time of the steps [s]
+        self.topology_cpu: dict[str, float] = {}  # CPU time of the process in them [s]
         self.cond_max = 1.0
         self._t_step = 0.0
+        self._c_step = 0.0
 
     def _checks(self, chk) -> None:
         ps = self.per_step
@@ -67,6 +70,7 @@ class StepLog:
 
     def start_step(self) -> None:
         self._t_step = time.perf_counter()
+        self._c_step = time.process_time()
 
     def accepted(self, name: str, chk, matrix, attempts: int, unknowns: int, solves: int):
         """Record an accepted level of topology ``name`` solved with ``matrix`` (the last
@@ -76,6 +80,8 @@ class StepLog:
         self.topology_steps[name] = self.topology_steps.get(name, 0) + 1
         wall = time.perf_counter() - self._t_step
         self.topology_wall[name] = self.topology_wall.get(name, 0.0) + wall
+        cpu = time.process_time() - self._c_step
+        self.topology_cpu[name] = self.topology_cpu.get(name, 0.0) + cpu
         self._checks(chk)
         self.per_step["attempts"].append(attempts)
         self.per_step["unknowns"].append(unknowns)
@@ -97,6 +103,7 @@ class StepLog:
             "radius_iterations_max": int(max(its, default=0)),
             "topology_steps": dict(steps),
             "topology_wall_s": dict(self.topology_wall),
+            "topology_cpu_s": dict(self.topology_cpu),
             "annulus_steps": int(sum(v for k, v in steps.items() if "annul" in k)),
             "ring_steps": int(sum(v for k, v in steps.items() if "ring" in k)),
             "topology_attempts_max": int(max(ps["attempts"], default=1)),
