@@ -13,6 +13,7 @@ import scipy.sparse as sp
 import fem_reference as fr
 from comparison.mapping import parameters_for_a0
 from fem_reference import InputError, SolverError, contact, solver
+from fem_reference.inputs import DT_LEVEL2
 from fem_reference.linalg import Factorised
 
 
@@ -148,12 +149,13 @@ def test_dt_error_estimate_is_richardson_on_independent_runs():
 
 
 def test_rtol_with_the_default_dt():
-    """rtol needs no explicit dt: level 0 default dt = 0.08 a_cr^2/k, 13 steps to t = 1."""
+    """rtol needs no explicit dt: level 0 takes the default dt 4 DT_LEVEL2 a_cr^2/k."""
     prm = prm_for(5.0)
     res = fr.solve(prm, t_end=1.0 * prm.time_scale, level=0, rtol=0.5)
-    assert res.stats["steps"] == 13
+    steps = math.ceil(1.0 / (4 * DT_LEVEL2) - 1e-9)
+    assert res.stats["steps"] == steps
     assert 0 < res.stats["dt_error_estimate"] < 0.5
-    dt = re.escape(f"{prm.time_scale / 13:.4g}")
+    dt = re.escape(f"{prm.time_scale / steps:.4g}")
     with pytest.raises(SolverError, match=rf"^dt = {dt} s is too large for rtol = 1e-05"):
         fr.solve(prm, t_end=1.0 * prm.time_scale, level=0, rtol=1e-5)
 
