@@ -53,6 +53,7 @@ from comparison import mapping
 from comparison.errors import SceneError
 from comparison.metrics import CHECKS
 from comparison.revolve import SEGMENTS_RANGE
+from fem_reference.inputs import DT_LEVEL2 as FE_DT_LEVEL2
 
 __all__ = [
     "SCHEMA",
@@ -352,7 +353,7 @@ SCHEMA: tuple[Key, ...] = (
         None,
         0.0,
         "t_end",
-        default_text="0.02 * 2^(2 - level)",
+        default_text=f"{FE_DT_LEVEL2:g} * 2^(2 - level)",
         doc="FE time step",
     ),
     Key("outputs", "radius", "boolean", "-", True, doc="compare a(t) and b(t)"),
