@@ -1,8 +1,9 @@
 """Stress: the fast scheme follows the contact region through every topology change.
 
 The grid of the contact-region issue is a0 from 0.3 to 50 (20 values) times dt from 0.005
-to 0.1 and the default (7 values), t_end = 15: about 45 minutes on 2 cores, which
-benchmarks/bie_topology_sweep.py runs and prints.  CI runs the subset below (every
+to 0.1 and the default (7 values), t_end = 15, which benchmarks/bie_topology_sweep.py runs
+and prints: hours on 2 cores (111 of its runs took 7113 s of run time; each dt = 0.005 run
+at a0 >= 7 is 3000 steps and takes 10-40 minutes).  CI runs the subset below (every
 topology, the default step and its neighbours, about 10 minutes).  Criteria (the same as
 benchmarks/bie_topology_sweep.py prints):
 no SolverError; p >= 0 (to 1e-6 of the Hertz scale) and gap >= 0 (to twice the
