@@ -2,10 +2,10 @@
 
 The grid of the contact-region issue is a0 from 0.3 to 50 (20 values) times dt from 0.005
 to 0.1 and the default (7 values), t_end = 15, which benchmarks/bie_topology_sweep.py runs
-and prints: hours on 2 cores (111 of its runs took 7113 s of run time; each dt = 0.005 run
-is 3000 steps: a0 = 0.3 took 475 s, a0 = 20 at dt = 0.01 took 510 s).  CI runs the subset below (every
-topology, the default step and its neighbours, about 10 minutes).  Criteria (the same as
-benchmarks/bie_topology_sweep.py prints):
+and prints: hours on 2 cores (111 of its runs took 7113 s of run time; a dt = 0.005 run is
+3000 steps: a0 = 0.3 took 475 s, a0 = 20 at dt = 0.01 took 510 s).  CI runs the subset
+below (every topology, the default step and its neighbours, about 10 minutes).  Criteria
+(the same as benchmarks/bie_topology_sweep.py prints):
 no SolverError; p >= 0 (to 1e-6 of the Hertz scale) and gap >= 0 (to twice the
 contact equation's residual between collocation points, the noise level of the gap) at
 every level; load equilibrium to 1e-10; the same event sequence for neighbouring step
