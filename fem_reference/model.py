@@ -35,10 +35,10 @@ GROWTH = 2.0
 #: call time, so a benchmark can run both kinds in one process.  ``"surface"`` (refined along
 #: the contact band and in the heated zone, docs/fem-mesh.md): a0 = 5 to t = 3 at levels 2
 #: and 3, max a(t) error 1.6e-3 and 8.2e-4 against the tensor mesh's 2.8e-3 and 1.1e-3, with
-#: 1.04x and 0.77x its unknowns; but 2.3x the tensor's unknowns at a0 = 20 (the heated zone
-#: of a long run), and the level-0 surface mesh does not settle a0 = 5 more accurately than
-#: level 1 (test_stress_fem) nor put the a0 = 20 centre opening within 0.15 of level 1:
-#: the tensor mesh stays the default until those are understood
+#: 1.04x and 0.77x its unknowns (a0 = 20 to t = 15 at level 2: 212 175 against 383 691);
+#: but the level-0 surface mesh does not settle a0 = 5 more accurately than level 1
+#: (test_stress_fem), nor put the a0 = 20 centre opening within 0.15 of level 1, nor pass
+#: the level-0 dt ladder: the tensor mesh stays the default until those are understood
 MESH = "tensor"
 
 
