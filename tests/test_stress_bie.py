@@ -168,10 +168,14 @@ def test_settles_to_steady_radius_small_a0(a0, t_end, dt):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("a0", [0.3, 1.0, 2.0, 3.0, 5.0, 10.0, 20.0, 50.0])
+@pytest.mark.parametrize("a0", [0.3, 1.0, 2.0, 3.0, 5.0, 10.0, 20.0])
 def test_settles_to_steady_radius_long_run(a0):
     """a(t) within 0.5 % of the steady radius at t = 50 (for a0 = 5 it needs t ~ 30),
-    through the annulus, ring and two-annuli windows of a0 = 10, 20 and 50."""
+    through the annulus, ring and two-annuli windows of a0 = 10 and 20.  Not a0 = 50: its
+    path after t ~ 10 depends on the discretisation (see the next test); at dt = 0.1 one
+    version of the far grid settled (a(50) 0.48% above the steady radius), the final one
+    keeps an outer ring (a(50) = 7.8), and the regime map's default-step run settles at
+    t = 35.95."""
     res = bie_solver.solve(a0=a0, t_end=50.0, dt=0.1, temperature_radii=(0.0,))
     check_every_step(res, a0)
     a_inf = bie_solver.steady_radius(a0)
@@ -179,6 +183,25 @@ def test_settles_to_steady_radius_long_run(a0):
     # settled: the last 10 time units move a by less than the tolerance
     tail = res.a[res.t >= 40.0]
     assert np.ptp(tail) < SETTLE_TOL * a_inf
+
+
+@pytest.mark.slow
+def test_large_a0_amplifies_the_step_error():
+    """a0 = 50 is still a disk at t = 10, but the transient amplifies the discretisation
+    error by about 4 per unit of time (docs/methods.md, "Large a0"): dt = 0.1 and 0.05 agree
+    on p(0, t) to 1e-3 of the pressure scale at t = 6 (measured 1e-4) and differ by more
+    than 1e-2 at t = 10 (measured 3.2e-2)."""
+    p0 = {}
+    for dt in (0.1, 0.05):
+        r = bie_solver.solve(a0=50.0, t_end=10.0, dt=dt, pressure_times=(6.0, 10.0))
+        check_every_step(r, 50.0)
+        assert r.b[-1] == 0.0 and len(r.regions[-1]) == 1  # a disk throughout
+        for t in (6.0, 10.0):
+            rr, p = r.pressure[t]
+            a = float(np.interp(t, r.t, r.a))
+            p0[dt, t] = float(p[np.argmin(rr)]) / (3.0 / (2.0 * math.pi * a * a))
+    assert abs(p0[0.1, 6.0] - p0[0.05, 6.0]) < 1e-3, p0
+    assert abs(p0[0.1, 10.0] - p0[0.05, 10.0]) > 1e-2, p0
 
 
 @pytest.mark.slow
