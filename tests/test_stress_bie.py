@@ -188,9 +188,9 @@ def test_settles_to_steady_radius_long_run(a0):
 @pytest.mark.slow
 def test_large_a0_amplifies_the_step_error():
     """a0 = 50 is still a disk at t = 10, but the transient amplifies the discretisation
-    error by about 4 per unit of time (docs/methods.md, "Large a0"): dt = 0.1 and 0.05 agree
-    on p(0, t) to 1e-3 of the pressure scale at t = 6 (measured 1e-4) and differ by more
-    than 1e-2 at t = 10 (measured 3.2e-2)."""
+    error by about 4 per unit of time (docs/methods.md, "Defaults, accuracy, failures"):
+    dt = 0.1 and 0.05 agree on p(0, t) to 1e-3 of the pressure scale at t = 6 (measured
+    1e-4) and differ by more than 1e-2 at t = 10 (measured 3.2e-2)."""
     p0 = {}
     for dt in (0.1, 0.05):
         r = bie_solver.solve(a0=50.0, t_end=10.0, dt=dt, pressure_times=(6.0, 10.0))
