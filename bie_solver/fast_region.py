@@ -24,13 +24,14 @@ from .regions import Region, make_region
 
 #: far-grid end once an annulus block is present: the dense annulus transforms cost
 #: ~ xi_far^2, and the truncation error (~ xi_far^-3, 3e-5 relative in a at 120) is
-#: acceptable there; a lone disk keeps the History's own xi_far.  The ``FAR_XI_A / a``
-#: shortening of a large disk's grid is applied with the region's smallest length (the
-#: narrowest interval or hole) instead of ``a``: with ``a`` (a0 = 20, dt = 0.05, 32
-#: functions: the grid ended at 70) the current interval's short-wave heat at the edges
-#: of a newborn hole was dropped, the ring's inner edge came out with a negative
+#: acceptable there; a lone disk keeps the History's own xi_far.  Next to a hole the
+#: truncation error is a function of xi_far times the hole's width, not of xi_far a, so the
+#: ``FAR_XI_A / a`` shortening of a large disk's grid must not apply: with it (a0 = 20,
+#: dt = 0.05, 32 functions: the grid ended at 70) the current interval's short-wave heat at
+#: the edges of a newborn hole was dropped, the ring's inner edge came out with a negative
 #: square-root coefficient (a zone 0.0018 wide, -1.6e-3 of the pressure scale) and the
-#: step cycled at t = 6.35; ending at 120 the run is clean to t = 15
+#: step cycled at t = 6.35; ending at 120 the run is clean to t = 15.  The shortened grid
+#: never ends below ``fast_steps.XI_FAR_MIN`` = 120, so here the grid ends at 120
 XI_FAR_ANNULUS = 120.0
 #: the far operator is re-evaluated when an edge moved by more than this fraction of the
 #: smallest hole (the inner edge coefficients are small and sensitive); a lone disk has no
@@ -190,11 +191,7 @@ class RegionSystem:
         """Far grid for the predicted region and the previous level's far contribution;
         for a region other than a lone disk also the step's trial grid."""
         lone_disk = self.central and self.K == 1
-        if lone_disk:
-            self.h.set_far(float(x[-1]), prev)
-        else:
-            length = float(np.min(np.diff(np.concatenate([[0.0], x]))))
-            self.h.set_far(float(x[-1]), prev, XI_FAR_ANNULUS, length)
+        self.h.set_far(float(x[-1]), prev, None if lone_disk else XI_FAR_ANNULUS)
         self._far_at = None
         self._update_far(np.asarray(x, float))
         self.grid = None if lone_disk else TrialGrid(self.h, float(x[-1]))

@@ -56,22 +56,19 @@ class History:
         self._hist_n, self._hist_sum = -1, None
         self.set_far(a0)
 
-    def set_far(self, a, prev=None, xi_far=None, length=None):
+    def set_far(self, a, prev=None, xi_far=None):
         """Far grid for the current outer radius: only the current interval lives there
         (its right hat ``A0 ~ 1/(2 xi^2)`` on the new level, its left hat on ``prev``, the
         level before; older intervals are below 1e-18), so the panel follows ``a``; with
-        ``far_xa`` the grid also ends at ``max(XI_FAR_MIN, far_xa / length)`` (``length``
-        the region's smallest length, default ``a``; the grid is empty below ``xi_near``)
-        (oscillation ``cos(xi (r + s))``, ``r + s <= 2.5 a``: a panel of ``5/a`` holds two
-        periods, well inside what 10 Gauss points integrate)."""
+        ``far_xa`` the grid also ends at ``max(XI_FAR_MIN, far_xa / a)`` (the grid is empty
+        below ``xi_near``) (oscillation ``cos(xi (r + s))``, ``r + s <= 2.5 a``: a panel of
+        ``5/a`` holds two periods, well inside what 10 Gauss points integrate)."""
         xi_far = self.xi_far if xi_far is None else min(xi_far, self.xi_far)
         if self.far_xa is not None:
-            # the far part's truncation error is a function of xi_far times the region's
-            # smallest length (a lone disk's transforms are functions of a xi; next to a
-            # hole the pressure varies on the hole's width): a large disk needs a shorter
-            # grid, a narrow hole does not
-            shortened = self.far_xa / (a if length is None else length)
-            xi_far = min(xi_far, max(XI_FAR_MIN, shortened))
+            # the far part's truncation error in a(t) is a function of xi_far * a (a lone
+            # disk's transforms are functions of a xi), so a large disk could take a shorter
+            # grid; the topology decisions need XI_FAR_MIN (above)
+            xi_far = min(xi_far, max(XI_FAR_MIN, self.far_xa / a))
         if xi_far > self.xi_near:
             self.xf, self.wf = hk.xi_grid(xi_far, self.far_panel / a, start=self.xi_near)
         else:
