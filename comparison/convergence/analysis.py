@@ -114,15 +114,13 @@ def analyse(
     # read off a nodal active set: 10.2 from three levels, 12 from four), so the GCI's
     # premise fails and the data range is the band, as for a non-monotone ladder
     power_law = not row["note"].startswith("p_ls on its search bound")
-    if row["behaviour"] == "monotone" and p_formal is not None and power_law:
-        gci, fs, q = roy_gci(g, p_formal)
-        if fs == ROY_SAFETY:
-            row.update(value=float(phi[0]), band=gci * abs(phi[0]), band_rule="GCI-Roy")
-        else:
-            row.update(value=row["phi_ext21"], band=row["band_celik"], band_rule="GCI")
-        row.update(p_formal=p_formal, p_gci=q)
-    elif row["behaviour"] == "monotone" and power_law:
+    if row["behaviour"] == "monotone" and power_law:
         row.update(value=row["phi_ext21"], band=row["band_celik"], band_rule="GCI")
+        if p_formal is not None:
+            gci, fs, q = roy_gci(g, p_formal)
+            if fs == ROY_SAFETY:
+                row.update(value=float(phi[0]), band=gci * abs(phi[0]), band_rule="GCI-Roy")
+            row.update(p_formal=p_formal, p_gci=q)
     elif row["behaviour"] == "error":
         row.update(value=math.nan, band=math.nan, band_rule="-")
     else:
