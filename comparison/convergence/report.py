@@ -107,9 +107,14 @@ def plot_ladders(rows: list[dict], folder: Path) -> list[Path]:
             ok = err > 0
             if ok.sum() < 2:
                 continue
-            (line,) = ax.loglog(h[ok], err[ok], "o", label=f"{r['solver']}:{r['vary']} p={p:.2f}")
-            hh = np.geomspace(h.min(), h.max(), 20)
-            ax.loglog(hh, abs(C) * hh**p, "-", color=line.get_color(), lw=0.8)
+            # an order on the search bound is no power law (analysis.analyse gives such a
+            # ladder the data-range band): its fitted line would plunge off the data
+            bound = str(r.get("note", "")).startswith("p_ls on its search bound")
+            tag = "no power law (p on its search bound)" if bound else f"p={p:.2f}"
+            (line,) = ax.loglog(h[ok], err[ok], "o", label=f"{r['solver']}:{r['vary']} {tag}")
+            if not bound:
+                hh = np.geomspace(h.min(), h.max(), 20)
+                ax.loglog(hh, abs(C) * hh**p, "-", color=line.get_color(), lw=0.8)
             drawn = True
         if not drawn:
             plt.close(fig)
