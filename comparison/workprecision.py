@@ -29,8 +29,8 @@ from pathlib import Path
 import numpy as np
 
 from comparison.convergence import case_code_version, run_case
-from comparison.gci import loglog_slope
 from comparison.io import write_json
+from comparison.order_fit import loglog_slope
 from comparison.sweep import run_sweep
 
 __all__ = [

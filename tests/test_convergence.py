@@ -172,7 +172,7 @@ def test_non_monotone_ladder_uses_the_data_range():
 
 
 # --------------------------------------------------------------- work-precision machinery
-from comparison.gci import loglog_slope  # noqa: E402
+from comparison.order_fit import loglog_slope  # noqa: E402
 from comparison.workprecision import (  # noqa: E402
     WPPlan,
     envelope,

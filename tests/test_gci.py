@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from comparison.gci import GCIError, celik_gci, least_squares_order, loglog_slope, richardson
+from comparison.gci import GCIError, celik_gci, richardson
+from comparison.order_fit import least_squares_order, loglog_slope
 from comparison.verify.case import failures
 from comparison.verify.published import celik_h, run_celik
 from comparison.verify.references import CELIK_TABLE1

@@ -12,7 +12,8 @@ from typing import Any
 
 import numpy as np
 
-from comparison.gci import ROY_SAFETY, GCIError, celik_gci, least_squares_order, roy_gci
+from comparison.gci import ROY_SAFETY, GCIError, celik_gci, roy_gci
+from comparison.order_fit import least_squares_order
 
 __all__ = ["RANGE_SAFETY", "P_BOUNDS", "FORMAL_ORDER", "analyse", "agreement"]
 
