@@ -69,6 +69,12 @@ DEFAULT_DT = 1.0 / 60.0
 DEFAULT_M = 14
 #: basis sizes the fast scheme accepts (``rings``)
 MIN_M, MAX_M = 2, 80
+#: functions added to the basis when a step of a ``rings=None`` run cannot resolve its
+#: contact region (the region cycles, or no topology is admissible): the step is solved
+#: again with ``M + RING_INCREMENT`` and the run keeps the larger basis (a closing hole at
+#: a0 = 50, dt = 0.05, t = 13.55: each topology violated by 1.2e-3 of the pressure scale
+#: with 40 functions; with 48 the step is admissible and the hole merges at the next step)
+RING_INCREMENT = 8
 
 
 def default_rings(a0: float) -> int:
@@ -129,8 +135,11 @@ class FastStepper:
         far_panel: float,
         tol: float,
         far_xa: float | None = None,
+        grow_rings: bool = False,
     ):
         self.a0, self.dt, self.M, self.thermal, self.tol = a0, dt, M, thermal, tol
+        self.grow_rings = grow_rings
+        self.ring_increases: list = []  # (t, M) of every basis enlargement (RING_INCREMENT)
         self.nsteps = max(1, int(round(t_end / dt)))
         self.a_max = 1.5 * a0
         self.hist = fs.History(
@@ -161,7 +170,7 @@ class FastStepper:
 
     # ------------------------------------------------------------------ pieces of a step
     def system(self, central: bool, K: int) -> RegionSystem:
-        key = (central, K)
+        key = (central, K, self.M)  # systems of a smaller basis keep their solve counts
         if key not in self._systems:
             self._systems[key] = RegionSystem(
                 self.a0, self.M, self.hist, self.thermal, central, K, self.disk, self.annulus
@@ -237,6 +246,22 @@ class FastStepper:
 
     # ---------------------------------------------------------------------- the step
     def step(self) -> None:
+        """Advance one level; a ``grow_rings`` stepper retries a step whose region it
+        cannot resolve with a larger basis (:data:`RING_INCREMENT`) before giving up.  A
+        failed attempt changes nothing that the retry reads: the tracks, the level and the
+        history of the previous levels are only written when a level is accepted."""
+        while True:
+            try:
+                self._step()
+                return
+            except _Unresolved:
+                if not (self.grow_rings and self.M + RING_INCREMENT <= MAX_M):
+                    raise
+                self.M += RING_INCREMENT
+                self.disk, self.annulus = DiskBlock(self.M), AnnulusBlock(2 * self.M)
+                self.ring_increases.append(((self.n + 1) * self.dt, self.M))
+
+    def _step(self) -> None:
         self.log.start_step()
         n = self.n + 1
         t_n, t_prev = n * self.dt, self.n * self.dt
@@ -259,7 +284,7 @@ class FastStepper:
                 if best is not None and best[0] <= UNRESOLVED:
                     self._accept_unresolved(n, best, found, solves0, attempt)
                     return
-                raise SolverError(
+                raise _Unresolved(
                     f"fast: the contact region cycles at t = {t_n:.4g} ({'; '.join(tried)}): "
                     f"each topology violates the contact conditions of the other, which means "
                     f"the basis does not resolve the pressure there (rings = {self.M}; "
@@ -304,7 +329,7 @@ class FastStepper:
         if best is not None and best[0] <= UNRESOLVED:
             self._accept_unresolved(n, best, found, solves0, MAX_ATTEMPTS)
             return
-        raise SolverError(
+        raise _Unresolved(
             f"fast: no admissible contact region at t = {t_n:.4g} (tried {'; '.join(tried)})"
         )
 
@@ -341,6 +366,7 @@ class FastStepper:
     def stats(self) -> dict:
         return {
             "rings": self.M,
+            "ring_increases": [list(x) for x in self.ring_increases],
             **self.log.stats(self.M),
             "solves": sum(s.solves for s in self._systems.values()),
             "far_updates": sum(s.far_updates for s in self._systems.values()),
@@ -348,6 +374,10 @@ class FastStepper:
             "xi_near": float(self.hist.xi_near),
             "xi_far": float(self.hist.xi_far),
         }
+
+
+class _Unresolved(SolverError):
+    """No admissible contact region in a step (the basis may not resolve it)."""
 
 
 def _region_of(trial: ev.Trial):
@@ -383,7 +413,19 @@ def make_stepper(
     xfar = xi_far if xi_far is not None else DEFAULT_XI_FAR
     far_xa = None if xi_far is not None else FAR_XI_A
     stepper = FastStepper(
-        a0, nsteps * dt, dt, M, radii, thermal, xnear, xfar, panel, far_panel, tol, far_xa
+        a0,
+        nsteps * dt,
+        dt,
+        M,
+        radii,
+        thermal,
+        xnear,
+        xfar,
+        panel,
+        far_panel,
+        tol,
+        far_xa,
+        grow_rings=rings is None,
     )
     return stepper, nsteps, dt
 
@@ -407,7 +449,8 @@ def solve_fast(
     """Fast scheme; see the module docstring.
 
     Extra options: ``xi_near`` (end of the history grid, default ``max(20, 6.5/sqrt(dt))``),
-    ``xi_far`` (end of the current-interval grid, default ``min(320, 600 / a)``), ``xi_panel``
+    ``xi_far`` (end of the current-interval grid, default ``min(320, max(120, 600 / a))``
+    for a lone disk, 120 for any other region), ``xi_panel``
     (panel width of the 10-point Gauss rule on the near grid, default ``12 / (a0 + r_max)``,
     about two periods of the fastest oscillation ``cos(xi (a0 + r_max))`` per panel),
     ``far_panel`` (far-grid panel times ``a``, default 5), ``tol`` (relative edge

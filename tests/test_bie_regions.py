@@ -166,3 +166,59 @@ def test_collapse_is_located_on_the_square_width():
 def test_crossing_interpolates_inside_the_step():
     assert ev.crossing(1.0, 2e-3, 1.1, -2e-3) == pytest.approx(1.05)
     assert ev.crossing(1.0, -1.0, 1.1, -2.0) == 1.0  # already violated at the start
+
+
+def _fail_once_at(stepper, n_fail: int):
+    """Make the stepper's step ``n_fail`` unresolved on its first attempt only (after it
+    has written a trial of that level, as a real failed attempt does)."""
+    from bie_solver import fast
+
+    real, calls = stepper._step, []
+
+    def flaky():
+        if stepper.n + 1 == n_fail and not calls:
+            calls.append(stepper.M)
+            # what a failed attempt writes: a trial of level n in the history transforms
+            stepper.hist.store(n_fail, stepper.level)
+            raise fast._Unresolved("fast: the contact region cycles (forced)")
+        real()
+
+    stepper._step = flaky
+    return calls
+
+
+def test_unresolved_step_is_retried_with_a_larger_basis_when_rings_is_free():
+    """rings=None: the step is solved again with RING_INCREMENT more functions, the run
+    keeps them and records [t, rings]; the failed attempt leaves no trace in the levels
+    (the run equals one that had the larger basis from that step on)."""
+    from bie_solver import fast
+
+    st, nsteps, dt = fast.make_stepper(5.0, 0.5, 0.05, None)
+    M0 = st.M
+    calls = _fail_once_at(st, 4)
+    for _ in range(nsteps):
+        st.step()
+    assert calls == [M0]
+    assert st.M == M0 + fast.RING_INCREMENT
+    assert st.stats()["ring_increases"] == [[4 * dt, M0 + fast.RING_INCREMENT]]
+    ref, _, _ = fast.make_stepper(5.0, 0.5, 0.05, None)
+    for k in range(nsteps):
+        if k == 3:
+            ref.M += fast.RING_INCREMENT
+            ref.disk = fast.DiskBlock(ref.M)
+            ref.annulus = fast.AnnulusBlock(2 * ref.M)
+        ref.step()
+    assert st.level.edges[-1] == ref.level.edges[-1]
+
+
+def test_unresolved_step_raises_when_rings_is_given():
+    """An explicit rings is never changed (a ladder in the basis size keeps its meaning)."""
+    from bie_solver import fast
+    from bie_solver.errors import SolverError
+
+    st, nsteps, _ = fast.make_stepper(5.0, 0.5, 0.05, 14)
+    _fail_once_at(st, 2)
+    st.step()
+    with pytest.raises(SolverError, match="cycles"):
+        st.step()
+    assert st.M == 14 and st.stats()["ring_increases"] == []

@@ -121,3 +121,20 @@ def test_separation_and_vanishing_in_one_step(dt, a0_12_fine):
     assert res.stats["equilibrium_error"] <= 1e-10
     fine = [e[0] for e in a0_12_fine.stats["events"] if e[1] == "centre-opens"]
     assert len(fine) == 1 and abs(fine[0] - opens[0]) <= 2 * dt, (a0_12_fine.stats["events"], opens)
+
+
+@pytest.mark.slow
+def test_closing_hole_at_a0_50_needs_and_gets_a_larger_basis():
+    """a0 = 50, dt = 0.05: at t = 13.55 a hole of width 0.13 between a disk of radius 23.4
+    and a ring out to 25.4 is closing.  With 40 functions each topology violates the other's
+    contact conditions by 1.2e-3 and 2.6e-3 of the pressure scale (the step cycles); the
+    default run solves that step again with 48 and the hole merges at the next step.  The
+    same run with rings=40 given explicitly keeps its basis and fails there."""
+    res = bie_solver.solve(a0=50.0, t_end=13.7, dt=0.05)
+    assert res.stats["ring_increases"] == [[pytest.approx(13.55), 48]], res.stats["events"]
+    assert res.stats["rings"] == 48
+    merges = [e for e in res.stats["events"] if e[1] == "merge" and 13.55 < e[0] <= 13.6]
+    assert len(merges) == 1, res.stats["events"]
+    assert res.stats["equilibrium_error"] <= 1e-10
+    with pytest.raises(bie_solver.SolverError, match="cycles at t = 13.55"):
+        bie_solver.solve(a0=50.0, t_end=13.6, dt=0.05, rings=40)
