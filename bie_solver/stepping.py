@@ -1,6 +1,6 @@
 """The one time loop of :mod:`bie_solver`: drive a stepper, collect the series.
 
-A stepper (the fast scheme's :class:`~bie_solver.fast.FastStepper`, the paper scheme's
+A stepper (the fast scheme's :class:`~bie_solver.fast_stepper.FastStepper`, the paper scheme's
 :class:`~bie_solver.paper.PaperStepper`) follows the contract of scipy's ``OdeSolver``:
 
 * it is constructed from validated inputs and holds the initial level (``n = 0``);

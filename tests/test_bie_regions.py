@@ -171,7 +171,7 @@ def test_crossing_interpolates_inside_the_step():
 def _fail_once_at(stepper, n_fail: int):
     """Make the stepper's step ``n_fail`` unresolved on its first attempt only (after it
     has written a trial of that level, as a real failed attempt does)."""
-    from bie_solver import fast
+    from bie_solver.fast_stepper import _Unresolved
 
     real, calls = stepper._step, []
 
@@ -180,7 +180,7 @@ def _fail_once_at(stepper, n_fail: int):
             calls.append(stepper.M)
             # what a failed attempt writes: a trial of level n in the history transforms
             stepper.hist.store(n_fail, stepper.level)
-            raise fast._Unresolved("fast: the contact region cycles (forced)")
+            raise _Unresolved("fast: the contact region cycles (forced)")
         real()
 
     stepper._step = flaky
@@ -192,6 +192,7 @@ def test_unresolved_step_is_retried_with_a_larger_basis_when_rings_is_free():
     keeps them and records [t, rings]; the failed attempt leaves no trace in the levels
     (the run equals one that had the larger basis from that step on)."""
     from bie_solver import fast
+    from bie_solver.fast_blocks import AnnulusBlock, DiskBlock
 
     st, nsteps, dt = fast.make_stepper(5.0, 0.5, 0.05, None)
     M0 = st.M
@@ -205,8 +206,8 @@ def test_unresolved_step_is_retried_with_a_larger_basis_when_rings_is_free():
     for k in range(nsteps):
         if k == 3:
             ref.M += fast.RING_INCREMENT
-            ref.disk = fast.DiskBlock(ref.M)
-            ref.annulus = fast.AnnulusBlock(2 * ref.M)
+            ref.disk = DiskBlock(ref.M)
+            ref.annulus = AnnulusBlock(2 * ref.M)
         ref.step()
     assert st.level.edges[-1] == ref.level.edges[-1]
 
