@@ -79,6 +79,9 @@ def run_one(a0: float, dt: float | None, t_end: float = T_END) -> dict:
         "equilibrium_error": st["equilibrium_error"],
         "unknowns_max": st["unknowns_max"],
         "a_end": float(res.a[-1]),
+        # a rings=None run enlarges its basis where a step's region is not resolved
+        "rings": st["rings"],
+        "ring_increases": st.get("ring_increases", []),
     }
 
 
@@ -176,6 +179,8 @@ def print_table(results: list[dict], pairs: list[dict]) -> None:
         ev = ", ".join(f"{e[0]:.3f} {e[1]}" for e in r["events"]) or "-"
         if r.get("unresolved_levels"):
             ev += f"  [{r['unresolved_levels']} level(s) at the resolution limit]"
+        for t, m in r.get("ring_increases", []):
+            ev += f"  [basis enlarged to {m} at t = {t:.4g}]"
         print(
             f"{r['a0']:>5} {r['dt']:8.5f} {'ok':>6} {r['wall_s']:7.1f} "
             f"{'yes' if r['min_pressure_ok'] else 'NO':>5} "
