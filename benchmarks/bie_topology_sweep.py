@@ -112,6 +112,7 @@ def compare_events(runs: list[dict]) -> list[dict]:
         kf, kc = [e[1] for e in ef], [e[1] for e in ec]
         tol = 2 * max(fine["dt"], coarse["dt"])
         dts = [abs(e[0] - f[0]) for e, f in zip(ef, ec)] if kf == kc else []
+        lead = _leading_agreement(ef, ec, tol)
         out.append(
             {
                 "a0": fine["a0"],
@@ -123,9 +124,24 @@ def compare_events(runs: list[dict]) -> list[dict]:
                 "ok": kf == kc and max(dts, default=0.0) <= tol,
                 "kinds_fine": kf,
                 "kinds_coarse": kc,
+                # how far the two agree: at large a0 the transient amplifies the step
+                # error (docs/methods.md, "Defaults, accuracy, failures"), so a pair that
+                # differs shares its first events and parts at some time
+                "leading_agree": lead,
+                "t_first_difference": min(
+                    [e[0] for e in (ef[lead : lead + 1] + ec[lead : lead + 1])], default=None
+                ),
             }
         )
     return out
+
+
+def _leading_agreement(ef: list, ec: list, tol: float) -> int:
+    """Number of leading events of the same kind within ``tol`` of each other."""
+    n = 0
+    while n < min(len(ef), len(ec)) and ef[n][1] == ec[n][1] and abs(ef[n][0] - ec[n][0]) <= tol:
+        n += 1
+    return n
 
 
 def _logged(log: str | None, cases: list) -> list[dict]:
@@ -196,7 +212,8 @@ def print_table(results: list[dict], pairs: list[dict]) -> None:
         print(
             f"  a0 = {p['a0']}: dt {p['dt_fine']:.4g} vs {p['dt_coarse']:.4g}: "
             f"{p['kinds_fine']} vs {p['kinds_coarse']}, max |dt_event| "
-            f"{p['max_dt_event']:.3g} > {p['tolerance']:.3g}"
+            f"{p['max_dt_event']:.3g} > {p['tolerance']:.3g}; the first {p['leading_agree']} "
+            f"agree, the first difference at t = {p['t_first_difference'] or float('nan'):.4g}"
         )
     errors = sum(not r["ok"] for r in results)
     total = sum(r["wall_s"] for r in results)
