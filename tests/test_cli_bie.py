@@ -89,3 +89,17 @@ def test_bad_value_via_subprocess():
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and "--rings" in lines[0] and "Traceback" not in proc.stderr
+
+
+def test_summary_reports_a_basis_enlargement():
+    """A rings=None run that enlarged its basis says so in the summary (and in the JSON
+    stats, ``ring_increases``)."""
+    from types import SimpleNamespace
+
+    import bie_solver
+    from comparison.commands.bie import _summary
+
+    res = bie_solver.solve(2.0, 0.2, dt=0.05)
+    res.stats["ring_increases"] = [[0.1, 22]]  # what a step that cycled would leave
+    text = _summary(res, SimpleNamespace(json_file=None))
+    assert "basis enlarged to 22 functions at t = 0.1000" in text

@@ -120,6 +120,8 @@ def _summary(res, args) -> str:
             f"[{lo:.4g}, {hi:.4g}]" for lo, hi in res.regions[min(i + 1, t.size - 1)]
         )
         lines.append(f"  event t = {te:.4f}: {kind} at r = {r:.4g} -> {region}")
+    for te, m in st.get("ring_increases", []):
+        lines.append(f"  basis enlarged to {m} functions at t = {te:.4f} (region not resolved)")
     lines.append(
         f"  run time {st.get('wall_s', float('nan')):.2f} s, steps {st.get('steps')}, "
         f"rings {st.get('rings')}"
