@@ -68,7 +68,7 @@ class FastStepper:
         far_xa: float | None = None,
         grow_rings: bool = False,
     ):
-        self.a0, self.dt, self.M, self.thermal, self.tol = a0, dt, M, thermal, tol
+        self.a0, self.dt, self.thermal, self.tol = a0, dt, thermal, tol
         self.grow_rings = grow_rings
         self.ring_increases: list = []  # (t, M) of every basis enlargement (RING_INCREMENT)
         self.nsteps = max(1, int(round(t_end / dt)))
@@ -84,7 +84,7 @@ class FastStepper:
             far_panel,
             far_xa,
         )
-        self.disk, self.annulus = DiskBlock(M), AnnulusBlock(2 * M)
+        self.use_basis(M)
         self._systems: dict = {}
         Phi = a0 * a0 * fd.transform(M, a0 * self.hist.xi)
         self.level = RegionLevel(
@@ -188,9 +188,14 @@ class FastStepper:
             except _Unresolved:
                 if not (self.grow_rings and self.M + RING_INCREMENT <= MAX_M):
                     raise
-                self.M += RING_INCREMENT
-                self.disk, self.annulus = DiskBlock(self.M), AnnulusBlock(2 * self.M)
+                self.use_basis(self.M + RING_INCREMENT)
                 self.ring_increases.append(((self.n + 1) * self.dt, self.M))
+
+    def use_basis(self, M: int) -> None:
+        """Solve the following levels with ``M`` disk functions (``2 M`` per annulus); the
+        accepted levels keep the blocks they were solved with."""
+        self.M = M
+        self.disk, self.annulus = DiskBlock(M), AnnulusBlock(2 * M)
 
     def _step(self) -> None:
         self.log.start_step()

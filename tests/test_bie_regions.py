@@ -192,7 +192,6 @@ def test_unresolved_step_is_retried_with_a_larger_basis_when_rings_is_free():
     keeps them and records [t, rings]; the failed attempt leaves no trace in the levels
     (the run equals one that had the larger basis from that step on)."""
     from bie_solver import fast
-    from bie_solver.fast_blocks import AnnulusBlock, DiskBlock
 
     st, nsteps, dt = fast.make_stepper(5.0, 0.5, 0.05, None)
     M0 = st.M
@@ -205,9 +204,7 @@ def test_unresolved_step_is_retried_with_a_larger_basis_when_rings_is_free():
     ref, _, _ = fast.make_stepper(5.0, 0.5, 0.05, None)
     for k in range(nsteps):
         if k == 3:
-            ref.M += fast.RING_INCREMENT
-            ref.disk = DiskBlock(ref.M)
-            ref.annulus = AnnulusBlock(2 * ref.M)
+            ref.use_basis(ref.M + fast.RING_INCREMENT)
         ref.step()
     assert st.level.edges[-1] == ref.level.edges[-1]
 
