@@ -121,7 +121,7 @@ def compare_events(runs: list[dict]) -> list[dict]:
                 "same_kinds": kf == kc,
                 "max_dt_event": max(dts, default=0.0),
                 "tolerance": tol,
-                "ok": kf == kc and max(dts, default=0.0) <= tol,
+                "ok": lead == len(ef) == len(ec),
                 "kinds_fine": kf,
                 "kinds_coarse": kc,
                 # how far the two agree: at large a0 the transient amplifies the step
@@ -137,7 +137,8 @@ def compare_events(runs: list[dict]) -> list[dict]:
 
 
 def _leading_agreement(ef: list, ec: list, tol: float) -> int:
-    """Number of leading events of the same kind within ``tol`` of each other."""
+    """Number of leading events of the same kind within ``tol`` of each other (the pair
+    agrees when that is all of both runs' events)."""
     n = 0
     while n < min(len(ef), len(ec)) and ef[n][1] == ec[n][1] and abs(ef[n][0] - ec[n][0]) <= tol:
         n += 1
