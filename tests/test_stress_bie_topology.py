@@ -2,8 +2,8 @@
 
 The grid of the contact-region issue is a0 from 0.3 to 50 (20 values) times dt from 0.005
 to 0.1 and the default (7 values), t_end = 15, which benchmarks/bie_topology_sweep.py runs
-and prints: hours on 2 cores (111 of its runs took 7113 s of run time; a dt = 0.005 run is
-3000 steps: a0 = 0.3 took 475 s, a0 = 20 at dt = 0.01 took 510 s).  CI runs the subset
+and prints: hours on 2 cores (all 140 runs took 13 464 s of run time, measured 2026-12-17;
+a dt = 0.005 run is 3000 steps: a0 = 40 took 1162 s, a0 = 30 629 s).  CI runs the subset
 below (every topology, the default step and its neighbours, about 10 minutes).  Criteria
 (the same as benchmarks/bie_topology_sweep.py prints):
 no SolverError; p >= 0 (to 1e-6 of the Hertz scale) and gap >= 0 (to twice the
