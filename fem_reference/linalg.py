@@ -1,5 +1,14 @@
 """Factorised operators with homogeneous Dirichlet dofs removed, solve counters and
-condition estimates."""
+condition estimates.
+
+Both operators of the model, the elastic stiffness and the heat step matrix ``c M + K``,
+are symmetric positive definite once their Dirichlet dofs are removed, so they are
+factorised by CHOLMOD's sparse Cholesky (``cholespy``, which bundles SuiteSparse with its
+METIS and AMD orderings).  It replaced SuperLU (``scipy.sparse.linalg.splu``, MMD on
+``A^T + A``): a0 = 5 to t = 3 at level 2 took 13.7 s instead of 20.7 s CPU in one run, the
+many-right-hand-side solves of the precomputation twice as fast, the solution equal to
+1e-12 (docs/threads.md, "Measured"). SciPy has no sparse Cholesky of its own.
+"""
 
 from __future__ import annotations
 
@@ -7,13 +16,45 @@ import time
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.linalg import LinearOperator, onenormest, splu
+from cholespy import CholeskySolverD, MatrixType
+from scipy.sparse.linalg import LinearOperator, onenormest
 
 from .errors import SolverError
 
+#: largest ``|A - A^T|`` over ``|A|`` (max entries) accepted as symmetric: CHOLMOD reads one
+#: triangle, so a non-symmetric operator would be solved wrongly without a word
+SYMMETRY_TOL = 1e-10
+
+
+class _Cholesky:
+    """CHOLMOD factor of a symmetric positive definite CSC matrix; ``solve(b)`` for one
+    vector (m,) or several columns (m, k)."""
+
+    def __init__(self, A: sp.csc_matrix) -> None:
+        A = sp.csc_matrix(A)
+        A.sort_indices()
+        idx = np.ascontiguousarray
+        if A.shape[0] == 0:
+            return
+        self._factor = CholeskySolverD(
+            A.shape[0],
+            idx(A.indptr, dtype=np.int32),
+            idx(A.indices, dtype=np.int32),
+            idx(A.data, dtype=np.float64),
+            MatrixType.CSC,
+        )
+
+    def solve(self, b: np.ndarray) -> np.ndarray:
+        b = np.ascontiguousarray(b, dtype=np.float64)
+        x = np.empty_like(b)
+        if b.shape[0]:  # CHOLMOD is not given an empty matrix (it fails to allocate it)
+            self._factor.solve(b, x)
+        return x
+
 
 class Factorised:
-    """LU factorisation of ``A[free, free]``; solves return full vectors (zero on fixed dofs).
+    """Cholesky factorisation of the symmetric positive definite ``A[free, free]``; solves
+    return full vectors (zero on fixed dofs).
 
     Parameters
     ----------
@@ -41,12 +82,16 @@ class Factorised:
         mask[fixed] = False
         self.free = np.nonzero(mask)[0]
         self.counters = counters
+        Af = sp.csc_matrix(A[self.free][:, self.free])
+        asym = abs(Af - Af.T).max() if Af.nnz else 0.0
+        if asym > SYMMETRY_TOL * (abs(Af).max() if Af.nnz else 0.0):
+            raise SolverError(f"factorisation failed: the matrix is not symmetric ({asym:.3g})")
         try:
-            self.lu = splu(sp.csc_matrix(A[self.free][:, self.free]), permc_spec="MMD_AT_PLUS_A")
-        except RuntimeError as exc:  # singular matrix
+            self.lu = _Cholesky(Af)
+        except ValueError as exc:  # not positive definite (singular, or a wrong sign)
             raise SolverError(f"factorisation failed: {exc}") from None
         counters["factorisations"] = counters.get("factorisations", 0) + 1
-        self.condition = self._condition(A[self.free][:, self.free])
+        self.condition = self._condition(Af)
         counters["condition_factorised_max"] = max(
             counters.get("condition_factorised_max", 1.0), self.condition
         )
@@ -56,7 +101,7 @@ class Factorised:
         if m == 0:
             return 1.0
         # symmetric Jacobi scaling D^-1/2 A D^-1/2 first: the 2 pi r weights and the graded
-        # element sizes spread the diagonal over many decades, which the pivoted solve does
+        # element sizes spread the diagonal over many decades, which the factorisation does
         # not mind; what is left is the conditioning that costs digits
         d = np.abs(Af.diagonal())
         d = np.where(d > 0, d, 1.0)
@@ -64,19 +109,12 @@ class Factorised:
         As = sp.diags(s) @ Af @ sp.diags(s)
         norm_a = float(abs(As).sum(axis=0).max())
 
-        def inv(x, trans="N"):
+        def inv(x):  # the scaled inverse is symmetric: it is its own transpose
             x = np.asarray(x, float)
             sc = s if x.ndim == 1 else s[:, None]
-            return self.lu.solve(np.ascontiguousarray(x / sc), trans=trans) / sc
+            return self.lu.solve(x / sc) / sc
 
-        op = LinearOperator(
-            (m, m),
-            dtype=float,
-            matvec=inv,
-            rmatvec=lambda x: inv(x, "T"),
-            matmat=inv,
-            rmatmat=lambda x: inv(x, "T"),
-        )
+        op = LinearOperator((m, m), dtype=float, matvec=inv, rmatvec=inv, matmat=inv, rmatmat=inv)
         if m > 4:
             est = float(onenormest(op))
         else:
@@ -89,7 +127,7 @@ class Factorised:
         t0 = time.process_time()
         b = np.asarray(b, float)
         x = np.zeros_like(b)
-        sol = self.lu.solve(np.ascontiguousarray(b[self.free]))
+        sol = self.lu.solve(b[self.free])
         x[self.free] = sol
         ncols = 1 if b.ndim == 1 else b.shape[1]
         self.counters["back_substitutions"] = self.counters.get("back_substitutions", 0) + ncols

@@ -197,10 +197,12 @@ def renumbered(m: MeshQuad) -> MeshQuad:
     first vertex.
 
     The refinement appends vertices and elements in creation order, which scatters
-    neighbours across the dof numbering; SuperLU, given that order, factorises the same fill
-    about 20 times slower (measured at 22k dofs: 12 s against 0.6 s), so the mesh is handed
-    on in an order with locality (scikit-fem numbers vertex, edge and interior dofs after
-    the vertices, edges and elements).
+    neighbours across the dof numbering; SuperLU (the sparse solver before CHOLMOD, which
+    orders the matrix itself), given that order, factorised the same fill about 20 times
+    slower (measured at 22k dofs: 12 s against 0.6 s), so the mesh is handed on in an order
+    with locality, which the assembly and the dense products over the dofs also read
+    (scikit-fem numbers vertex, edge and interior dofs after the vertices, edges and
+    elements).
     """
     n = m.p.shape[1]
     rows = np.repeat(m.t, 4, axis=0).ravel()

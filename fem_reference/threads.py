@@ -1,8 +1,10 @@
 """BLAS thread count of a run: the policy, its override, and the context that applies it.
 
 Policy: a run uses :data:`DEFAULT_THREADS` = 1 BLAS thread, whatever the machine. The
-per-step work of :func:`fem_reference.solve` is sparse back-substitutions with the SuperLU
-factors (``linalg.Factorised``) and a dense contact system of a few hundred unknowns: too
+per-step work of :func:`fem_reference.solve` is sparse back-substitutions with CHOLMOD's
+Cholesky factors (``linalg.Factorised``; its bundled BLAS is single-threaded and outside this
+control), a dense product for the heat history and a dense contact system of a few hundred
+unknowns: too
 little work per BLAS call for threads to pay for their start and synchronisation, and a
 BLAS thread that loses its core to another process stalls the call it belongs to.
 Measured on 2 shared cores (``benchmarks/threads.py``, ``docs/threads.md``), the default

@@ -36,6 +36,22 @@ def test_factorised_condition_estimate_matches_exact_small_matrix():
     assert f.condition == pytest.approx(exact, rel=0.05)
 
 
+def test_factorised_rejects_what_cholesky_cannot_solve():
+    """The sparse Cholesky reads one triangle and needs a positive definite matrix: a
+    non-symmetric or an indefinite operator is a SolverError, not a wrong solution; an
+    operator whose dofs are all fixed solves to zeros."""
+    with pytest.raises(SolverError, match="not symmetric"):
+        Factorised(sp.csr_matrix(np.array([[2.0, 1.0], [0.0, 2.0]])), np.array([], int), {})
+    with pytest.raises(SolverError, match="factorisation failed"):
+        Factorised(sp.csr_matrix(np.array([[1.0, 2.0], [2.0, 1.0]])), np.array([], int), {})
+    f = Factorised(sp.eye(3).tocsr(), np.arange(3), {})
+    assert np.all(f.solve(np.ones((3, 2))) == 0.0)
+    A = sp.csr_matrix(np.array([[4.0, 1.0, 0.0], [1.0, 3.0, 1.0], [0.0, 1.0, 2.0]]))
+    f = Factorised(A, np.array([2]), {})
+    x = f.solve(np.array([1.0, 2.0, 5.0]))
+    np.testing.assert_allclose(x, [*np.linalg.solve(A.toarray()[:2, :2], [1.0, 2.0]), 0.0])
+
+
 def test_contact_condition_is_the_scaled_saddle():
     S = np.array([[2.0, 0.5, 0.1], [0.5, 3.0, 0.2], [0.1, 0.2, 4.0]]) * 1e-9
     act = np.array([True, True, False])
