@@ -24,16 +24,22 @@ def assemble(
 
     Assembled block by block on the scalar basis and interleaved into the vector basis's
     numbering (displacement dof ``2 i + a`` is component ``a`` at scalar dof ``i``); the
-    result equals the vector forms ``forms.elasticity`` and ``forms.thermal_load``.
+    result equals the vector forms ``forms.elasticity`` and ``forms.thermal_load``.  Of the
+    two off-diagonal blocks only ``(0, 1)`` is assembled: ``(1, 0)`` is its transpose.
     """
     tb = disc.tbasis
     n = tb.N
     rows, cols, vals = [], [], []
-    for (a, b), form in elasticity_blocks(lame, mu).items():
+    blocks = elasticity_blocks(lame, mu)
+    for (a, b), form in blocks.items():
         blk = asm(form, tb).tocoo()
         rows.append(2 * blk.row + a)
         cols.append(2 * blk.col + b)
         vals.append(blk.data)
+        if a != b:  # the (b, a) block is this one transposed: the stiffness is symmetric
+            rows.append(2 * blk.col + b)
+            cols.append(2 * blk.row + a)
+            vals.append(blk.data)
     K = sp.coo_matrix(
         (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(2 * n, 2 * n)
     )

@@ -78,8 +78,9 @@ def thermal_load(lame: float, mu: float, alpha: float) -> BilinearForm:
 
 
 def elasticity_blocks(lame: float, mu: float) -> dict[tuple[int, int], BilinearForm]:
-    """The four scalar blocks of :func:`elasticity` on a scalar basis: ``(a, b)`` couples
-    test component ``a`` with trial component ``b`` (0: r, 1: z).
+    """Three of the four scalar blocks of :func:`elasticity` on a scalar basis: ``(a, b)``
+    couples test component ``a`` with trial component ``b`` (0: r, 1: z); the fourth,
+    ``(1, 0)``, is the transpose of ``(0, 1)`` (``zr(u, v) = rz(v, u)``).
 
     A vector basis function has one non-zero component, so the vector form evaluated on
     all pairs spends most of its work on zeros; the blocks give the same matrix for about
@@ -106,13 +107,7 @@ def elasticity_blocks(lame: float, mu: float) -> dict[tuple[int, int], BilinearF
         du, dv = grad(u), grad(v)
         return (lame * du[1] * (dv[0] + v / r) + mu * du[0] * dv[1]) * 2.0 * np.pi * r
 
-    @BilinearForm
-    def zr(u, v, w):  # test z, trial r
-        r = w.x[0]
-        du, dv = grad(u), grad(v)
-        return (lame * (du[0] + u / r) * dv[1] + mu * du[1] * dv[0]) * 2.0 * np.pi * r
-
-    return {(0, 0): rr, (1, 1): zz, (0, 1): rz, (1, 0): zr}
+    return {(0, 0): rr, (1, 1): zz, (0, 1): rz}
 
 
 def thermal_load_blocks(lame: float, mu: float, alpha: float) -> dict[int, BilinearForm]:

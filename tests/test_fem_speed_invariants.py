@@ -1,16 +1,18 @@
-"""The FE stepper's cheap forms equal the direct ones: the per-coefficient responses
-``V_c = A_c^-1 U`` against ``G_c = A_c^-1 H`` computed column by column, one step against
-its history solve plus thermal update, and the 1-norm contact condition estimate against
-the exact 1- and 2-norm condition numbers."""
+"""The FE stepper's cheap forms equal the direct ones: the block-assembled stiffness
+against the vector form, the per-coefficient responses ``V_c = A_c^-1 U`` against
+``G_c = A_c^-1 H`` computed column by column, one step against its history solve plus
+thermal update, and the 1-norm contact condition estimate against the exact 1- and 2-norm
+condition numbers."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
+from skfem import asm
 
 import fem_reference as fr
 from comparison.mapping import parameters_for_a0
-from fem_reference import contact
+from fem_reference import contact, elasticity, forms
 from fem_reference.heat import history_vector
 from fem_reference.model import default_geometry
 
@@ -21,6 +23,20 @@ def case():
     dt = 0.05 * prm.time_scale
     setup = fr.Setup.build(prm, default_geometry(prm, 5 * dt, 0))
     return prm, dt, setup
+
+
+def test_block_assembly_equals_the_vector_forms(case):
+    """``elasticity.assemble`` (three scalar blocks, the fourth transposed, interleaved)
+    gives the stiffness and thermal-load operator of the vector forms on the run's mesh."""
+    prm, _, su = case
+    disc = su.model.disc
+    lame, mu, alpha = prm.lame_lambda, prm.shear_modulus, prm.alpha
+    K, Th = elasticity.assemble(disc, lame, mu, alpha)
+    Kv = asm(forms.elasticity(lame, mu), disc.ubasis)
+    Thv = asm(forms.thermal_load(lame, mu, alpha), disc.tbasis, disc.ubasis)
+    assert abs(K - Kv).max() <= 1e-13 * abs(Kv).max()
+    assert abs(Th - Thv).max() <= 1e-13 * abs(Thv).max()
+    assert abs(K - K.T).max() <= 1e-13 * abs(K).max()
 
 
 def test_step_matrix_is_the_direct_thermal_response(case):
