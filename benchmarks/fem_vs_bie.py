@@ -3,6 +3,7 @@ meshes side by side in one run.
 
     python benchmarks/fem_vs_bie.py [--levels 1 2 3] [--meshes tensor surface] [--a0 5]
                                     [--t-end 3] [--ref-dt 0.005] [--ref-rings 28]
+                                    [--fe-dt DT]
 
 Prints, per FE mesh kind (``fem_reference.model.MESH``: ``tensor`` the graded tensor
 product, ``surface`` the surface-graded mesh, docs/fem-mesh.md) and level: unknowns,
@@ -16,12 +17,14 @@ steps against a BIE run at a quarter of the FE step (the frictional flux is swit
 t = 0 and T grows like sqrt(t); see ``fem_reference.heat.step_plan``).  Then the new/old
 ratios of wall time, CPU time and error at each level.  The load average (``uptime``) is
 printed before and after: the machine is shared, so compare ratios within one run and the
-CPU times (one BLAS thread).  Measures only; nothing is asserted.
+CPU times (one BLAS thread).  ``--fe-dt`` gives every FE level one step (a_cr^2/k) instead
+of its default ``0.01 * 2^(2 - level)``.  Measures only; nothing is asserted.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import time
 
@@ -64,6 +67,7 @@ def _run(fr, model, mesh, level, prm, args, times):
         prm,
         args.t_end * prm.time_scale,
         level=level,
+        dt=None if args.fe_dt is None else args.fe_dt * prm.time_scale,
         temperature_radii=[0.0],
         pressure_times=[t * prm.time_scale for t in times],
     )
@@ -78,7 +82,10 @@ def main(argv=None) -> None:
     ap.add_argument("--t-end", dest="t_end", type=float, default=3.0)
     ap.add_argument("--ref-dt", dest="ref_dt", type=float, default=0.005)
     ap.add_argument("--ref-rings", dest="ref_rings", type=int, default=28)
+    ap.add_argument("--fe-dt", dest="fe_dt", type=float, default=None)
     args = ap.parse_args(argv)
+    if args.fe_dt is not None and not (math.isfinite(args.fe_dt) and args.fe_dt > 0):
+        ap.error(f"--fe-dt must be a positive step in a_cr^2/k, got {args.fe_dt!r}")
 
     import bie_solver
     import fem_reference as fr
