@@ -107,14 +107,28 @@ def plot_ladders(rows: list[dict], folder: Path) -> list[Path]:
             ok = err > 0
             if ok.sum() < 2:
                 continue
-            # an order on the search bound is no power law (analysis.analyse gives such a
-            # ladder the data-range band): its fitted line would plunge off the data
+            # the fitted line is drawn only where the analysis took the ladder for a power
+            # law: an order on its search bound or a non-monotone ladder (band rule
+            # "range", analysis.analyse) has none, and a line through it plunges off the
+            # data; where Roy's rule applied the observed order is far from the formal one
+            # (not asymptotic), so the line is dashed, a description and not a rate
             bound = str(r.get("note", "")).startswith("p_ls on its search bound")
-            tag = "no power law (p on its search bound)" if bound else f"p={p:.2f}"
+            rule = r.get("band_rule")
+            if bound:
+                tag, style = "no power law (p on its search bound)", None
+            elif rule == "range":
+                tag, style = f"p={p:.2f}, {r.get('behaviour', 'non-monotone')}: no line", None
+            elif rule == "GCI-Roy":
+                formal = r.get("p_formal", math.nan)
+                tag, style = f"p={p:.2f}, not asymptotic (formal {formal:g})", "--"
+            else:
+                tag, style = f"p={p:.2f}", "-"
             (line,) = ax.loglog(h[ok], err[ok], "o", label=f"{r['solver']}:{r['vary']} {tag}")
-            if not bound:
-                hh = np.geomspace(h.min(), h.max(), 20)
-                ax.loglog(hh, abs(C) * hh**p, "-", color=line.get_color(), lw=0.8)
+            if style is not None:
+                # over the levels the order was fitted to (the finest n_fit), not beyond
+                fitted = np.sort(h)[: max(2, int(r.get("n_fit") or h.size))]
+                hh = np.geomspace(fitted.min(), fitted.max(), 20)
+                ax.loglog(hh, abs(C) * hh**p, style, color=line.get_color(), lw=0.8)
             drawn = True
         if not drawn:
             plt.close(fig)
