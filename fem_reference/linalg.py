@@ -5,9 +5,10 @@ Both operators of the model, the elastic stiffness and the heat step matrix ``c 
 are symmetric positive definite once their Dirichlet dofs are removed, so they are
 factorised by CHOLMOD's sparse Cholesky (``cholespy``, which bundles SuiteSparse with its
 METIS and AMD orderings).  It replaced SuperLU (``scipy.sparse.linalg.splu``, MMD on
-``A^T + A``): a0 = 5 to t = 3 at level 2 took 13.7 s instead of 20.7 s CPU in one run, the
-many-right-hand-side solves of the precomputation twice as fast, the solution equal to
-1e-12 (docs/threads.md, "Measured"). SciPy has no sparse Cholesky of its own.
+``A^T + A``): its solves with many right-hand sides (the precomputed responses) take half
+the time, and a0 = 5 to t = 3 at level 2 took 9.3 s instead of 15.7 s CPU, with the same
+a(t) to 1e-12 (docs/fem-mesh.md, "Measured with the sparse Cholesky").  SciPy has no sparse
+Cholesky of its own.
 """
 
 from __future__ import annotations
