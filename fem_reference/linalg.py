@@ -32,11 +32,11 @@ class _Cholesky:
     vector (m,) or several columns (m, k)."""
 
     def __init__(self, A: sp.csc_matrix) -> None:
+        if A.shape[0] == 0:  # see solve
+            return
         A = sp.csc_matrix(A)
         A.sort_indices()
         idx = np.ascontiguousarray
-        if A.shape[0] == 0:
-            return
         self._factor = CholeskySolverD(
             A.shape[0],
             idx(A.indptr, dtype=np.int32),
@@ -88,7 +88,7 @@ class Factorised:
         if asym > SYMMETRY_TOL * (abs(Af).max() if Af.nnz else 0.0):
             raise SolverError(f"factorisation failed: the matrix is not symmetric ({asym:.3g})")
         try:
-            self.lu = _Cholesky(Af)
+            self.chol = _Cholesky(Af)
         except ValueError as exc:  # not positive definite (singular, or a wrong sign)
             raise SolverError(f"factorisation failed: {exc}") from None
         counters["factorisations"] = counters.get("factorisations", 0) + 1
@@ -113,7 +113,7 @@ class Factorised:
         def inv(x):  # the scaled inverse is symmetric: it is its own transpose
             x = np.asarray(x, float)
             sc = s if x.ndim == 1 else s[:, None]
-            return self.lu.solve(x / sc) / sc
+            return self.chol.solve(x / sc) / sc
 
         op = LinearOperator((m, m), dtype=float, matvec=inv, rmatvec=inv, matmat=inv, rmatmat=inv)
         if m > 4:
@@ -128,7 +128,7 @@ class Factorised:
         t0 = time.process_time()
         b = np.asarray(b, float)
         x = np.zeros_like(b)
-        sol = self.lu.solve(b[self.free])
+        sol = self.chol.solve(b[self.free])
         x[self.free] = sol
         ncols = 1 if b.ndim == 1 else b.shape[1]
         self.counters["back_substitutions"] = self.counters.get("back_substitutions", 0) + ncols
