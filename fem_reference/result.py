@@ -71,7 +71,9 @@ class Result:
         its parts ``cpu_back_substitution_s`` (every sparse back-substitution, wherever
         called), ``cpu_responses_s`` (the per-step-coefficient responses ``V_c``, ``S_c``,
         their back-substitutions included), ``cpu_history_product_s`` (the per-step dense
-        product ``V_c^T (M h)``), ``cpu_contact_solve_s`` (active-set loops),
+        product ``V_c^T (M h)``; ``history_columns_kept`` is the mean fraction of its
+        columns read, the rest being below round-off, ``fem_reference.history_product``),
+        ``cpu_contact_solve_s`` (active-set loops),
         ``cpu_condition_s`` (contact condition estimates; ``fem_reference.stepper``),
         ``displacement_dofs``, ``temperature_dofs``,
         ``contact_nodes``, ``factorisations``, ``contact_problems`` (t = 0 plus output

@@ -15,6 +15,8 @@ import time
 import warnings
 from collections.abc import Callable, Iterable
 
+import numpy as np
+
 from . import dterror, inputs
 from . import threads as blas_threads
 from .errors import SolverError
@@ -211,6 +213,9 @@ def _stats(
             "contact_problems": stepper.contact_problems,
             "start_substeps": sum(ps.output is None for ps in plan),
             "step_coefficients": len({ps.rule.c for ps in plan}) if su.heated else 0,
+            "history_columns_kept": (
+                float(np.mean(stepper.history_kept)) if stepper.history_kept else 1.0
+            ),
             "condition_contact_max": stepper.condition_contact_max,
             "condition_factorised_max": cond_f,
             "condition_bound": CONDITION_BOUND,

@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from functools import cached_property
 from typing import NamedTuple
 
 import numpy as np
@@ -33,6 +34,7 @@ import numpy as np
 from . import contact
 from .errors import SolverError
 from .heat import History, PlannedStep, history_vector, step_plan
+from .history_product import HistoryProduct, distance_order
 from .linalg import Factorised
 from .model import Model
 from .parameters import Parameters
@@ -141,21 +143,35 @@ class Setup:
         """
         return np.where(self.weights > 0, self.prm.heating, 0.0)
 
-    def thermal_response(self, hs: Factorised) -> np.ndarray:
+    @cached_property
+    def temperature_order(self) -> np.ndarray:
+        """Temperature dofs by their distance to the candidates' band (the column order of
+        the truncated history product, ``fem_reference.history_product``)."""
+        return distance_order(self.model.disc.tbasis.doflocs, float(self.r.max()))
+
+    def thermal_response(self, hs: Factorised, order: np.ndarray | None = None) -> np.ndarray:
         """``V_c^T = (A_c^-1 U)^T`` (n x N_T) [m/W]: the candidates' u_z per unit nodal heat
-        load of a step with matrix ``A_c`` (``hs``, factorised).  Stored transposed, so that
-        the per-step product ``V_c^T (M h)`` reads contiguous rows."""
+        load of a step with matrix ``A_c`` (``hs``, factorised), its columns in dof order or
+        in ``order``.  Stored transposed, so that the per-step product ``V_c^T (M h)``
+        reads contiguous rows."""
         n = self.nodes.size
         out = np.empty((n, self.model.disc.n_temperature))
         for cols in _blocks(n):
-            out[cols] = hs.solve(self.RT[:, cols]).T
+            block = hs.solve(self.RT[:, cols])  # (N_T, cols): permute whole rows, then store
+            out[cols] = (block if order is None else block[order]).T
         return out
 
-    def step_matrix(self, VT: np.ndarray) -> np.ndarray:
+    def step_matrix(self, VT: np.ndarray, order: np.ndarray | None = None) -> np.ndarray:
         """``S_c = C + V_c^T H`` [m/N]: the candidates' u_z per unit nodal force, thermal
         expansion of the same step's frictional heat included (``VT`` from
-        :meth:`thermal_response`)."""
-        return self.C + VT[:, self.nodes] * self.heat
+        :meth:`thermal_response`, with the same ``order``)."""
+        if order is None:
+            cols = self.nodes
+        else:
+            position = np.empty_like(order)
+            position[order] = np.arange(order.size)
+            cols = position[self.nodes]
+        return self.C + VT[:, cols] * self.heat
 
 
 def _unit_responses(model: Model, nodes: np.ndarray, heated: bool):
@@ -274,6 +290,9 @@ class CoupledStepper:
         dense contact system over the (coefficient, active set) pairs met so far.
     cpu : dict
         CPU seconds of the parts :data:`CPU_PARTS` so far.
+    history_kept : list of float
+        Fraction of the columns of ``V_c^T`` read by each heated solve's history product
+        (``fem_reference.history_product``).
 
     Raises
     ------
@@ -290,9 +309,11 @@ class CoupledStepper:
         start = {} if setup.heated else {"start_steps": 0}
         self.plan: list[PlannedStep] = step_plan(scheme, self.n_steps, self.dt, **start)
         self._last_use = {ps.rule.c: i for i, ps in enumerate(self.plan)}
-        self._V: dict[float, np.ndarray] = {}  # V_c^T and S_c of the coefficients in use
+        # the history products V_c^T (M h) and the S_c of the coefficients in use
+        self._V: dict[float, HistoryProduct] = {}
         self._S: dict[float, np.ndarray] = {}
         self.cpu = dict.fromkeys(CPU_PARTS, 0.0)
+        self.history_kept: list[float] = []  # fraction of V_c^T read, per heated solve
         self._next = 0  # index of the next planned solve
         self._T = np.zeros(setup.model.disc.n_temperature)
         self._history = History(self.plan, self._T)
@@ -351,12 +372,15 @@ class CoupledStepper:
             hs = su.model.heat_solver(c)
             if c not in self._V:
                 t0 = time.process_time()
-                self._V[c] = su.thermal_response(hs)
-                self._S[c] = su.step_matrix(self._V[c])
+                order = su.temperature_order
+                VT = su.thermal_response(hs, order)
+                self._S[c] = su.step_matrix(VT, order)
+                self._V[c] = HistoryProduct(VT, order)
                 self.cpu["responses"] += time.process_time() - t0
             t0 = time.process_time()
             Mh = history_vector(su.model.M, ps.rule, self._history.past(ps))
-            o = su.shape + self._V[c] @ Mh
+            o = su.shape + self._V[c](Mh)
+            self.history_kept.append(self._V[c].last_kept)
             self.cpu["history_product"] += time.process_time() - t0
             S = self._S[c]
         else:

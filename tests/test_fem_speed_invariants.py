@@ -12,7 +12,7 @@ from skfem import asm
 
 import fem_reference as fr
 from comparison.mapping import parameters_for_a0
-from fem_reference import contact, elasticity, forms
+from fem_reference import contact, elasticity, forms, history_product
 from fem_reference.heat import history_vector
 from fem_reference.model import default_geometry
 
@@ -80,6 +80,44 @@ def test_a_step_equals_history_solve_plus_update(case):
     inactive = ~rec.state.active
     scale = np.abs(o).max()
     np.testing.assert_allclose(rec.state.gap[inactive], gap[inactive], atol=1e-11 * scale)
+
+
+def test_truncated_history_product_equals_the_full_one(case):
+    """The history product leaves out the far columns whose bounded sum is below round-off
+    (``history_product``): on a real history vector it reads fewer columns and equals the
+    full ``V_c^T (M h)`` to 1e-14 of its largest entry; a zero history reads none."""
+    prm, dt, su = case
+    st = fr.CoupledStepper(su, "bdf2", 5, dt)
+    for _ in range(4):
+        st.step()
+    ps = st.plan[st._next]
+    hs = su.model.heat_solver(ps.rule.c)
+    Mh = history_vector(su.model.M, ps.rule, st._history.past(ps))
+    VT = su.thermal_response(hs)
+    order = su.temperature_order
+    prod = history_product.HistoryProduct(su.thermal_response(hs, order), order)
+    full = VT @ Mh
+    got = prod(Mh)
+    assert prod.last_kept < 0.9, prod.last_kept  # the truncation is at work
+    np.testing.assert_allclose(got, full, rtol=0, atol=1e-14 * np.abs(full).max())
+    assert np.all(prod(np.zeros_like(Mh)) == 0.0) and prod.last_kept == 0.0
+
+
+def test_truncation_leaves_the_run_unchanged(monkeypatch):
+    """A run with the truncated history product and one that reads every column (``TAIL =
+    0`` drops exact zeros only) agree in a(t) and T(0, t) to round-off."""
+    prm = fr.Parameters(**parameters_for_a0(5.0))
+    ts = prm.time_scale
+    runs = {}
+    default = history_product.TAIL
+    for tail in (default, 0.0):
+        monkeypatch.setattr(history_product, "TAIL", tail)
+        runs[tail] = fr.solve(prm, 0.5 * ts, level=0, dt=0.05 * ts, temperature_radii=[0.0])
+    cut, full = runs[default], runs[0.0]
+    assert cut.stats["history_columns_kept"] < full.stats["history_columns_kept"]
+    np.testing.assert_allclose(cut.a, full.a, rtol=1e-12, atol=0)
+    T_cut, T_full = cut.temperature[0.0], full.temperature[0.0]
+    np.testing.assert_allclose(T_cut, T_full, rtol=0, atol=1e-12 * np.abs(T_full).max())
 
 
 def test_contact_condition_estimate_against_exact_norms():
