@@ -57,7 +57,8 @@ class HistoryProduct:
     def __init__(self, VT_ordered: np.ndarray, order: np.ndarray) -> None:
         self.VT = VT_ordered
         self.order = order
-        self.bound = np.abs(VT_ordered).max(axis=0)
+        # max |V_ij| over i as two reductions, without an |V| temporary as large as V
+        self.bound = np.maximum(VT_ordered.max(axis=0), -VT_ordered.min(axis=0))
         self.last_kept = 1.0
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
