@@ -24,7 +24,7 @@ Method (details in the module docstrings):
   (``Result.regions``), and the changes between levels classified and timed inside the
   step (``stats["events"]``, ``regions``);
 * time loop: ``solve`` drives a ``stepper.CoupledStepper`` (``step()`` advances one output
-  level and returns its state, region, events and counters) built on a ``stepper.Setup``
+  level and returns its state, region, events and counters) built on a ``setup.Setup``
   (mesh, factorisations, unit responses); ``progress(step, t, a)`` after every step; at
   most ``MAX_STEPS`` steps;
 * robustness: condition estimates in ``stats["condition_max"]`` with a RuntimeWarning above
@@ -38,8 +38,9 @@ from .heat import TIME_SCHEMES
 from .inputs import MAX_STEPS
 from .parameters import BETA, Parameters
 from .result import Result, Stats
+from .setup import Setup
 from .solver import solve
-from .stepper import CoupledStepper, Setup, State, StepRecord
+from .stepper import CoupledStepper, State, StepRecord
 
 __all__ = [
     "BETA",

@@ -3,7 +3,7 @@
 The meaning is the one of ``bie_solver``'s ``rtol`` (its own copy here: the two packages
 never import each other): the requested max relative error of a(t) due to the time step,
 estimated from companion runs at 2 dt and 4 dt on the same mesh by Richardson extrapolation
-at the observed order.  The companions reuse the main run's :class:`~.stepper.Setup` (mesh,
+at the observed order.  The companions reuse the main run's :class:`~.setup.Setup` (mesh,
 elasticity factorisation, unit responses), so they cost their heat factorisations and their
 steps only.
 """
@@ -13,7 +13,8 @@ from __future__ import annotations
 import numpy as np
 
 from .errors import SolverError
-from .stepper import CoupledStepper, Setup
+from .setup import Setup
+from .stepper import CoupledStepper
 
 #: upper bound of the order p used for a(t) per scheme.  The heat field is second order
 #: with BDF2, but a(t) follows the active set, which changes inside steps, so its observed

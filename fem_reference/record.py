@@ -15,7 +15,8 @@ import numpy as np
 
 from . import contact
 from .result import Result
-from .stepper import Setup, State
+from .setup import Setup
+from .stepper import State
 
 
 class Recorder:

@@ -3,7 +3,7 @@
 :func:`solve` is one short loop around a :class:`~.stepper.CoupledStepper` (the coupled
 step and the reduction of every step to back-substitutions are described in
 ``fem_reference.stepper``): it checks the arguments (``inputs``), builds the time-step
-independent :class:`~.stepper.Setup`, advances the stepper one output level at a time and
+independent :class:`~.setup.Setup`, advances the stepper one output level at a time and
 keeps what was asked for (``record``); it owns the progress report, the stats, the
 condition warnings and the ``rtol`` check (``dterror``, companion steppers on the same
 setup).
@@ -24,7 +24,8 @@ from .model import default_geometry
 from .parameters import Parameters
 from .record import Recorder
 from .result import Result, Stats
-from .stepper import CoupledStepper, Setup
+from .setup import Setup
+from .stepper import CoupledStepper
 
 #: documented bound of the condition estimates in ``stats["condition_max"]`` (1-norm
 #: estimates, of the scaled dense contact system per active set and of every Jacobi-scaled

@@ -15,8 +15,9 @@ the history, ``heat.history_vector``).  Per coefficient c the precomputation is
 * after the contact solve, ``T^n = A_c^-1 (M h + H lambda)``: the one back-substitution of
   the step.
 
-:class:`Setup` holds what does not depend on the time step (mesh, factorisations, ``C``,
-``U``), so the companion runs of the ``rtol`` estimate share it with the main run.
+:class:`~fem_reference.setup.Setup` (module ``setup``) holds what does not depend on the
+time step (mesh, factorisations, ``C``, ``U``), so the companion runs of the ``rtol``
+estimate share it with the main run.
 :class:`CoupledStepper` marches one plan in the manner of ``scipy.integrate.OdeSolver``:
 built from a setup and a step, ``step()`` advances one output level and returns what it
 found, ``state`` is the solution at the last level.
@@ -25,8 +26,6 @@ found, ``state`` is the solution at the last level.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
-from functools import cached_property
 from typing import NamedTuple
 
 import numpy as np
@@ -34,162 +33,17 @@ import numpy as np
 from . import contact
 from .errors import SolverError
 from .heat import History, PlannedStep, history_vector, step_plan
-from .history_product import HistoryProduct, distance_order
-from .linalg import Factorised
-from .model import Model
-from .parameters import Parameters
+from .history_product import HistoryProduct
 from .regions import EventLog, Region, margin
+from .setup import Setup
 
-#: columns per block of the multi-right-hand-side precomputation (bounds the memory)
-CHUNK = 64
+__all__ = ["CPU_PARTS", "CoupledStepper", "Setup", "State", "StepRecord"]
+
 #: parts of a march timed in CPU seconds (``CoupledStepper.cpu``; the back-substitutions
 #: are timed by the factorisations, ``linalg.Factorised``): the per-coefficient responses
 #: ``V_c``, ``S_c`` (their back-substitutions included), the per-step history product
 #: ``V_c^T (M h)``, the active-set solves, the condition estimates
 CPU_PARTS = ("responses", "history_product", "contact_solve", "condition")
-
-
-def _blocks(n: int):
-    """Column index blocks of at most :data:`CHUNK` columns covering ``range(n)``."""
-    return (np.arange(j0, min(j0 + CHUNK, n)) for j0 in range(0, n, CHUNK))
-
-
-@dataclass
-class Setup:
-    """The discrete problem of one parameter set and mesh, independent of the time step.
-
-    Attributes
-    ----------
-    prm : Parameters
-    geometry : dict
-        Mesh arguments (``model.default_geometry``).
-    model : Model
-        Mesh, operators and the elasticity factorisation.
-    counters : dict
-        Cost counters shared with the factorisations (``factorisations``,
-        ``back_substitutions``, ``wall_factorise_s``, ``condition_factorised_max``).
-    r, weights : ndarray
-        Radii [m] and unit-pressure weights [m^2] of the contact candidates.
-    nodes : ndarray of int
-        Their scalar (temperature) dofs; u_z is displacement dof ``2 nodes + 1``.
-    shape : ndarray
-        Initial gap ``r^2 / (2 R)`` [m].
-    C : (n, n) ndarray
-        Candidates' u_z per unit nodal force [m/N] (symmetrised).
-    RT : (N_T, n) ndarray or None
-        ``U = Th^T X``: the candidates' u_z per unit nodal temperature, transposed [m/K];
-        None without heating.
-    wall_setup_s, wall_precompute_s : float
-        Wall time of the model (assembly, factorisation) and of ``C``, ``RT`` [s].
-    """
-
-    prm: Parameters
-    geometry: dict
-    model: Model
-    counters: dict
-    r: np.ndarray
-    weights: np.ndarray
-    nodes: np.ndarray
-    shape: np.ndarray
-    C: np.ndarray
-    RT: np.ndarray | None
-    wall_setup_s: float
-    wall_precompute_s: float
-
-    @classmethod
-    def build(cls, prm: Parameters, geometry: dict) -> Setup:
-        """Mesh, factorise and compute the unit responses on the candidates."""
-        t0 = time.perf_counter()
-        counters: dict = {"factorisations": 0, "back_substitutions": 0}
-        model = Model(prm, geometry, counters)
-        t1 = time.perf_counter()
-        disc = model.disc
-        heated = prm.heating > 0 and prm.alpha > 0
-        C, RT = _unit_responses(model, disc.surface, heated)
-        return cls(
-            prm,
-            geometry,
-            model,
-            counters,
-            disc.surface_r,
-            disc.weights,
-            disc.surface,
-            disc.surface_r**2 / (2.0 * prm.radius),
-            C,
-            RT,
-            t1 - t0,
-            time.perf_counter() - t1,
-        )
-
-    @property
-    def heated(self) -> bool:
-        """Whether there is frictional heating with thermal expansion."""
-        return self.RT is not None
-
-    @property
-    def uz(self) -> np.ndarray:
-        """Displacement dofs u_z of the candidates."""
-        return 2 * self.nodes + 1
-
-    @property
-    def heat(self) -> np.ndarray:
-        """``f V`` at every candidate [W/N], the columns of ``H``; 0 at the axis node.
-
-        The axis node (unit-pressure weight ``w_0 = 0``) gets no heat: its multiplier is not
-        a contact force (``contact.active_set``) and its frictional power ``f V int p phi_0
-        2 pi r dr`` vanishes with the weight.  Its multiplier is a small fraction of its
-        neighbour's, but of either sign; heated by it, the surface mesh put a heat sink of
-        -0.2% of the neighbour's input on the axis at a0 = 5.
-        """
-        return np.where(self.weights > 0, self.prm.heating, 0.0)
-
-    @cached_property
-    def temperature_order(self) -> np.ndarray:
-        """Temperature dofs by their distance to the candidates' band (the column order of
-        the truncated history product, ``fem_reference.history_product``)."""
-        return distance_order(self.model.disc.tbasis.doflocs, float(self.r.max()))
-
-    def thermal_response(self, hs: Factorised, order: np.ndarray | None = None) -> np.ndarray:
-        """``V_c^T = (A_c^-1 U)^T`` (n x N_T) [m/W]: the candidates' u_z per unit nodal heat
-        load of a step with matrix ``A_c`` (``hs``, factorised), its columns in dof order or
-        in ``order``.  Stored transposed, so that the per-step product ``V_c^T (M h)``
-        reads contiguous rows."""
-        n = self.nodes.size
-        out = np.empty((n, self.model.disc.n_temperature))
-        for cols in _blocks(n):
-            block = hs.solve(self.RT[:, cols])  # (N_T, cols): permute whole rows, then store
-            out[cols] = (block if order is None else block[order]).T
-        return out
-
-    def step_matrix(self, VT: np.ndarray, order: np.ndarray | None = None) -> np.ndarray:
-        """``S_c = C + V_c^T H`` [m/N]: the candidates' u_z per unit nodal force, thermal
-        expansion of the same step's frictional heat included (``VT`` from
-        :meth:`thermal_response`, with the same ``order``)."""
-        if order is None:
-            cols = self.nodes
-        else:
-            position = np.empty_like(order)
-            position[order] = np.arange(order.size)
-            cols = position[self.nodes]
-        return self.C + VT[:, cols] * self.heat
-
-
-def _unit_responses(model: Model, nodes: np.ndarray, heated: bool):
-    """``C`` (n x n) and ``RT = U = Th^T X`` (N_T x n) in column blocks; the full
-    ``X = K^-1 E_z`` is never stored."""
-    disc = model.disc
-    n = nodes.size
-    uz = 2 * nodes + 1
-    C = np.empty((n, n))
-    RT = np.empty((disc.n_temperature, n)) if heated else None
-    for cols in _blocks(n):
-        B = np.zeros((disc.n_displacement, cols.size))
-        B[uz[cols], np.arange(cols.size)] = 1.0
-        Xc = model.elastic.solve(B)
-        C[:, cols] = Xc[uz]
-        if heated:
-            RT[:, cols] = model.Th.T @ Xc
-    return 0.5 * (C + C.T), RT  # C is symmetric up to round-off
 
 
 class State(NamedTuple):
