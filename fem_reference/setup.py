@@ -14,7 +14,7 @@ from functools import cached_property
 
 import numpy as np
 
-from .history_product import distance_order
+from .history_product import HistoryProduct, distance_order
 from .linalg import Factorised
 from .model import Model
 from .parameters import Parameters
@@ -135,17 +135,24 @@ class Setup:
             out[cols] = (block if order is None else block[order]).T
         return out
 
-    def step_matrix(self, VT: np.ndarray, order: np.ndarray | None = None) -> np.ndarray:
+    def step_matrix(self, VT: np.ndarray, ordered: bool = False) -> np.ndarray:
         """``S_c = C + V_c^T H`` [m/N]: the candidates' u_z per unit nodal force, thermal
         expansion of the same step's frictional heat included (``VT`` from
-        :meth:`thermal_response`, with the same ``order``)."""
-        if order is None:
-            cols = self.nodes
-        else:
-            position = np.empty_like(order)
-            position[order] = np.arange(order.size)
-            cols = position[self.nodes]
-        return self.C + VT[:, cols] * self.heat
+        :meth:`thermal_response`, its columns in :attr:`temperature_order` if
+        ``ordered``)."""
+        if not ordered:
+            return self.C + VT[:, self.nodes] * self.heat
+        position = np.empty_like(self.temperature_order)
+        position[self.temperature_order] = np.arange(position.size)
+        return self.C + VT[:, position[self.nodes]] * self.heat
+
+    def responses(self, hs: Factorised) -> tuple[np.ndarray, HistoryProduct]:
+        """``S_c`` (:meth:`step_matrix`) and the truncated history product ``V_c^T (M h)``
+        of a step with matrix ``A_c`` (``hs``), both from one :meth:`thermal_response` in
+        :attr:`temperature_order`."""
+        order = self.temperature_order
+        VT = self.thermal_response(hs, order)
+        return self.step_matrix(VT, ordered=True), HistoryProduct(VT, order)
 
 
 def _unit_responses(model: Model, nodes: np.ndarray, heated: bool):

@@ -226,10 +226,7 @@ class CoupledStepper:
             hs = su.model.heat_solver(c)
             if c not in self._V:
                 t0 = time.process_time()
-                order = su.temperature_order
-                VT = su.thermal_response(hs, order)
-                self._S[c] = su.step_matrix(VT, order)
-                self._V[c] = HistoryProduct(VT, order)
+                self._S[c], self._V[c] = su.responses(hs)
                 self.cpu["responses"] += time.process_time() - t0
             t0 = time.process_time()
             Mh = history_vector(su.model.M, ps.rule, self._history.past(ps))

@@ -85,7 +85,8 @@ def test_a_step_equals_history_solve_plus_update(case):
 def test_truncated_history_product_equals_the_full_one(case):
     """The history product leaves out the far columns whose bounded sum is below round-off
     (``history_product``): on a real history vector it reads fewer columns and equals the
-    full ``V_c^T (M h)`` to 1e-14 of its largest entry; a zero history reads none."""
+    full ``V_c^T (M h)`` to 1e-14 of its largest entry; a zero history reads none.  The
+    step matrix built from the reordered columns is the one of the dof order."""
     prm, dt, su = case
     st = fr.CoupledStepper(su, "bdf2", 5, dt)
     for _ in range(4):
@@ -94,8 +95,8 @@ def test_truncated_history_product_equals_the_full_one(case):
     hs = su.model.heat_solver(ps.rule.c)
     Mh = history_vector(su.model.M, ps.rule, st._history.past(ps))
     VT = su.thermal_response(hs)
-    order = su.temperature_order
-    prod = history_product.HistoryProduct(su.thermal_response(hs, order), order)
+    S, prod = su.responses(hs)
+    assert np.array_equal(S, su.step_matrix(VT))
     full = VT @ Mh
     got = prod(Mh)
     assert prod.last_kept < 0.9, prod.last_kept  # the truncation is at work
