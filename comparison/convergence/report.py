@@ -118,9 +118,10 @@ def plot_ladders(rows: list[dict], folder: Path) -> list[Path]:
                 tag, style = "no power law (p on its search bound)", None
             elif rule == "range":
                 tag, style = f"p={p:.2f}, {r.get('behaviour', 'non-monotone')}: no line", None
-            elif rule == "GCI-Roy":
-                formal = r.get("p_formal", math.nan)
-                tag, style = f"p={p:.2f}, not asymptotic (formal {formal:g})", "--"
+            elif rule == "GCI-Roy":  # decided on Celik's three-finest order, named here
+                formal, celik = r.get("p_formal", math.nan), r.get("p_celik", math.nan)
+                tag = f"p={p:.2f}, not asymptotic (Celik {celik:.2f}, formal {formal:g})"
+                style = "--"
             else:
                 tag, style = f"p={p:.2f}", "-"
             (line,) = ax.loglog(h[ok], err[ok], "o", label=f"{r['solver']}:{r['vary']} {tag}")
