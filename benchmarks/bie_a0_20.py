@@ -39,6 +39,10 @@ def report(res, wall: float, cpu: float, a0: float, t_end: float) -> None:
         f"functions): wall {wall:.1f} s, CPU {cpu:.1f} s, load average {load:.1f}"
     )
     print(f"steps {st['steps']}, solves {st['solves']}, far updates {st['far_updates']}")
+    print(
+        f"near xi grid: {st['xi_nodes']} nodes at the start, {st['xi_nodes_last']} at the "
+        f"end, {st['xi_regrids']} part re-grids (bie_solver.fast_history)"
+    )
     print(f"{'topology':>16} {'steps':>6} {'wall s':>8} {'CPU s':>8} {'CPU ms/step':>12}")
     for topo, n in st["topology_steps"].items():
         w, c = st["topology_wall_s"][topo], st["topology_cpu_s"][topo]

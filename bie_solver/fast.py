@@ -101,10 +101,14 @@ def make_stepper(
     xi_panel: float | None = None,
     far_panel: float = 5.0,
     tol: float = 1e-10,
+    resolve_radius: float = 0.0,
 ) -> tuple[FastStepper, int, float]:
     """The stepper of :func:`solve_fast` for these arguments, with its number of steps and
     its step (``t_end / nsteps``); other modules that march the scheme themselves (the
-    field writers) build it here so that the grids are the same as the solver's."""
+    field writers) build it here so that the grids are the same as the solver's.
+    ``resolve_radius`` is the largest radius [a_cr] at which such a module reads the
+    thermal fields: the near grid, which follows the shrinking region
+    (:mod:`bie_solver.fast_history`), keeps resolving it."""
     dt = DEFAULT_DT if dt is None else float(dt)
     M = default_rings(a0) if rings is None else int(rings)
     if not MIN_M <= M <= MAX_M:
@@ -131,6 +135,8 @@ def make_stepper(
         tol,
         far_xa,
         grow_rings=rings is None,
+        r_resolve=resolve_radius,
+        adapt_grid=xi_panel is None,
     )
     return stepper, nsteps, dt
 

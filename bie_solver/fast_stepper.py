@@ -67,6 +67,8 @@ class FastStepper:
         tol: float,
         far_xa: float | None = None,
         grow_rings: bool = False,
+        r_resolve: float = 0.0,
+        adapt_grid: bool = True,
     ):
         self.a0, self.dt, self.thermal, self.tol = a0, dt, thermal, tol
         self.grow_rings = grow_rings
@@ -83,6 +85,8 @@ class FastStepper:
             bool(radii),
             far_panel,
             far_xa,
+            r_resolve=max([r_resolve, *radii]),
+            adapt=adapt_grid,
         )
         self.use_basis(M)
         self._systems: dict = {}
@@ -90,7 +94,7 @@ class FastStepper:
         self.level = RegionLevel(
             True, np.array([a0]), [fd.hertz_coefficients(a0, M)], 1.0, Phi, [self.disk]
         )
-        self.hist.P[0] = self.level.Phi @ self.level.coef
+        self.hist.store(0, self.level)
         self.check = check_level(self.level, a0, self.hist, 0, False)
         self.n, self.t = 0, 0.0
         self.tracks = [ev.Track([a0], [0.0])]
@@ -201,6 +205,8 @@ class FastStepper:
         self.log.start_step()
         n = self.n + 1
         t_n, t_prev = n * self.dt, self.n * self.dt
+        if self.thermal:
+            self.hist.adapt(n, self.level.a)
         hist_w = self.hist.hist_disp_weights(n) if self.thermal else None
         trial = self._predicted_trial(t_n)
         found: list = []
@@ -306,7 +312,9 @@ class FastStepper:
             **self.log.stats(self.M),
             "solves": sum(s.solves for s in self._systems.values()),
             "far_updates": sum(s.far_updates for s in self._systems.values()),
-            "xi_nodes": int(self.hist.xi.size),
+            "xi_nodes": int(self.hist.parts_initial_nodes),
+            "xi_nodes_last": int(self.hist.xi.size),
+            "xi_regrids": int(self.hist.regrids),
             "xi_near": float(self.hist.xi_near),
             "xi_far": float(self.hist.xi_far),
         }

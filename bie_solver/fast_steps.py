@@ -1,130 +1,17 @@
-"""Pieces of one time level of the fast scheme: the Hankel history state, the linear
-solve and the edge searches (secant for a lone disk, Newton-Broyden for any region).
+"""Pieces of one time level of the fast scheme: the linear solve and the edge searches
+(secant for a lone disk, Newton-Broyden for any region); the Hankel history state is
+:mod:`bie_solver.fast_history` (re-exported here).
 
 See :mod:`bie_solver.fast` for the design.  Everything here is dimensionless.
 """
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-from . import hankel as hk
-from .constants import BETA, C_T  # noqa: F401  (BETA: fast.py reads fs.BETA)
+from .constants import BETA, C_T  # noqa: F401  (fast.py reads fs.BETA, fs.C_T)
 from .errors import SolverError
-
-THERM = 8.0 * math.pi * C_T
-
-
-#: the far grid (with ``far_xa``) ends at least here, for a lone disk too: the topology
-#: decisions compare a disk level with the separated region it would become, and both must
-#: see the current interval's short-wave heat alike.  With the disk's grid ending at
-#: ``600 / a`` (a0 = 25, dt = 0.05, t = 8.95: 60) the disk showed a negative zone 0.09 wide
-#: (1.5e-3 of the pressure scale) while the disk-plus-ring, on the separated regions' grid
-#: (120), had no hole (Newton closed it to 0.001 and stalled); with 120 for both the run is
-#: clean to t = 15
-XI_FAR_MIN = 120.0
-
-
-class History:
-    """The xi grids, the lag-weight tables and the stored level transforms.
-
-    The near grid ``[0, xi_near]`` carries every history term (all lag >= 1 weights vanish
-    beyond ``xi_near = 6.5 / sqrt(dt)``); the far grid ``[xi_near, xi_far]`` carries only the
-    current interval, whose weight decays like ``1/(2 xi^2)``.  The far part of the implicit
-    operator is evaluated once per step at the predicted contact region (its change over the
-    few trial radii is below 1e-8 relative), so the trials cost only the near grid.
-    """
-
-    def __init__(
-        self, a0, dt, nsteps, xi_near, xi_far, panel, want_temperature, far_panel=5.0, far_xa=None
-    ):
-        self.far_panel = far_panel
-        self.xi, self.wq = hk.xi_grid(xi_near, panel)
-        self.panel = panel
-        self.C, self.B = hk.lag_weights(self.xi, dt, nsteps, "erfc")
-        self.cut = hk.cutoffs(self.C)
-        self.wxa = self.wq * self.xi * self.C[0] * THERM  # current-interval factor
-        self.dt, self.xi_near, self.xi_far = dt, xi_near, xi_far
-        self.far_xa = far_xa
-        self.want_T = want_temperature
-        if want_temperature:
-            self.Ce, self.Be = hk.lag_weights(self.xi, dt, nsteps, "erf")
-            self.cute = hk.cutoffs(self.Ce)
-        self.P = np.zeros((nsteps + 1, self.xi.size))
-        self._hist_n, self._hist_sum = -1, None
-        self.set_far(a0)
-
-    def set_far(self, a, prev=None, xi_far=None):
-        """Far grid for the current outer radius: only the current interval lives there
-        (its right hat ``A0 ~ 1/(2 xi^2)`` on the new level, its left hat on ``prev``, the
-        level before; older intervals are below 1e-18), so the panel follows ``a``; with
-        ``far_xa`` the grid also ends at ``max(XI_FAR_MIN, far_xa / a)`` (the grid is empty
-        below ``xi_near``) (oscillation ``cos(xi (r + s))``, ``r + s <= 2.5 a``: a panel of
-        ``5/a`` holds two periods, well inside what 10 Gauss points integrate)."""
-        xi_far = self.xi_far if xi_far is None else min(xi_far, self.xi_far)
-        if self.far_xa is not None:
-            # the far part's truncation error in a(t) is a function of xi_far * a (a lone
-            # disk's transforms are functions of a xi), so a large disk could take a shorter
-            # grid; the topology decisions need XI_FAR_MIN (above)
-            xi_far = min(xi_far, max(XI_FAR_MIN, self.far_xa / a))
-        if xi_far > self.xi_near:
-            self.xf, self.wf = hk.xi_grid(xi_far, self.far_panel / a, start=self.xi_near)
-        else:
-            self.xf, self.wf = np.zeros(0), np.zeros(0)
-        E0, E1 = hk.erfc_moments(self.xf, self.dt)
-        self.wxaf = self.wf * self.xf * (E0 - E1 / self.dt) * THERM
-        self.wxbf = self.wf * self.xf * (E1 / self.dt) * THERM
-        if self.want_T:
-            G0, G1 = hk.erf_moments(self.xf, self.dt)
-            self.Cef, self.Bef = G0 - G1 / self.dt, G1 / self.dt
-        self.Pf = np.zeros(self.xf.size)
-        self.Pf_prev = prev.transform(self.xf) if prev is not None else np.zeros(self.xf.size)
-
-    def far_prev_disp(self, r):
-        """Far-grid thermal displacement at ``r`` of the previous level (left hat)."""
-        if not self.xf.size:
-            return np.zeros(np.size(r))
-        return hk.j0_outer(r, self.xf) @ (self.wxbf * self.Pf_prev)
-
-    def _history(self, n):
-        """``hk.history`` of level ``n`` (levels ``0 .. n-1``), kept for the level's
-        checks: the trials of step ``n`` only write ``P[n]``, so the sum computed for the
-        step's right-hand side is the one :meth:`displacement` needs (bit for bit)."""
-        if self._hist_n != n:
-            self._hist_sum = hk.history(self.C, self.B, self.cut, self.P, n)
-            self._hist_n = n
-        return self._hist_sum
-
-    def hist_disp_weights(self, n):
-        """xi-quadrature factor of the part of u_T(t_n) known before level n is solved."""
-        return THERM * self.wq * self.xi * self._history(n)
-
-    def store(self, n, level):
-        """Record level ``n`` (a trial or the accepted one) in the transforms."""
-        Phi = level.Phi if level.Phi is not None else level.transform_matrix(self.xi)
-        level.Phi = Phi
-        self.P[n] = Phi @ level.coef
-        if n < self._hist_n:  # an earlier level rewritten: the kept sum is stale
-            self._hist_n = -1
-        if self.xf.size:
-            self.Pf = level.transform(self.xf)
-
-    def temperature(self, n, radii):
-        J = hk.history(self.Ce, self.Be, self.cute, self.P, n) + self.Ce[0] * self.P[n]
-        near = hk.j0_outer(radii, self.xi) @ (self.wq * J)
-        far = hk.j0_outer(radii, self.xf) @ (
-            self.wf * (self.Cef * self.Pf + self.Bef * self.Pf_prev)
-        )
-        return (8.0 / 3.0) * (near + far)
-
-    def displacement(self, r, n):
-        """Thermal displacement u_T(r, t_n) from all stored levels (level n included)."""
-        H = self._history(n) + self.C[0] * self.P[n]
-        near = hk.j0_outer(r, self.xi) @ (self.wq * self.xi * H)
-        far = hk.j0_outer(r, self.xf) @ (self.wxaf * self.Pf + self.wxbf * self.Pf_prev)
-        return THERM * near + far
+from .fast_history import FAR_LADDER, THERM, XI_FAR_MIN, History  # noqa: F401  (re-exported)
 
 
 def assemble_and_solve(a0, E, Tm, J, hist_w, r, load, hfar):

@@ -169,8 +169,11 @@ def _fast_stepper(a0: float, t_end: float, dt, rings, radii: tuple, thermal: boo
     ``make_stepper``), with the temperature tables on; returns ``(stepper, nsteps, dt)``."""
     if dt is not None and math.ceil(t_end / float(dt) - 1e-9) > MAX_STEPS:
         raise InputError(f"dt={dt!r} asks for more than {MAX_STEPS} steps on t_end={t_end!r}")
-    # the fields need the temperature tables; radius 0 leaves the grids as they are
-    return _fast().make_stepper(a0, t_end, dt, rings, radii or (0.0,), thermal)
+    # the fields need the temperature tables (radius 0 turns them on), and the near grid
+    # must keep resolving the field radii while it follows the shrinking region
+    return _fast().make_stepper(
+        a0, t_end, dt, rings, radii or (0.0,), thermal, resolve_radius=R_MAX_FACTOR * a0
+    )
 
 
 def solve_with_fields(

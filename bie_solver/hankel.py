@@ -39,8 +39,12 @@ def _leggauss(n):
     return np.polynomial.legendre.leggauss(n)
 
 
+#: Gauss points per panel of :func:`xi_grid`
+XI_ORDER = 10
+
+
 def xi_grid(
-    xi_max: float, panel: float, order: int = 10, start: float = 0.0
+    xi_max: float, panel: float, order: int = XI_ORDER, start: float = 0.0
 ) -> tuple[np.ndarray, np.ndarray]:
     """Composite Gauss-Legendre nodes and weights on ``[start, xi_max]``.
 

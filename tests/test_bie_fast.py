@@ -131,25 +131,35 @@ def test_j0_outer_is_j0_of_the_outer_product():
 
 def test_check_displacement_reuses_the_step_history_sum():
     """The history sum kept from the step's right-hand side is the one a fresh
-    ``hk.history`` gives, also after an earlier level is rewritten (kept sum dropped)."""
+    ``hk.history`` on the whole near grid gives, also after an earlier level is rewritten
+    (kept sum dropped).  The near grid's parts hold their own lag tables, equal to the
+    whole grid's to round-off (the products of the table differ in the last bit at the
+    ends of the parts)."""
     hist = fs.History(3.0, 0.05, 12, 20.0, 20.0, 0.5, False)
+    C, B = hk.lag_weights(hist.xi, 0.05, 12)
+    cut = hk.cutoffs(C)
     rng = np.random.default_rng(3)
-    hist.P[:] = rng.standard_normal(hist.P.shape) / (1.0 + hist.xi)
+    P = rng.standard_normal((13, hist.xi.size)) / (1.0 + hist.xi)
+    eye = np.eye(hist.xi.size)
+    for m in range(13):
+        hist.store(m, SimpleNamespace(Phi=eye, coef=P[m], a=3.0))
     r = np.linspace(0.0, 4.0, 9)
 
     def direct(n):
-        H = hk.history(hist.C, hist.B, hist.cut, hist.P, n) + hist.C[0] * hist.P[n]
+        H = hk.history(C, B, cut, P, n) + C[0] * P[n]
         return fs.THERM * (sp.j0(np.outer(r, hist.xi)) @ (hist.wq * hist.xi * H))
 
     n = 7
     w = hist.hist_disp_weights(n)
-    ref_w = fs.THERM * hist.wq * hist.xi * hk.history(hist.C, hist.B, hist.cut, hist.P, n)
-    assert np.array_equal(w, ref_w)
-    level = SimpleNamespace(Phi=np.eye(hist.xi.size), coef=rng.standard_normal(hist.xi.size))
-    hist.store(n, level)
-    assert np.array_equal(hist.displacement(r, n), direct(n))
-    hist.store(n - 2, level)  # an earlier level rewritten
-    assert np.array_equal(hist.displacement(r, n), direct(n))
+    np.testing.assert_allclose(
+        w, fs.THERM * hist.wq * hist.xi * hk.history(C, B, cut, P, n), rtol=0, atol=1e-16
+    )
+    P[n] = rng.standard_normal(hist.xi.size)
+    hist.store(n, SimpleNamespace(Phi=eye, coef=P[n], a=3.0))
+    np.testing.assert_allclose(hist.displacement(r, n), direct(n), rtol=0, atol=1e-15)
+    P[n - 2] = rng.standard_normal(hist.xi.size)
+    hist.store(n - 2, SimpleNamespace(Phi=eye, coef=P[n - 2], a=3.0))  # an earlier level
+    np.testing.assert_allclose(hist.displacement(r, n), direct(n), rtol=0, atol=1e-15)
 
 
 def test_condition_estimate_is_the_lapack_one_norm_estimate():
