@@ -163,7 +163,10 @@ def solve_fast(
     ``xi_far`` (end of the current-interval grid, default ``min(320, max(120, 600 / a))``
     for a lone disk, 120 for any other region), ``xi_panel``
     (panel width of the 10-point Gauss rule on the near grid, default ``12 / (a0 + r_max)``,
-    about two periods of the fastest oscillation ``cos(xi (a0 + r_max))`` per panel),
+    about two periods of the fastest oscillation ``cos(xi (a0 + r_max))`` per panel, at
+    the start of a grid that follows the shrinking region (:mod:`bie_solver.fast_history`;
+    ``stats["xi_nodes_last"]``, ``stats["xi_regrids"]``); given, the uniform grid of that
+    panel, kept to the end),
     ``far_panel`` (far-grid panel times ``a``, default 5), ``tol`` (relative edge
     tolerance)."""
     if options:
