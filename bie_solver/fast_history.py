@@ -230,7 +230,7 @@ class History:
         """Part ``k`` on ``npan`` panels, with the transforms of the levels its new lag
         tables read from level ``n`` on."""
         old = self.parts[k]
-        xi, wq = hk.xi_grid(old.hi, (old.hi - old.lo) / npan, start=old.lo)
+        xi, wq = hk.xi_grid(old.hi, (old.hi - old.lo) / npan, start=old.lo, panels=npan)
         new = _Part(old.lo, old.hi, xi, wq, *self._tables)
         for m in range(max(0, n - new.window - 1), n):
             new.P[m] = self._levels[m].transform(xi)
@@ -268,6 +268,11 @@ class History:
             self._levels[n] = level
             for m in [m for m in self._levels if m < n - self._keep]:
                 del self._levels[m]
+            # a re-grid reads the kept levels' transforms from their blocks, never their
+            # near-grid matrices, which would hold ~58 levels' worth (0.5 GB at a0 = 50)
+            for m, kept in self._levels.items():
+                if m < n:
+                    kept.Phi = None
         if n < self._hist_n:  # an earlier level rewritten: the kept sum is stale
             self._hist_n = -1
         if self.xf.size:

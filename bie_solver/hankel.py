@@ -44,7 +44,11 @@ XI_ORDER = 10
 
 
 def xi_grid(
-    xi_max: float, panel: float, order: int = XI_ORDER, start: float = 0.0
+    xi_max: float,
+    panel: float,
+    order: int = XI_ORDER,
+    start: float = 0.0,
+    panels: int | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Composite Gauss-Legendre nodes and weights on ``[start, xi_max]``.
 
@@ -57,8 +61,12 @@ def xi_grid(
         so about ``3 / (r + s)_max`` with ``order = 10``.
     order : int
         Gauss points per panel.
+    start : float
+        Lower end of the range.
+    panels : int or None
+        Number of equal panels; None: the fewest of width at most ``panel``.
     """
-    npan = max(1, int(math.ceil((xi_max - start) / panel)))
+    npan = panels if panels is not None else max(1, int(math.ceil((xi_max - start) / panel)))
     edges = np.linspace(start, xi_max, npan + 1)
     x, w = _leggauss(order)
     h = np.diff(edges) / 2
