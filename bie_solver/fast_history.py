@@ -58,13 +58,22 @@ EDGE_ROOM = 1.05
 CHECK_REACH = 1.5
 
 
+def current_weights(xi, w, dt):
+    """Quadrature factors ``(right hat, left hat)`` of the current interval's thermal
+    displacement on a grid ``(xi, w)``: ``w xi (E0 - E1/dt)`` and ``w xi E1/dt``, times
+    :data:`THERM` (``hk.erfc_moments``)."""
+    E0, E1 = hk.erfc_moments(xi, dt)
+    return w * xi * (E0 - E1 / dt) * THERM, w * xi * (E1 / dt) * THERM
+
+
 class _Part:
     """One xi range ``[lo, hi]`` of the near grid: nodes, weights, lag tables and the
     stored transforms."""
 
     def __init__(self, lo, hi, xi, wq, dt, nsteps, want_T):
         self.lo, self.hi, self.xi, self.wq = lo, hi, xi, wq
-        self.panel = (hi - lo) / (xi.size // hk.XI_ORDER)
+        self.npan = xi.size // hk.XI_ORDER
+        self.panel = (hi - lo) / self.npan
         self.C, self.B = hk.lag_weights(xi, dt, nsteps, "erfc")
         self.cut = hk.cutoffs(self.C)
         if want_T:
@@ -152,9 +161,7 @@ class History:
             self.xf, self.wf = hk.xi_grid(xi_far, panel, start=self.xi_near)
         else:
             self.xf, self.wf = np.zeros(0), np.zeros(0)
-        E0, E1 = hk.erfc_moments(self.xf, self.dt)
-        self.wxaf = self.wf * self.xf * (E0 - E1 / self.dt) * THERM
-        self.wxbf = self.wf * self.xf * (E1 / self.dt) * THERM
+        self.wxaf, self.wxbf = current_weights(self.xf, self.wf, self.dt)
         if self.want_T:
             G0, G1 = hk.erf_moments(self.xf, self.dt)
             self.Cef, self.Bef = G0 - G1 / self.dt, G1 / self.dt
@@ -169,12 +176,6 @@ class History:
             return Pf
         return level.transform(self.xf)
 
-    def far_prev_disp(self, r):
-        """Far-grid thermal displacement at ``r`` of the previous level (left hat)."""
-        if not self.xf.size:
-            return np.zeros(np.size(r))
-        return hk.j0_outer(r, self.xf) @ (self.wxbf * self.Pf_prev)
-
     # ---------------------------------------------------------------------- near grid
     def _initial_parts(self, xi_near, panel) -> list[_Part]:
         """Slices of the uniform grid ``hk.xi_grid(xi_near, panel)`` at panel edges near
@@ -186,13 +187,12 @@ class History:
         edges = np.linspace(0.0, xi_near, npan + 1)  # the panel edges of hk.xi_grid
         o = hk.XI_ORDER
         return [
-            _Part(edges[i], edges[j], xi[o * i : o * j], wq[o * i : o * j], *self._tables)
+            self._part(edges[i], edges[j], xi[o * i : o * j], wq[o * i : o * j])
             for i, j in zip(bounds[:-1], bounds[1:])
         ]
 
-    @property
-    def _tables(self):
-        return self.dt, self.nsteps, self.want_T
+    def _part(self, lo, hi, xi, wq) -> _Part:
+        return _Part(lo, hi, xi, wq, self.dt, self.nsteps, self.want_T)
 
     def _concat(self) -> None:
         self.xi = np.concatenate([p.xi for p in self.parts])
@@ -217,8 +217,7 @@ class History:
             s_max = max(float(np.max(self.outer[max(0, n - part.window - 1) : n])), a_now)
             panel = max(PANEL_EXTENT / (s_max + reach), self.uniform_panel)  # never finer
             need = math.ceil((part.hi - part.lo) / panel - 1e-6)  # panels the part needs
-            have = part.xi.size // hk.XI_ORDER
-            if need > have or have >= COARSEN * need:
+            if need > part.npan or part.npan >= COARSEN * need:
                 self._regrid(k, need, n)
                 done += 1
         if done:
@@ -231,7 +230,7 @@ class History:
         tables read from level ``n`` on."""
         old = self.parts[k]
         xi, wq = hk.xi_grid(old.hi, (old.hi - old.lo) / npan, start=old.lo, panels=npan)
-        new = _Part(old.lo, old.hi, xi, wq, *self._tables)
+        new = self._part(old.lo, old.hi, xi, wq)
         for m in range(max(0, n - new.window - 1), n):
             new.P[m] = self._levels[m].transform(xi)
         self.parts[k] = new
@@ -266,13 +265,13 @@ class History:
         self.outer[n] = level.a
         if self._keep:
             self._levels[n] = level
-            for m in [m for m in self._levels if m < n - self._keep]:
-                del self._levels[m]
             # a re-grid reads the kept levels' transforms from their blocks, never their
             # near-grid matrices, which would hold ~58 levels' worth (0.5 GB at a0 = 50)
-            for m, kept in self._levels.items():
-                if m < n:
-                    kept.Phi = None
+            for m in list(self._levels):
+                if m < n - self._keep:
+                    del self._levels[m]
+                elif m < n:
+                    self._levels[m].Phi = None
         if n < self._hist_n:  # an earlier level rewritten: the kept sum is stale
             self._hist_n = -1
         if self.xf.size:

@@ -20,6 +20,7 @@ import numpy as np
 from . import fast_steps as fs
 from . import hankel as hk
 from .fast_blocks import AnnulusBlock, DiskBlock
+from .fast_history import current_weights
 from .regions import Region, make_region
 
 #: far-grid end once an annulus block is present: the dense annulus transforms cost
@@ -253,19 +254,18 @@ class RegionSystem:
 class TrialGrid:
     """xi grid of the current-interval operator during the trials of one step.
 
-    The near grid resolves ``cos(xi (r + s))`` for every radius the run may visit
-    (``r + s <= 2.5 a0``); the current-interval operator of a trial only couples radii
-    inside the present region (``r + s <= 2 a``), which has shrunk to a fraction of ``a0``
-    once regions separate.  The same Gauss rule on panels sized for ``2.5 a`` (with 10%
-    room for the edges to move in the step) costs ``a / a0`` of the near grid in the dense
+    The near grid resolves ``cos(xi (r + s))`` for the radii the history sums and reads
+    (``bie_solver.fast_history``: its lowest part always for ``r + s <= 2.5 a0``); the
+    current-interval operator of a trial only couples radii inside the present region
+    (``r + s <= 2 a``).  The same Gauss rule on panels sized for ``2.5 a`` (with 10% room
+    for the edges to move in the step) over the whole near range costs less in the dense
     annulus transforms; the accepted level is still stored on the near grid.
     """
 
     def __init__(self, hist: fs.History, a: float):
         panel = max(hist.panel, 12.0 / (2.5 * 1.1 * a))
         self.xi, wq = hk.xi_grid(hist.xi_near, panel)
-        E0, E1 = hk.erfc_moments(self.xi, hist.dt)
-        self.wxa = wq * self.xi * (E0 - E1 / hist.dt) * fs.THERM
+        self.wxa, _ = current_weights(self.xi, wq, hist.dt)
 
 
 def region_limit(x, dx) -> float:
