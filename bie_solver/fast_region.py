@@ -20,7 +20,6 @@ import numpy as np
 from . import fast_steps as fs
 from . import hankel as hk
 from .fast_blocks import AnnulusBlock, DiskBlock
-from .fast_history import current_weights
 from .regions import Region, make_region
 
 #: far-grid end once an annulus block is present: the dense annulus transforms cost
@@ -189,13 +188,11 @@ class RegionSystem:
         return np.hstack([bk.transform(e, xi) for bk, e in zip(self.blocks, self._edges(x))])
 
     def begin_step(self, x, prev) -> None:
-        """Far grid for the predicted region and the previous level's far contribution;
-        for a region other than a lone disk also the step's trial grid."""
+        """Far grid for the predicted region and the previous level's far contribution."""
         lone_disk = self.central and self.K == 1
         self.h.set_far(float(x[-1]), prev, None if lone_disk else XI_FAR_ANNULUS)
         self._far_at = None
         self._update_far(np.asarray(x, float))
-        self.grid = None if lone_disk else TrialGrid(self.h, float(x[-1]))
 
     def _update_far(self, x) -> None:
         if not (self.thermal and self.h.xf.size):
@@ -227,18 +224,12 @@ class RegionSystem:
         x = np.asarray(x, dtype=float)
         self._update_far(x)
         r = self.points(x)
-        g = self.grid
-        Phi = self.phi(x, self.h.xi) if g is None else None
+        Phi = self.phi(x, self.h.xi)
         J = None
         Tm = self.Tfar
         if self.thermal:
             J = hk.j0_outer(r, self.h.xi)
-            if g is None:
-                Tm = (J * self.h.wxa) @ Phi + self.Tfar
-            else:
-                Jt = hk.j0_outer(r, g.xi)
-                Jt *= g.wxa
-                Tm = Jt @ self.phi(x, g.xi) + self.Tfar
+            Tm = (J * self.h.wxa) @ Phi + self.Tfar
         load = np.concatenate([bk.load_row(e) for bk, e in zip(self.blocks, self._edges(x))])
         u, d0, self.last_matrix = fs.assemble_and_solve(
             self.a0, self.elastic(x), Tm, J, hist_w, r, load, self.hfar
@@ -249,23 +240,6 @@ class RegionSystem:
         return f * hole_scaling(self.central, x), RegionLevel(
             self.central, x.copy(), coefs, d0, Phi, self.blocks
         )
-
-
-class TrialGrid:
-    """xi grid of the current-interval operator during the trials of one step.
-
-    The near grid resolves ``cos(xi (r + s))`` for the radii the history sums and reads
-    (``bie_solver.fast_history``: its lowest part always for ``r + s <= 2.5 a0``); the
-    current-interval operator of a trial only couples radii inside the present region
-    (``r + s <= 2 a``).  The same Gauss rule on panels sized for ``2.5 a`` (with 10% room
-    for the edges to move in the step) over the whole near range costs less in the dense
-    annulus transforms; the accepted level is still stored on the near grid.
-    """
-
-    def __init__(self, hist: fs.History, a: float):
-        panel = max(hist.panel, 12.0 / (2.5 * 1.1 * a))
-        self.xi, wq = hk.xi_grid(hist.xi_near, panel)
-        self.wxa, _ = current_weights(self.xi, wq, hist.dt)
 
 
 def region_limit(x, dx) -> float:
