@@ -23,18 +23,13 @@ What the scene does not need is not computed, and each omission is recorded in
 from __future__ import annotations
 
 import os
-import platform
-import shutil
-import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from importlib import metadata
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-from tqdm import tqdm
 
 import bie_solver
 import fem_reference
@@ -42,10 +37,11 @@ from bie_solver.fields import solve_with_fields
 from bie_solver.hertz_model import hertz_shape as hertz_shape_model
 from bie_solver.hertz_model import steady_radius_hertz_shape
 from comparison.adapters import run_fem
+from comparison.claims import claims, versions
 from comparison.io import jsonable, write_json
-from comparison.metrics import Series, compare, linear_slope
+from comparison.metrics import Series, compare
+from comparison.progress import progress_bar
 from comparison.report import write_report
-from comparison.report.numbers import fmt
 from comparison.scenes import Scene
 from comparison.vtk_outputs import si_scales, write_bie, write_fem
 from fem_reference.render import render_views
@@ -57,14 +53,6 @@ UNITS = {
     "pressure": "P / a_cr^2",
     "temperature": "T0",
     "approach": "Delta(0)",
-}
-#: the paper's quoted numbers (its section 3; docs/errata.md, erratum 5 for the time unit)
-PAPER = {
-    "linear_slope_paper_unit": -0.425,
-    "linear_slope": -0.425 * 4.0,
-    "limit_radius": 1.0,
-    "hertz_shape_limit": 0.783,
-    "active_set_iterations": 5,
 }
 _STALE = (
     "results.json",
@@ -82,8 +70,6 @@ _STALE = (
     "vtk/surface*.vtu",
     "vtk/surface*.pvd",
 )
-#: (columns, lines) assumed for a terminal that reports no size
-FALLBACK_SIZE = (80, 24)
 #: the FE package's own a0 must equal the scene's (mapping and FE derive the scales apart)
 A0_CONSISTENCY = 1e-9
 
@@ -124,78 +110,6 @@ class RunOutcome:
     results: dict[str, Any]
     exit_code: int
     files: list[Path] = field(default_factory=list)
-
-
-# ------------------------------------------------------------------------------- helpers
-def terminal_size(stream) -> tuple[int, int]:
-    """(columns, lines) of the terminal behind ``stream``; a size it does not report (0,
-    as on a pty nobody sized, or an error) comes from ``COLUMNS``/``LINES``
-    (:func:`shutil.get_terminal_size`), else from :data:`FALLBACK_SIZE`.
-
-    tqdm reads the size itself and takes a reported 0 as -1: -1 columns print an empty
-    line instead of the bar, -1 lines hide the bar (and Python 3.11's ``shutil`` passes
-    a reported 0 on as well).
-    """
-    cols = lines = 0
-    try:
-        cols, lines = os.get_terminal_size(stream.fileno())
-    except (AttributeError, ValueError, OSError):
-        pass
-    if cols <= 0 or lines <= 0:
-        env_cols, env_lines = shutil.get_terminal_size(FALLBACK_SIZE)
-        cols, lines = cols if cols > 0 else env_cols, lines if lines > 0 else env_lines
-    return (cols if cols > 0 else FALLBACK_SIZE[0], lines if lines > 0 else FALLBACK_SIZE[1])
-
-
-def progress_bar(label: str, total: float, quiet: bool):
-    """tqdm bar over simulated time on a terminal's stderr; returns ``(callback, close)``.
-
-    The callback takes ``(step, t, a)``, t in k t/a_cr^2 and a in a_cr (both solvers
-    report so: the FE through :func:`comparison.adapters.run_fem`). Off (``None``) when
-    ``quiet`` or when stderr is not a terminal (a log file gets no bar).
-    """
-    stream = sys.stderr
-    if quiet or not stream.isatty():
-        return None, lambda: None
-    cols, lines = terminal_size(stream)
-    bar = tqdm(
-        total=round(total, 6),
-        desc=f"{label:>11}",
-        unit="t",
-        leave=True,
-        file=stream,
-        ncols=cols,
-        nrows=lines,
-        dynamic_ncols=False,
-        bar_format="{desc}: {percentage:3.0f}%|{bar}| t={n:.3f}/{total:.3f} "
-        "[{elapsed}<{remaining}{postfix}]",
-    )
-
-    def cb(step: int, t: float, a: float) -> None:
-        bar.n = round(float(t), 6)
-        bar.set_postfix_str(f"step={int(step)} a={float(a):.4f}", refresh=False)
-        bar.refresh()
-
-    return cb, bar.close
-
-
-def versions() -> dict[str, str]:
-    out = {"python": platform.python_version(), "platform": platform.platform()}
-    for dist in (
-        "thermocontact-crosscheck",
-        "numpy",
-        "scipy",
-        "matplotlib",
-        "scikit-fem",
-        "meshio",
-        "tqdm",
-        "pyvista",
-    ):
-        try:
-            out[dist] = metadata.version(dist)
-        except metadata.PackageNotFoundError:
-            out[dist] = "not installed"
-    return out
 
 
 def _snap_keys(d: dict, wanted, scale: float = 1.0) -> dict:
@@ -371,90 +285,6 @@ def _fem_fields(run, s, p, out_dir, be, skipped) -> list[Path]:
             {"what": "renderings", "why": f"rendering failed: {type(exc).__name__}: {exc}"}
         )
     return files
-
-
-def claims(scene: Scene, series: dict[str, Series], be: Backends) -> list[dict[str, Any]]:
-    """The paper's quoted claims beside our measured numbers (time unit k t/a_cr^2)."""
-    a0 = scene.physics.a0
-    a_inf = float(be.steady_radius(a0)) if be.steady_radius else None
-    rows = []
-
-    def row(claim, paper, measured, source, note=""):
-        rows.append(
-            {"claim": claim, "paper": paper, "measured": measured, "source": source, "note": note}
-        )
-
-    for lab in ("bie", "fem", "hertz_shape"):
-        if lab in series:
-            s = series[lab]
-            fit = linear_slope(s.t, s.a, a_inf if lab != "hertz_shape" else None)
-            row(
-                "linear law slope da/dt",
-                PAPER["linear_slope"],
-                None if fit is None else fit["slope"],
-                lab,
-                "paper: a0 - 0.425 t in 4kt/a_cr^2 (erratum 5); fit over the first half of "
-                "the drop" + ("" if fit is None else f", t <= {fmt(fit['t_window'], 'given')}"),
-            )
-    if a_inf is not None:
-        row(
-            "limit radius (t -> inf)",
-            PAPER["limit_radius"],
-            a_inf,
-            "bie_solver.steady_radius",
-            "paper: tends to a_cr; finite-a0 steady radius",
-        )
-    for lab in ("bie", "fem"):
-        if lab in series:
-            row(
-                f"radius at t_end = {scene.t_end:g}",
-                PAPER["limit_radius"],
-                float(series[lab].a[-1]),
-                lab,
-                "paper: settles near a_cr"
-                + ("" if a_inf is None else f"; steady radius for this a0: {fmt(a_inf)}"),
-            )
-    if "hertz_shape" in series:
-        if be.hertz_shape_steady is not None:
-            row(
-                "Hertz-shape steady radius",
-                PAPER["hertz_shape_limit"],
-                float(be.hertz_shape_steady(a0)),
-                "hertz_shape",
-                "the model's t -> inf root for this a0; paper: -> 0.783 as a0 -> inf "
-                "(its '22% error' against a_cr)",
-            )
-        row(
-            f"Hertz-shape radius at t_end = {scene.t_end:g}",
-            PAPER["hertz_shape_limit"],
-            float(series["hertz_shape"].a[-1]),
-            "hertz_shape",
-            "still shrinking unless t_end is long",
-        )
-    if "bie" in series:
-        st = series["bie"].stats
-        it = st.get("iterations", st.get("radius_iterations"))
-        mx = st.get("iterations_max", st.get("radius_iterations_max"))
-        steps = st.get("steps")
-        mean = (it / steps) if isinstance(it, (int, float)) and steps else None
-        row(
-            "active-set iterations per step (max)",
-            PAPER["active_set_iterations"],
-            mx,
-            "bie",
-            "paper: five suffice for < 1% in a" + ("" if mean is None else f"; mean {fmt(mean)}"),
-        )
-    if "fem" in series:
-        st = series["fem"].stats
-        its, steps = st.get("iterations"), st.get("steps")
-        row(
-            "active-set iterations per step (FE, mean)",
-            PAPER["active_set_iterations"],
-            its / steps if isinstance(its, (int, float)) and steps else None,
-            "fem",
-            f"{its} iterations in {steps} steps",
-        )
-    return rows
 
 
 def run_scene(
