@@ -36,7 +36,6 @@ import math
 import time
 from collections import OrderedDict
 from collections.abc import Callable
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -46,10 +45,11 @@ from .constants import BETA, C_T
 from .contact_region import ActiveSetResult, solve_contact
 from .elastic import ring_displacement
 from .errors import InputError, SolverError
+from .paper_grid import PaperLevel, RingGrid
+from .paper_options import DEFAULT_RINGS, PaperOptions, check_options, paper_options
 from .regions import classify, from_flags
 from .result import Result
 from .thermal_hankel import HankelHistory
-from .thermal_kernels import disp_ring_matrix, temp_ring_matrix
 
 __all__ = [
     "BETA",
@@ -65,155 +65,8 @@ __all__ = [
 ]
 
 DEFAULT_DT = 0.01
-DEFAULT_RINGS = 40
 MAX_STEPS = 20000  #: beyond this the O(steps^2) history is impractical
-_T_FACTOR = 2.0 / (3.0 * np.pi**1.5)  # T = _T_FACTOR * sum p d
-_OPTIONS = ("check", "extra_rings", "intervals", "max_iter", "max_regrid", "thermal_snapshots")
 _MAX_GRIDS = 4  # grids kept (a regrid revisits the last few widths)
-
-
-class _Grid:
-    """One ring grid ``h * [0, 1, ..., N]`` with its cached influence data."""
-
-    def __init__(self, h, n_total, dt, alpha, a0, thermal, hist, t_radii):
-        self.h = h
-        self.edges = h * np.arange(n_total + 1)
-        self.mids = self.edges[:-1] + 0.5 * h
-        self.area = np.pi * (self.edges[1:] ** 2 - self.edges[:-1] ** 2)
-        M = ring_displacement(self.mids[:, None], self.edges[None, :-1], self.edges[None, 1:])
-        if thermal:
-            M = M - C_T * disp_ring_matrix(self.mids, self.edges, 0.0, dt)
-        self.M = M
-        self.profile = -alpha * self.mids**2 / (2.0 * a0 * a0)
-        self.temp_now = (
-            _T_FACTOR * temp_ring_matrix(t_radii, self.edges, 0.0, dt)
-            if (thermal and len(t_radii))
-            else None
-        )
-        # Hankel-rule matrices of this grid: ring transforms and J0 at the midpoints
-        self.edge_matrix = hist.edge_matrix(self.edges) if (thermal and hist is not None) else None
-        self.field = hist.field_matrix(self.mids) if (thermal and hist is not None) else None
-
-
-@dataclass(frozen=True)
-class PaperOptions:
-    """Validated settings of the paper scheme (see :func:`solve_paper` for their meaning).
-
-    Attributes
-    ----------
-    rings : int
-        Rings inside the contact circle, ``n``.
-    extra_rings : int
-        Candidate rings outside it.
-    max_iter : int
-        Active-set solves per variant of the contact rule.
-    max_regrid : int
-        Grid rebuilds per step.
-    check : bool
-        Keep per-step equilibrium, pressure and gap records.
-    intervals : {"end", "centred"}
-        Time interval heated by ``p_l``.
-    thermal_snapshots : bool
-        Keep the thermal displacement term at every pressure time (only when thermal).
-    """
-
-    rings: int
-    extra_rings: int
-    max_iter: int = 60
-    max_regrid: int = 8
-    check: bool = False
-    intervals: str = "end"
-    thermal_snapshots: bool = False
-
-    @property
-    def n_total(self) -> int:
-        """Rings of every grid: ``rings + extra_rings``."""
-        return self.rings + self.extra_rings
-
-
-def _check_options(options: dict) -> None:
-    unknown = set(options) - set(_OPTIONS)
-    if unknown:
-        raise InputError(
-            f"unknown option(s) for method 'paper': {sorted(unknown)}; allowed: {sorted(_OPTIONS)}"
-        )
-
-
-def paper_options(rings: int | None, thermal: bool, options: dict) -> PaperOptions:
-    """Validate the keyword options of :func:`solve_paper`.
-
-    Parameters
-    ----------
-    rings : int or None
-        Rings inside the contact circle; None: :data:`DEFAULT_RINGS`.
-    thermal : bool
-        Whether the thermal term is on (thermal snapshots need it).
-    options : dict
-        The ``**options`` of :func:`solve_paper`.
-
-    Returns
-    -------
-    PaperOptions
-
-    Raises
-    ------
-    InputError
-        For an unknown option or an ``intervals`` other than ``"end"``/``"centred"``.
-    """
-    _check_options(options)
-    n = DEFAULT_RINGS if rings is None else int(rings)
-    intervals = options.get("intervals", "end")
-    if intervals not in ("end", "centred"):
-        raise InputError(f"intervals must be 'end' or 'centred', got {intervals!r}")
-    return PaperOptions(
-        rings=n,
-        extra_rings=int(options.get("extra_rings", max(3, n // 10))),
-        max_iter=int(options.get("max_iter", 60)),
-        max_regrid=int(options.get("max_regrid", 8)),
-        check=bool(options.get("check", False)),
-        intervals=intervals,
-        thermal_snapshots=bool(options.get("thermal_snapshots", False)) and thermal,
-    )
-
-
-class PaperLevel:
-    """One accepted time level: whole rings of one grid.
-
-    Attributes
-    ----------
-    region : tuple of (float, float)
-        Runs of active rings (units ``a_cr``).
-    a, b : float
-        Outer edge of the outermost and inner edge of the innermost active ring [a_cr].
-    d0 : float
-        Approach ``Delta / Delta(0)``.
-
-    The ring data ``(grid, p, m)`` (``m`` rings shown by :meth:`snapshot`) may be given as
-    a callable: the t = 0 level solves its discrete Hertz problem only when asked.
-    """
-
-    def __init__(self, region: tuple, a: float, b: float, d0: float, rings):
-        self.region, self.a, self.b, self.d0 = region, a, b, d0
-        self._rings = rings
-
-    def rings(self) -> tuple:
-        """``(grid, p, m)``: the level's grid, its ring pressures [P/a_cr^2], rings shown."""
-        if callable(self._rings):
-            self._rings = self._rings()
-        return self._rings
-
-    def pressure(self, r) -> np.ndarray:
-        """Piecewise-constant pressure [P/a_cr^2] at radii ``r`` [a_cr] (0 beyond the grid)."""
-        grid, p, _ = self.rings()
-        r = np.asarray(r, dtype=float)
-        i = np.searchsorted(grid.edges, r, side="right") - 1
-        inside = (i >= 0) & (i < p.size)
-        return np.where(inside, p[np.clip(i, 0, p.size - 1)], 0.0)
-
-    def snapshot(self) -> tuple[np.ndarray, np.ndarray]:
-        """``(r, p)``: ring midpoints [a_cr] and ring pressures [P/a_cr^2], copies."""
-        grid, p, m = self.rings()
-        return grid.mids[:m].copy(), p[:m].copy()
 
 
 class PaperStepper:
@@ -298,7 +151,7 @@ class PaperStepper:
         snapshot and the heat of the first half step of centred intervals."""
         if self._hertz is None:
             o = self.opts
-            g0 = _Grid(
+            g0 = RingGrid(
                 self.a0 / o.rings, o.n_total, self.dt_now, self.alpha, self.a0, False, None, ()
             )
             res0 = solve_contact(
@@ -313,7 +166,7 @@ class PaperStepper:
             self._hertz = (g0, res0.p, o.rings)
         return self._hertz
 
-    def _grid_for(self, h: float) -> _Grid:
+    def _grid_for(self, h: float) -> RingGrid:
         key = float(h)
         o, hist = self.opts, self.hist
         if hist is not None and h * o.n_total > hist.a_max:
@@ -322,7 +175,7 @@ class PaperStepper:
                 f"for the Hankel history (a_max = {hist.a_max:.4g})"
             )
         if key not in self._grids:
-            self._grids[key] = _Grid(
+            self._grids[key] = RingGrid(
                 h, o.n_total, self.dt_now, self.alpha, self.a0, self.thermal, hist, self.t_radii
             )
             self.counters["matrix_builds"] += 1
@@ -330,7 +183,7 @@ class PaperStepper:
                 self._grids.popitem(last=False)
         return self._grids[key]
 
-    def _solve_on(self, g: _Grid, region: tuple, step: int):
+    def _solve_on(self, g: RingGrid, region: tuple, step: int):
         """The contact rule on grid ``g`` started from the rings inside ``region``."""
         f = g.profile.copy()
         hist_now = None
@@ -381,7 +234,7 @@ class PaperStepper:
             c["regrid_unsettled"] += 1  # accepted with outer ring != n (rare)
         return g, res, float(region[0]), a_new, hist_now, iters
 
-    def _record(self, g: _Grid, res: ActiveSetResult, iters: int) -> None:
+    def _record(self, g: RingGrid, res: ActiveSetResult, iters: int) -> None:
         """Cost counters and the discrete constraints of the accepted solve."""
         c = self.counters
         c["condition_max"] = max(c["condition_max"], res.condition)
@@ -530,7 +383,7 @@ def solve_paper(
         ``checks`` when asked).
     """
     wall0, cpu0 = time.perf_counter(), time.process_time()
-    _check_options(options)
+    check_options(options)
     steps = max(1, math.ceil(t_end / (DEFAULT_DT if dt is None else float(dt)) - 1e-9))
     if steps > MAX_STEPS:
         raise InputError(
