@@ -26,7 +26,8 @@ the solve.  Events are recorded in ``stats["events"]`` as ``(t, kind, r)``.
 (hat functions; the initial level is the Hertz solution, exact at ``t = 0``) and every
 kernel is integrated exactly against the hats (:mod:`bie_solver.hankel`): trapezoidal
 product integration, second order on smooth solutions.  The transforms ``p^_j(xi)`` of the
-levels are stored on one xi grid whatever the contact region did; the history sum uses
+levels are stored on a near xi grid that follows the contact region
+(:mod:`bie_solver.fast_history`); the history sum uses
 per-lag weights computed once per run, truncated where ``exp(-xi^2 L dt) < 1e-18``, so a
 step costs ``O(K sqrt(n))`` multiply-adds for the history plus the trials.  Beyond
 ``xi_near = 6.5/sqrt(dt)`` only the current interval contributes; that far part is

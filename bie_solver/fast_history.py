@@ -117,6 +117,8 @@ class History:
         self.want_T = want_temperature
         self.r_resolve, self.adaptive = float(r_resolve), bool(adapt)
         self.parts = self._initial_parts(xi_near, panel)
+        #: changes whenever the near grid does (a level's ``Phi`` is valid for one id)
+        self.grid_id = 0
         self.uniform_panel = self.parts[0].panel  # the panel xi_grid made of ``panel``
         self._concat()
         self.parts_initial_nodes = self.xi.size
@@ -202,6 +204,7 @@ class History:
         if self.want_T:
             self.Ce0 = np.concatenate([p.Ce[0] for p in self.parts])
         self._hist_n = -1
+        self.grid_id += 1
 
     def adapt(self, n: int, a_last: float) -> int:
         """Before level ``n`` is solved: re-grid the parts whose panel no longer fits the
@@ -255,8 +258,9 @@ class History:
 
     def store(self, n, level):
         """Record level ``n`` (a trial or the accepted one) in the transforms."""
-        Phi = level.Phi if level.Phi is not None else level.transform_matrix(self.xi)
-        level.Phi = Phi
+        fresh = level.Phi is not None and level.phi_grid == self.grid_id
+        Phi = level.Phi if fresh else level.transform_matrix(self.xi)
+        level.Phi, level.phi_grid = Phi, self.grid_id
         row = Phi @ level.coef
         start = 0
         for p in self.parts:

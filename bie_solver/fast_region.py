@@ -109,8 +109,12 @@ class RegionLevel:
     edges: np.ndarray
     coefs: list
     d0: float
-    Phi: np.ndarray | None  # near-grid transform matrix (None: computed when stored)
+    #: the trial's transform matrix on the near grid it was solved on (``phi_grid``,
+    #: :attr:`History.grid_id`); None once a later level is stored (a kept level's
+    #: transforms are recomputed from its blocks)
+    Phi: np.ndarray | None
     blocks: list
+    phi_grid: int = -1
 
     @property
     def region(self) -> Region:
@@ -238,7 +242,7 @@ class RegionSystem:
         coefs = [u[self.offsets[k] : self.offsets[k + 1]] for k in range(self.K)]
         f = np.array([v for bk, c in zip(self.blocks, coefs) for v in bk.edge_values(c)])
         return f * hole_scaling(self.central, x), RegionLevel(
-            self.central, x.copy(), coefs, d0, Phi, self.blocks
+            self.central, x.copy(), coefs, d0, Phi, self.blocks, self.h.grid_id
         )
 
 

@@ -92,7 +92,13 @@ class FastStepper:
         self._systems: dict = {}
         Phi = a0 * a0 * fd.transform(M, a0 * self.hist.xi)
         self.level = RegionLevel(
-            True, np.array([a0]), [fd.hertz_coefficients(a0, M)], 1.0, Phi, [self.disk]
+            True,
+            np.array([a0]),
+            [fd.hertz_coefficients(a0, M)],
+            1.0,
+            Phi,
+            [self.disk],
+            self.hist.grid_id,
         )
         self.hist.store(0, self.level)
         self.check = check_level(self.level, a0, self.hist, 0, False)

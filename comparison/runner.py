@@ -37,10 +37,10 @@ from bie_solver.fields import solve_with_fields
 from bie_solver.hertz_model import hertz_shape as hertz_shape_model
 from bie_solver.hertz_model import steady_radius_hertz_shape
 from comparison.adapters import run_fem
-from comparison.claims import claims, versions
+from comparison.claims import PAPER, claims, versions  # noqa: F401  (re-exported)
 from comparison.io import jsonable, write_json
 from comparison.metrics import Series, compare
-from comparison.progress import progress_bar
+from comparison.progress import FALLBACK_SIZE, progress_bar, terminal_size  # noqa: F401
 from comparison.report import write_report
 from comparison.scenes import Scene
 from comparison.vtk_outputs import si_scales, write_bie, write_fem

@@ -32,12 +32,12 @@ from comparison.sweep import run_sweep
 from comparison.workprecision_output import bench_markdown, plot_bench, write_bench
 
 __all__ = [
-    "bench_markdown",
-    "plot_bench",
     "PLANS",
     "WPPlan",
+    "bench_markdown",
     "envelope",
     "max_rel_error",
+    "plot_bench",
     "ratio_at_equal_error",
     "reference",
     "run_workprecision",

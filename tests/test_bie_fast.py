@@ -142,7 +142,7 @@ def test_check_displacement_reuses_the_step_history_sum():
     P = rng.standard_normal((13, hist.xi.size)) / (1.0 + hist.xi)
     eye = np.eye(hist.xi.size)
     for m in range(13):
-        hist.store(m, SimpleNamespace(Phi=eye, coef=P[m], a=3.0))
+        hist.store(m, SimpleNamespace(Phi=eye, coef=P[m], a=3.0, phi_grid=hist.grid_id))
     r = np.linspace(0.0, 4.0, 9)
 
     def direct(n):
@@ -155,10 +155,12 @@ def test_check_displacement_reuses_the_step_history_sum():
         w, fs.THERM * hist.wq * hist.xi * hk.history(C, B, cut, P, n), rtol=0, atol=1e-16
     )
     P[n] = rng.standard_normal(hist.xi.size)
-    hist.store(n, SimpleNamespace(Phi=eye, coef=P[n], a=3.0))
+    hist.store(n, SimpleNamespace(Phi=eye, coef=P[n], a=3.0, phi_grid=hist.grid_id))
     np.testing.assert_allclose(hist.displacement(r, n), direct(n), rtol=0, atol=1e-15)
     P[n - 2] = rng.standard_normal(hist.xi.size)
-    hist.store(n - 2, SimpleNamespace(Phi=eye, coef=P[n - 2], a=3.0))  # an earlier level
+    hist.store(
+        n - 2, SimpleNamespace(Phi=eye, coef=P[n - 2], a=3.0, phi_grid=hist.grid_id)
+    )  # an earlier level
     np.testing.assert_allclose(hist.displacement(r, n), direct(n), rtol=0, atol=1e-15)
 
 

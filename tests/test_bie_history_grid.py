@@ -94,3 +94,19 @@ def test_fixed_panel_keeps_the_uniform_grid_and_runs_regrid_by_default():
     assert [k for _, k, _ in free.stats["events"]] == [k for _, k, _ in fixed.stats["events"]]
     for (t1, _, _), (t2, _, _) in zip(free.stats["events"], fixed.stats["events"]):
         assert abs(t1 - t2) < 1e-5
+
+
+def test_store_recomputes_a_transform_made_on_an_earlier_grid():
+    """A level whose ``Phi`` was computed before a re-grid must not be stored with it:
+    ``store`` recomputes the transform on the grid of the moment (``History.grid_id``)."""
+    radii = np.linspace(10.0, 2.0, 21)
+    hist, _, _ = _march(True, radii)
+    stale = _UniformDisk(2.0)
+    stale.Phi, stale.phi_grid = stale.transform_matrix(hist.xi), hist.grid_id
+    regrids = hist.regrids
+    n = len(radii) - 1  # level n is stored again, after a re-grid for a smaller region
+    hist.adapt(n, 0.5)  # the upper parts coarsen
+    assert hist.regrids > regrids and stale.phi_grid != hist.grid_id
+    hist.store(n, stale)
+    assert np.array_equal(hist._row(n), stale.transform(hist.xi))
+    assert stale.phi_grid == hist.grid_id and stale.Phi.shape[0] == hist.xi.size
