@@ -241,7 +241,11 @@ class FastStepper:
             lev, carry, sysm = self._solve(trial, hist_w)
             if lev is None:
                 tried.append(f"{topology(_region_of(trial))}: {carry}")
-                shrink = self._shrinking(trial, t_prev) or tr.newborn_interval(trial, t_n)
+                shrink = (
+                    self._shrinking(trial, t_prev)
+                    or tr.newborn_interval(trial, t_n)
+                    or tr.newborn_interval(trial, t_n, young=YOUNG_LEVELS, t_prev=t_prev)
+                )
                 if shrink is None:
                     break
                 kind, i, j, t_e = shrink

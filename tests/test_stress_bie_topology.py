@@ -2,8 +2,8 @@
 
 The grid of the contact-region issue is a0 from 0.3 to 50 (20 values) times dt from 0.005
 to 0.1 and the default (7 values), t_end = 15, which benchmarks/bie_topology_sweep.py runs
-and prints: hours on 2 cores (all 140 runs took 13 464 s of run time, measured 2026-12-17;
-a dt = 0.005 run is 3000 steps: a0 = 40 took 1162 s, a0 = 30 629 s).  CI runs the subset
+and prints: 36 min on 2 cores (all 140 runs took 4 347 s of run time, measured
+2026-12-18; a dt = 0.005 run is 3000 steps: a0 = 40 took 385 s, a0 = 30 306 s).  CI runs the subset
 below (every topology, the default step and its neighbours, about 10 minutes).  Criteria
 (the same as benchmarks/bie_topology_sweep.py prints):
 no SolverError; p >= 0 (to 1e-6 of the Hertz scale) and gap >= 0 (to twice the
@@ -121,6 +121,23 @@ def test_separation_and_vanishing_in_one_step(dt, a0_12_fine):
     assert res.stats["equilibrium_error"] <= 1e-10
     fine = [e[0] for e in a0_12_fine.stats["events"] if e[1] == "centre-opens"]
     assert len(fine) == 1 and abs(fine[0] - opens[0]) <= 2 * dt, (a0_12_fine.stats["events"], opens)
+
+
+@pytest.mark.parametrize("dt", [None, 0.01])
+def test_inner_disk_left_by_a_separation_vanishes_in_the_next_step(dt):
+    """a0 = 11.86 (a bisection probe of the regime map, between the grid's 11 and 12): a
+    ring separates at r ~ 0.87, t = 4.383, and the disk it leaves inside vanishes in the
+    next step.  The disk-plus-ring start of that step (inner edge predicted at 0.39) meets
+    a pressure violation in the disk, and the widened start does not converge: the step
+    must take the young disk to vanish (``tr.newborn_interval`` with ``YOUNG_LEVELS``)
+    instead of failing, as it did at the default step and at 0.01.  At dt = 0.005
+    (3000 steps, not run here) the disk vanishes at t = 4.3985."""
+    res = bie_solver.solve(a0=11.86, t_end=4.6, dt=dt)
+    ev = res.stats["events"]
+    assert [e[1] for e in ev] == ["ring-separates", "centre-opens", "interval-vanishes"], ev
+    assert 4.375 <= ev[0][0] <= 4.39 and 4.385 <= ev[1][0] <= 4.405, ev
+    assert res.regions[-1][0][0] > 0  # an annulus at t = 4.6
+    assert res.stats["equilibrium_error"] <= 1e-10
 
 
 @pytest.mark.slow
