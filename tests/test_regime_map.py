@@ -124,6 +124,43 @@ def test_compare_fem_within_one_step():
     assert [e["t_fem"] for e in bad["events"]] == [None, None]
 
 
+def test_compare_fem_excuses_a_topology_shorter_than_the_coarser_step():
+    """a0 = 11.86 as the map measured it: the BIE's inner disk, left by a ring separation,
+    vanishes 0.009 later, so its disk-plus-ring level lasts one BIE step (1/60); the FE,
+    at 0.02, goes from the disk to the annulus.  That is a resolution difference, not a
+    disagreement; the same ring lasting 0.1 is one."""
+
+    def bie_run(t_ring):
+        segs = [
+            _seg("disk", True, 1, 0, t_ring),
+            _seg("disk+1 ring", True, 2, t_ring, 4.4),
+            _seg("annulus", False, 1, 4.4, 6.75),
+            _seg("disk", True, 1, 6.75, 8),
+        ]
+        events = [
+            [t_ring - 0.0005, "ring-separates", 0.88],
+            [4.392, "centre-opens", 0.0],
+            [4.392, "interval-vanishes", 0.4],
+            [6.754, "centre-closes", 0.0],
+        ]
+        return _run(segs, events, 1 / 60, 8)
+
+    fem_segs = [
+        _seg("disk", True, 1, 0, 4.4),
+        _seg("annulus", False, 1, 4.4, 6.76),
+        _seg("disk", True, 1, 6.76, 8),
+    ]
+    fem = _run(fem_segs, [[4.398, "centre-opens", 0.0], [6.759, "centre-closes", 0.0]], 0.02, 8)
+    c = rm.compare_fem(bie_run(4.3833), fem)
+    assert c["agree"] and c["sequence_bie"] == ["disk", "annulus", "disk"], c
+    assert [t["topology"] for t in c["transients"]] == ["disk+1 ring"]
+    excused = sorted(e["kind"] for e in c["events"] if e.get("unresolved"))
+    assert excused == ["interval-vanishes", "ring-separates"]
+    long_ring = rm.compare_fem(bie_run(4.3), fem)
+    assert not long_ring["agree"] and not long_ring["sequence_agree"]
+    assert not any(e.get("unresolved") for e in long_ring["events"])
+
+
 def test_compare_fem_pairs_by_nearest_time_when_one_solver_has_an_extra_event():
     """As measured at a0 = 21.3 (FE level 1): the FE's central disk vanishes at 8.19 (an
     event the BIE has not); the outer ring's vanishing must still pair 9.39 with 9.36."""

@@ -47,10 +47,12 @@ def _definitions(study: MapStudy) -> list[str]:
         "FE spot-checks: the map points nearest to a0 = "
         + ", ".join(f"{x:g}" for x in st["fem_targets"])
         + " and the first point showing each "
-        f"feature, on mesh level {st['fem_level']}, "
+        f"feature (with --refine, possibly a bisection probe), on mesh level {st['fem_level']}, "
         "through the BIE's last event plus 1 (at least t = 2). Events of one kind are paired "
-        "by the nearest time and agree within one step of the coarser solver; an event only "
-        "one solver has is a disagreement.",
+        "by the nearest time and agree within one step of the coarser solver. A topology one "
+        "solver holds for less than that step is left out of its sequence and its unpaired "
+        "events within one step of it are excused (the coarser solver cannot see it); any "
+        "other event only one solver has is a disagreement.",
     ]
 
 

@@ -94,6 +94,7 @@ def _fem_rows(study: MapStudy) -> list[list[str]]:
         ev = (
             "; ".join(
                 f"{e['kind']} {_f(e['t_bie'], '.3f')} / {_f(e['t_fem'], '.3f')}"
+                + (f" ({e['unresolved']} shorter than a step)" if e.get("unresolved") else "")
                 for e in k["events"]
             )
             or "none"
