@@ -111,7 +111,6 @@ class History:
         adapt=True,
     ):
         self.far_panel = far_panel
-        self.panel = panel
         self.dt, self.nsteps, self.xi_near, self.xi_far = dt, nsteps, xi_near, xi_far
         self.far_xa = far_xa
         self.want_T = want_temperature

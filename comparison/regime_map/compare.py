@@ -77,9 +77,10 @@ def compare_fem(bie: dict, fem: dict) -> dict:
                 "t_fem": y,
                 "agree": x is not None and y is not None and abs(x - y) <= step,
             }
-            lone = _excused(x, short_b, step) if y is None else None
-            if x is None:
-                lone = _excused(y, short_f, step)
+            if y is None:
+                lone = _excused(x, short_b, step)
+            else:
+                lone = _excused(y, short_f, step) if x is None else None
             if lone is not None:
                 e.update(agree=True, unresolved=lone["topology"])
             pairs.append(e)
