@@ -135,9 +135,18 @@ def elastic_inside(Q: int, a: float, b: float, r: np.ndarray, ell=None) -> np.nd
     m1 = ((R_ - S_) / (R_ + S_)) ** 2
     A = -(4 * S_ / (np.pi * (R_ + S_))) * sp.ellipk(m1)
     Lk = 2 * S_ / (R_ + S_) * sp.ellipkm1(m1)
-    lnrs = np.log(np.abs(R_ - S_))
-    lnD = lnrs - np.log(np.abs(y[:, None] - x[None, :]))
-    Rr = Lk - A * lnrs
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lnrs = np.log(np.abs(R_ - S_))
+        lnD = lnrs - np.log(np.abs(y[:, None] - x[None, :]))
+        Rr = Lk - A * lnrs
+    # A collocation radius equal to a node in floating point (it happens at large a0)
+    # leaves -inf - -inf above; the pair's limits as r -> s are finite: |r - s| / |y - x|
+    # -> s'(x), and Lk ~ ln(8 s / |r - s|) with A -> -1 cancels the log in Rr.
+    hit = ~(np.isfinite(lnD) & np.isfinite(Rr))
+    if hit.any():
+        ii, jj = np.nonzero(hit)
+        lnD[ii, jj] = np.log(mp.ds(x[jj]))
+        Rr[ii, jj] = np.log(8.0 * s[jj])
     W = _log_weights(Q, y)  # (len(r), Q) acting on F = A G
     # int G L / sqrt = int (A G) ln|y-x| + int G (A ln D + R)
     return (W * A + (np.pi / Q) * (A * lnD + Rr)) / np.pi

@@ -386,6 +386,22 @@ def test_annulus_basis_elastic_matches_quadrature():
         assert (fa.elastic_outside(Q, a, b, np.array([r])) @ G)[0] == pytest.approx(ref, abs=1e-11)
 
 
+def test_annulus_basis_elastic_at_a_node_is_the_limit_of_its_neighbours():
+    # a collocation radius equal to a quadrature node in floating point makes the split
+    # log terms -inf - -inf; the operator must take their finite limit, not a NaN
+    from bie_solver import fast_annulus as fa
+
+    a, b, Q = 3.3, 0.05, 33  # odd Q: x = 0 is a node
+    s = fa.Map(a, b).s(fa.cheb_nodes(Q))
+    for j in (0, Q // 2, Q - 1):
+        r = float(s[j])
+        with np.errstate(all="raise"):
+            at = fa.elastic_inside(Q, a, b, np.array([r]))
+        near = fa.elastic_inside(Q, a, b, np.array([r * (1 + 1e-9), r * (1 - 1e-9)]))
+        assert np.all(np.isfinite(at))
+        assert np.abs(at - near).max() <= 1e-6 * np.abs(near).max()
+
+
 def test_a0_10_centre_separates_into_an_annulus():
     """docs/verification.md: a0 = 10, the centre separates from ~3.7 to ~4.5, b up to ~0.64 near
     4."""
