@@ -34,6 +34,8 @@ import numpy as np
 #: the plane (ring) and penny (centre) gap widths against the negative-pressure zone
 RING_OPEN = math.sqrt(2.0)
 CENTRE_OPEN = math.sqrt(1.5)
+#: widenings of a newborn hole tried when its asymptotic start fails (:func:`wider_starts`)
+REOPEN_FACTORS = (2.0, 4.0, 8.0)
 
 
 @dataclass
@@ -166,6 +168,48 @@ def open_separation(trial: Trial, v: Violation, t_e: float) -> tuple[Trial, str,
     xn = np.concatenate([x[:pos], [lo, hi], x[pos:]])
     tracks = trial.tracks[:pos] + [t1, t2] + trial.tracks[pos:]
     return Trial(trial.central, xn, tracks), "ring-separates", float(c)
+
+
+def wider_starts(trial: Trial) -> list[np.ndarray]:
+    """Starts with a hole born in this step widened by :data:`REOPEN_FACTORS`, for when
+    the start from the local asymptotics does not converge.
+
+    The asymptotic sizes (module docstring) hold while the unconstrained pressure is
+    locally quadratic over the new hole.  Where it is nearly flat the hole opens several
+    times wider: at a0 = 20, dt = 0.005, rings = 28, the centre opens at t = 7.529 with
+    ``p ~ -1e-5`` over ``r < 0.03`` and a hole of ``b = 0.134`` one step later, 4.0 times
+    the start, from which the edge search did not converge.  The widened holes keep the
+    bounds of :func:`open_separation`.
+    """
+    x, out = trial.x, []
+    for kind, i, j in features(trial):
+        if kind != "hole" or not _opened_here(trial, i, j):
+            continue
+        for f in REOPEN_FACTORS:
+            y = x.copy()
+            if i < 0:  # the centre has opened: [0, x[0]] in the interval [x[0], x[1]]
+                y[0] = min(f * x[0], 0.7 * x[1])
+            else:  # a ring has separated: the hole [x[i], x[j]] in [x[i - 1], x[j + 1]]
+                r_in = x[i - 1] if i > 0 else 0.0
+                r_out = x[j + 1]
+                c, w = 0.5 * (x[i] + x[j]), 0.5 * (x[j] - x[i])
+                y[i] = max(c - f * w, r_in + 0.3 * (c - r_in))
+                y[j] = min(c + f * w, r_out - 0.3 * (r_out - c))
+            if not any(np.array_equal(y, z) for z in [x, *out]):
+                out.append(y)
+    return out
+
+
+def _opened_here(trial: Trial, i: int, j: int) -> bool:
+    """Whether the hole between edges ``i`` (-1: axis) and ``j`` opened in this step: its
+    edges have no accepted value and were born together, at the axis for the centre (a new
+    contact inside the central hole has edges born off the axis, and bounds no new hole)."""
+    tracks = [trial.tracks[k] for k in (i, j) if k >= 0]
+    if any(t.values or t.birth is None for t in tracks):
+        return False
+    if i < 0:
+        return tracks[0].birth[1] == 0.0
+    return tracks[0].birth == tracks[1].birth
 
 
 def _opening(trial: Trial, hole: tuple) -> bool:

@@ -139,6 +139,7 @@ class FastStepper:
         starts = [(trial.x, None if trial.fresh else self.carry)]
         if not trial.fresh:  # a stale carried model: restart from level n-1
             starts.append((self.level.edges.copy(), None))
+        starts += [(x, None) for x in ev.wider_starts(trial)]  # a hole opened in this step
         why = ""
         for x0, carry in starts:
             if not (x0[0] > 0 and np.all(np.diff(x0) > 0) and x0[-1] <= self.a_max):

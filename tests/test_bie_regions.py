@@ -111,6 +111,27 @@ def test_ring_separation_starts_from_the_plane_asymptotics():
     assert new.central and new.K == 2
 
 
+def test_a_newborn_hole_gets_wider_starts_and_an_old_one_none():
+    """When the asymptotic start of a hole born in this step does not converge, the edge
+    search is restarted with the hole widened (REOPEN_FACTORS), within the bounds of
+    open_separation; holes with an accepted edge, and new contacts, get no such starts."""
+    born, old = ev.Track(birth=(7.5, 0.0)), ev.Track([4.3], [7.4])
+    centre = ev.Trial(False, np.array([0.04, 4.3]), [born, old])
+    starts = ev.wider_starts(centre)
+    assert [y[0] for y in starts] == pytest.approx([0.08, 0.16, 0.32])
+    assert all(y[1] == 4.3 for y in starts)
+    late = ev.Trial(False, np.array([2.0, 4.3]), [born, old])  # bounded by 0.7 x 4.3
+    assert [y[0] for y in ev.wider_starts(late)] == pytest.approx([3.01])
+    t1, t2 = ev.Track(birth=(7.5, 2.0)), ev.Track(birth=(7.5, 2.0))
+    ring = ev.Trial(True, np.array([1.9, 2.1, 3.0]), [t1, t2, old])
+    lo, hi = zip(*[(y[0], y[1]) for y in ev.wider_starts(ring)])
+    assert lo == pytest.approx([1.8, 1.6, 1.2]) and hi == pytest.approx([2.2, 2.4, 2.7])
+    assert ev.wider_starts(ev.Trial(False, np.array([0.04, 4.3]), [old, old])) == []
+    inside = ev.Trial(True, np.array([0.5, 1.0, 1.2, 4.3]), [old, t1, t2, old])  # in a hole
+    in_centre = ev.Trial(False, np.array([0.1, 0.2, 0.5, 4.3]), [t1, t2, old, old])
+    assert ev.wider_starts(inside) == [] and ev.wider_starts(in_centre) == []
+
+
 def test_negative_pressure_at_an_inner_edge_closes_a_closing_hole():
     """The hole (0, 0.3) narrowed over the last levels: the centre closes."""
     r = np.linspace(0.3, 3.0, 200)

@@ -141,6 +141,24 @@ def test_inner_disk_left_by_a_separation_vanishes_in_the_next_step(dt):
 
 
 @pytest.mark.slow
+def test_centre_opening_wider_than_its_asymptotic_start():
+    """a0 = 20, dt = 0.005, rings = 28 (a reference run of the FE comparison): the centre
+    of a disk with a ring outside opens at t = 7.5287 in a pressure so flat (-1e-5 over
+    r < 0.03) that the hole is 0.134 one step later, 4.0 times its start from the penny
+    asymptotics.  The edge search from that start did not converge and the step raised;
+    it must restart from the widened hole (``fast_events.wider_starts``).  Neighbours:
+    dt = 0.005 with the default 20 rings opens at 7.5287, dt = 0.01 with 28 at 7.5284."""
+    res = bie_solver.solve(a0=20.0, t_end=7.6, dt=0.005, rings=28)
+    ev = [(e[0], e[1]) for e in res.stats["events"]]
+    assert [k for _, k in ev] == ["ring-separates", "centre-opens"], ev
+    assert ev[1][0] == pytest.approx(7.5287, abs=5e-4), ev
+    after = int(np.searchsorted(res.t, ev[1][0]))  # the first level with the hole
+    assert 0.1 < res.regions[after][0][0] < 0.2 and len(res.regions[after]) == 2
+    assert all(len(reg) == 2 and reg[0][0] > 0 for reg in res.regions[after:])
+    assert res.stats["equilibrium_error"] <= 1e-10
+
+
+@pytest.mark.slow
 def test_closing_hole_at_a0_50_needs_and_gets_a_larger_basis():
     """a0 = 50, dt = 0.05: at t = 13.55 a hole of width 0.13 between a disk of radius 23.4
     and a ring out to 25.4 is closing.  With 40 functions each topology violates the other's
