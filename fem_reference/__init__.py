@@ -9,8 +9,9 @@ Method (details in the module docstrings):
   tensor-product mesh of biquadratic quadrilaterals (``mesh``), ``level`` halves every
   element; with frictional heating the contact zone gets two extra radial bisections
   (``model.R_EXTRA``), because the contact radius is resolved by the radial node spacing;
-* heat: BDF2 or backward Euler (``TIME_SCHEMES``); the first three output steps are covered by
-  eight equal sub-steps each (Euler start, then the scheme), because the temperature grows
+* heat: BDF3 (the default), BDF2 or backward Euler (``TIME_SCHEMES``); the first three output
+  steps are covered by eight equal sub-steps each (Euler start, then BDF2, or the scheme if
+  it is lower), because the temperature grows
   like sqrt(t) from the switch-on of the flux (``heat.step_plan``); far boundaries at
   T = 0; frictional power ``f V lambda_j`` at contact node j (``heat``);
 * elasticity: biquadratic displacement, thermal strain ``alpha T``, ``u_r = 0`` on the axis,
@@ -34,7 +35,7 @@ Method (details in the module docstrings):
 """
 
 from .errors import InputError, SolverError
-from .heat import TIME_SCHEMES
+from .heat import DEFAULT_SCHEME, TIME_SCHEMES
 from .inputs import MAX_STEPS
 from .parameters import BETA, Parameters
 from .result import Result, Stats
@@ -44,6 +45,7 @@ from .stepper import CoupledStepper, State, StepRecord
 
 __all__ = [
     "BETA",
+    "DEFAULT_SCHEME",
     "MAX_STEPS",
     "TIME_SCHEMES",
     "CoupledStepper",

@@ -23,7 +23,7 @@ from .stepper import CoupledStepper
 #: 0.0125 (ratios 2.0, 3.2, 1.05, 4.0); orders observed from dt, 2 dt, 4 dt: 1.00, 1.61,
 #: -0.09 at dt = 0.05, 0.025, 0.0125.  An order above 1 under-reads the error where a
 #: ratio falls to 1 (earlier measurement at t = 1: p = 2 under-estimates by 2.5 x)
-DT_ERROR_ORDER = {"bdf2": 1, "backward_euler": 1}
+DT_ERROR_ORDER = {"bdf2": 1, "bdf3": 1, "backward_euler": 1}
 #: safety factor on the Richardson estimate (the observed order is a global fit), as in
 #: bie_solver
 SAFETY = 1.25

@@ -19,6 +19,11 @@ the sub-step), after which BDF2 continues at ``dt`` from two accurate past level
 contact responses) buys, on the 1-D flux problem, centre-temperature errors of -0.09%,
 -0.02%, -0.01%, +0.15%, +0.20% at the first five output steps (measured with a fine mesh;
 the errors are functions of t/dt only, since sqrt(t) has no time scale).
+
+``"bdf3"`` starts on the same BDF2 sub-steps (``START_SCHEME``: a BDF3 start would spend
+one more step coefficient on a single sub-step) and continues at ``dt`` from three
+levels ``T((K-2) dt) ... T(K dt)``; a start shorter than a scheme's stencil
+(``STENCIL_LEVELS``) restarts the run at ``dt`` with the Euler step.
 """
 
 from __future__ import annotations
@@ -75,11 +80,29 @@ def _bdf2(n: int, dt: float) -> StepRule:
     return StepRule(1.5 / dt, (2.0 / dt, -0.5 / dt))
 
 
+def _bdf3(n: int, dt: float) -> StepRule:
+    if n <= 2:  # BDF3 needs three past values: Euler, then BDF2
+        return _bdf2(n, dt)
+    return StepRule(11.0 / (6.0 * dt), (3.0 / dt, -1.5 / dt, 1.0 / (3.0 * dt)))
+
+
 #: time integrators: name -> rule(step index n >= 1 of a constant-step run, step [s])
 TIME_SCHEMES: dict[str, Callable[[int, float], StepRule]] = {
     "bdf2": _bdf2,
+    "bdf3": _bdf3,
     "backward_euler": _backward_euler,
 }
+#: the scheme of :func:`fem_reference.solve` and ``prescribed_flux`` when none is given:
+#: third order in T, so the default step is twice BDF2's for a third of its T(0, t) error
+#: (``inputs.DT_LEVEL2``)
+DEFAULT_SCHEME = "bdf3"
+#: the scheme of the start sub-steps, where it is not the run's own.  BDF3's start would
+#: spend a step coefficient (one factorisation and the n responses of the candidates) on
+#: a single sub-step of BDF2; sub-stepped BDF2 already gives the start levels to well
+#: below the output step's error.
+START_SCHEME = {"bdf3": "bdf2"}
+#: accurate levels at spacing dt that the scheme's stencil needs after the start
+STENCIL_LEVELS = {"bdf2": 2, "bdf3": 3, "backward_euler": 1}
 
 
 def step_plan(
@@ -94,20 +117,23 @@ def step_plan(
     ``substeps = 1`` or ``start_steps = 0`` gives the plain scheme at ``dt``.
     """
     rule_of = TIME_SCHEMES[scheme]
+    start_of = TIME_SCHEMES[START_SCHEME.get(scheme, scheme)]
     m = max(1, int(substeps)) if start_steps > 0 else 1
     k = min(max(0, int(start_steps)), n_steps) if m > 1 else 0
     plan: list[PlannedStep] = []
     h = dt / m
     for j in range(1, k * m + 1):
-        hist = tuple(j - 1 - q for q in range(len(rule_of(j, h).history)))
+        hist = tuple(j - 1 - q for q in range(len(start_of(j, h).history)))
         plan.append(
-            PlannedStep(j, rule_of(j, h), hist, j // m if j % m == 0 else None, -(-j // m), h)
+            PlannedStep(j, start_of(j, h), hist, j // m if j % m == 0 else None, -(-j // m), h)
         )
-    # continue at dt with the scheme's own step count: with k >= 2 two accurate levels at
-    # spacing dt exist (the count goes on); with k = 1 the run at dt restarts from T(dt)
-    # with its Euler step (T(0) does not belong in a BDF2 stencil on a sqrt(t) solution)
+    # continue at dt with the scheme's own step count when the start gave the stencil its
+    # accurate levels at spacing dt (the count goes on); otherwise the run at dt restarts
+    # from T(k dt) with its Euler step (T(0) does not belong in a BDF stencil on a sqrt(t)
+    # solution)
+    skip = 0 if k >= STENCIL_LEVELS[scheme] else k
     for i in range(k + 1, n_steps + 1):
-        rule = rule_of(i - 1 if k == 1 else i, dt)
+        rule = rule_of(i - skip, dt)
         hist = tuple((i - 1 - q) * m for q in range(len(rule.history)))
         plan.append(PlannedStep(i * m, rule, hist, i, i, dt))
     return plan

@@ -18,13 +18,14 @@ from .errors import InputError
 from .heat import TIME_SCHEMES
 from .parameters import Parameters
 
-#: default step at level 2 in units of a_cr^2/k; halves with every further level.  The
-#: T(0, t) error of the default level is BDF2's time error (second order, the mesh's part is
-#: below 3e-5): measured against a fine BIE run (dt 0.005, 28 rings) on the surface mesh,
-#: max over t >= 0.3 of |T_FE / T_BIE - 1| at dt = 0.02, 0.0125, 0.01: a0 = 5 (t <= 3)
-#: 8.0e-4, 3.1e-4, 1.9e-4; a0 = 10 (t <= 5) 9.8e-4, 3.7e-4, 2.4e-4.  Issue 11 asks for
-#: 5e-4: 0.01 meets it with a factor 2 to spare at both (0.0125 only by 1.35 at a0 = 10)
-DT_LEVEL2 = 0.01
+#: default step at level 2 in units of a_cr^2/k; halves with every further level, for every
+#: scheme.  The T(0, t) error of the default level is the time error (the mesh's part is
+#: below 3e-5): measured against a fine BIE run (dt 0.005, 28 rings), max over t >= 0.3 of
+#: |T_FE / T_BIE - 1|, a0 = 5, t <= 3 (docs/fem-mesh.md, "Time scheme and default step"): BDF2 at
+#: dt = 0.02, 0.0125, 0.01: 8.0e-4, 3.1e-4, 1.9e-4 (a0 = 10, t <= 5: 9.8e-4, 3.7e-4,
+#: 2.4e-4); BDF3 (the default scheme) at 0.04, 0.02: 3.4e-4, 6.5e-5 on the tensor mesh.
+#: Issue 11 asks for 5e-4: BDF3 at 0.02 meets it 8 times over, with half BDF2's steps
+DT_LEVEL2 = 0.02
 #: most time steps a run may ask for (as in ``bie_solver.MAX_STEPS``): every step costs at
 #: least one heat back-substitution and a dense contact solve, and at 200 000 steps even
 #: level 0 runs for hours; beyond it the ``dt`` is almost certainly a unit mistake

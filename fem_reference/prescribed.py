@@ -16,7 +16,7 @@ import numpy as np
 from numpy.polynomial.legendre import leggauss
 
 from .errors import InputError
-from .heat import START_STEPS, TIME_SCHEMES, History, history_vector, step_plan
+from .heat import DEFAULT_SCHEME, START_STEPS, TIME_SCHEMES, History, history_vector, step_plan
 from .model import Model, default_geometry
 from .parameters import Parameters
 
@@ -54,7 +54,7 @@ def prescribed_flux(
     level: int = 2,
     radii: Iterable[float] = (0.0,),
     times: Iterable[float] = (),
-    scheme: str = "bdf2",
+    scheme: str = DEFAULT_SCHEME,
     start_steps: int = START_STEPS,
     **geometry,
 ) -> dict:

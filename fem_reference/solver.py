@@ -20,6 +20,7 @@ import numpy as np
 from . import dterror, inputs
 from . import threads as blas_threads
 from .errors import SolverError
+from .heat import DEFAULT_SCHEME
 from .model import default_geometry
 from .parameters import Parameters
 from .record import Recorder
@@ -47,7 +48,7 @@ def solve(
     pressure_times: Iterable[float] = (),
     temperature_radii: Iterable[float] = (),
     fields_at: Iterable[float] = (),
-    scheme: str = "bdf2",
+    scheme: str = DEFAULT_SCHEME,
     progress: Callable[[int, float, float], None] | bool | None = None,
     h_contact: float | None = None,
     r_out: float | None = None,
@@ -78,7 +79,8 @@ def solve(
     temperature_radii : iterable of float
         Surface radii [m] at which T(r, 0, t) is recorded.
     scheme : str
-        Key of :data:`fem_reference.heat.TIME_SCHEMES` ("bdf2" or "backward_euler").
+        Key of :data:`fem_reference.heat.TIME_SCHEMES`: "bdf3" (the default,
+        ``heat.DEFAULT_SCHEME``), "bdf2" or "backward_euler".
     progress : callable, True or None
         ``progress(step, t, a)`` after every output step (t [s], a [m]); True: a tqdm bar.
     h_contact, r_out, z_out, r_extra : optional

@@ -82,9 +82,9 @@ def test_stepper_levels_are_solve_bitwise(prm, setup):
     )
     # the same BLAS thread count as solve() (its policy), or the last digits differ
     with fr_threads.limited(res.stats["blas_threads"]):
-        st = fr.CoupledStepper(setup, "bdf2", N_STEPS, res.stats["dt_s"])
+        st = fr.CoupledStepper(setup, fr.DEFAULT_SCHEME, N_STEPS, res.stats["dt_s"])
         found = [st.step() for _ in range(N_STEPS)]
-        states = [fr.CoupledStepper(setup, "bdf2", N_STEPS, res.stats["dt_s"]).state]
+        states = [fr.CoupledStepper(setup, fr.DEFAULT_SCHEME, N_STEPS, res.stats["dt_s"]).state]
     states += [f.state for f in found]
     assert [s.t for s in states] == res.t.tolist()
     assert [s.a for s in states] == res.a.tolist()
@@ -144,7 +144,7 @@ def test_stats_repr_summarises_long_series(run):
     assert isinstance(st, Stats) and len(st["per_step_iterations"]) == 12
     text = repr(st)
     assert "'per_step_iterations': <12 values>" in text
-    assert "'steps': 12" in text and "'scheme': 'bdf2'" in text
+    assert "'steps': 12" in text and "'scheme': 'bdf3'" in text
     assert str(st) == text and len(text) < 2000
     full = dict(st)
     assert type(full) is dict and full["per_step_iterations"] == st["per_step_iterations"]
@@ -162,7 +162,7 @@ def test_stats_repr_keeps_short_series():
 
 
 def test_time_schemes_registry():
-    assert set(fr.TIME_SCHEMES) == {"bdf2", "backward_euler"}
+    assert set(fr.TIME_SCHEMES) == {"bdf2", "bdf3", "backward_euler"}
     assert not hasattr(fr, "SCHEMES")
     assert fr.MAX_STEPS == 200_000
 
@@ -170,3 +170,27 @@ def test_time_schemes_registry():
 def test_more_than_max_steps_is_an_input_error_naming_dt(prm):
     with pytest.raises(fr.InputError, match=r"^dt gives .* more than MAX_STEPS = 200000"):
         fr.solve(prm, 1.0, level=0, dt=1.0 / (fr.MAX_STEPS + 1))
+
+
+def test_bdf3_plan_starts_on_bdf2_sub_steps_and_continues_from_three_levels():
+    """BDF3 at dt reads T(3 dt), T(2 dt), T(dt) of the BDF2 start sub-steps (three step
+    coefficients, as BDF2's plan); a start too short for its stencil restarts at dt with
+    Euler; without a start the plain scheme climbs Euler, BDF2, BDF3."""
+    from fem_reference.heat import START_SUBSTEPS as m
+    from fem_reference.heat import step_plan
+
+    dt = 0.5
+    plan = step_plan("bdf3", 6, dt)
+    coefficients = sorted({ps.rule.c for ps in plan})
+    assert coefficients == pytest.approx([11 / (6 * dt), m / dt, 1.5 * m / dt])
+    first = next(ps for ps in plan if ps.h == dt)
+    assert first.output == 4 and first.history == (3 * m, 2 * m, m)
+    assert first.rule.history == pytest.approx((3 / dt, -1.5 / dt, 1 / (3 * dt)))
+    assert all(len(ps.rule.history) <= 2 for ps in plan if ps.h < dt)
+    # coefficients of a BDF rule: c - sum(beta) = 0 (a constant is a steady state)
+    assert first.rule.c == pytest.approx(sum(first.rule.history))
+    short = step_plan("bdf3", 6, dt, start_steps=2)
+    assert [len(ps.rule.history) for ps in short if ps.h == dt] == [1, 2, 3, 3]
+    plain = step_plan("bdf3", 4, dt, start_steps=0)
+    assert [len(ps.rule.history) for ps in plain] == [1, 2, 3, 3]
+    assert [ps.history for ps in plain][2:] == [(2, 1, 0), (3, 2, 1)]

@@ -27,11 +27,13 @@ def test_centre_temperature_matches_carslaw_jaeger(flux_run):
     assert not failures(res), failures(res)
 
 
-def test_centre_temperature_converges_in_time():
-    """BDF2 against Carslaw-Jaeger: halving dt reduces the error, order in 1.3-2.6 (BDF2,
-    one Euler start step, on a sqrt(t) solution plus a fixed mesh error; measured errors
-    3.3e-3, 5.9e-4, 1.6e-4, orders 2.5, 1.85): case fe-carslaw-jaeger-order."""
-    res = fe_cases.run_carslaw_jaeger_order()
+@pytest.mark.parametrize("scheme", ["bdf2", "bdf3"])
+def test_centre_temperature_converges_in_time(scheme):
+    """Against Carslaw-Jaeger: halving dt reduces the error, order in 1.3-2.6 for BDF2 and
+    2.0-3.6 for BDF3 (a sub-stepped start on a sqrt(t) solution plus a fixed mesh error;
+    measured errors BDF2 3.5e-3, 1.7e-3, 4.7e-4, orders 1.03, 1.85; BDF3 2.2e-3, 4.5e-4,
+    8.1e-5, orders 2.33, 2.46): cases fe-carslaw-jaeger-order(-bdf3)."""
+    res = fe_cases.run_carslaw_jaeger_order(scheme=scheme)
     errs = res["series"]["errors"]
     assert errs[2] < errs[0], errs
     assert not failures(res), failures(res)

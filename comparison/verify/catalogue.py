@@ -83,6 +83,19 @@ CLOSED_FORM_CASES: tuple[Case, ...] = (
         cost_s=8.0,
     ),
     Case(
+        key="fe-carslaw-jaeger-order-bdf3",
+        short="Carslaw & Jaeger (1959); BDF3 order 3",
+        title="FE time integration (BDF3, the default) converges on the Carslaw-Jaeger solution",
+        group="finite elements",
+        reference="Carslaw-Jaeger centre temperature (as fe-carslaw-jaeger); order 3",
+        source=_CJ,
+        uncertainty=_EXACT,
+        method=f"{_FE_IN}: BDF3 after the BDF2 start sub-steps, 5, 10, 20 steps to "
+        "t = a^2/(4k), mesh level 1; the error at the last step",
+        run=fe_cases.run_carslaw_jaeger_order_bdf3,
+        cost_s=8.0,
+    ),
+    Case(
         key="fe-kummer-bulge",
         short="Kummer-kernel integral (formulation.md), quadrature",
         title="FE thermoelastic distortion: surface bulge under a disk flux",

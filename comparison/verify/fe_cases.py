@@ -29,6 +29,7 @@ __all__ = [
     "hertz_radius_errors",
     "run_carslaw_jaeger",
     "run_carslaw_jaeger_order",
+    "run_carslaw_jaeger_order_bdf3",
     "run_hertz",
     "run_hertz_order",
     "run_kummer_bulge",
@@ -191,27 +192,40 @@ def run_carslaw_jaeger(out_dir: Path | None = None) -> dict:
     return carslaw_jaeger_result(flux_run())
 
 
-def run_carslaw_jaeger_order(out_dir: Path | None = None) -> dict:
-    """BDF2 in time against Carslaw & Jaeger: 5, 10, 20 steps to t_end = a^2 / (4 k)."""
+#: observed-order window (lo, hi, formal) of the Carslaw-Jaeger time convergence per
+#: scheme, 10 -> 20 steps at level 1: a sub-stepped start on a sqrt(t) solution plus a
+#: fixed mesh error.  Measured: BDF2 3.5e-3, 1.7e-3, 4.7e-4 (orders 1.03, 1.85); BDF3
+#: 2.2e-3, 4.5e-4, 8.1e-5 (orders 2.33, 2.46; at 40 steps 3.0e-5, the mesh error)
+CJ_ORDER_WINDOWS = {"bdf2": (1.3, 2.6, 2.0), "bdf3": (2.0, 3.6, 3.0)}
+
+
+def run_carslaw_jaeger_order(out_dir: Path | None = None, scheme: str = "bdf2") -> dict:
+    """``scheme`` in time against Carslaw & Jaeger: 5, 10, 20 steps to t_end = a^2/(4 k)."""
     prm = fr.Parameters(**FLUX_MATERIAL)
     a = prm.hertz_radius
     t_end = 0.25 * a**2 / prm.diffusivity
     exact = carslaw_jaeger_centre(FLUX, a, prm.diffusivity, prm.conductivity, t_end)
     errs = []
     for n in (5, 10, 20):
-        res = prescribed_flux(prm, FLUX, a, t_end, dt=t_end / n, level=1, radii=[0.0])
+        res = prescribed_flux(
+            prm, FLUX, a, t_end, dt=t_end / n, level=1, radii=[0.0], scheme=scheme
+        )
         errs.append(float(abs(res["temperature"][0.0][-1] / exact - 1)))
     order = float(np.log2(errs[1] / errs[2]))
+    lo, hi, formal = CJ_ORDER_WINDOWS[scheme]
     qs = [
-        # BDF2 with a sub-stepped start on a sqrt(t) solution plus a fixed mesh error;
-        # measured 3.3e-3, 5.9e-4, 1.6e-4 (orders 2.5, 1.85)
-        q_window("observed order in dt (10 -> 20 steps)", order, 1.3, 2.6, 2.0),
+        q_window("observed order in dt (10 -> 20 steps)", order, lo, hi, formal),
         q_bound("error at 20 steps / error at 5 steps", errs[2] / errs[0], 1.0),
     ]
     return {
         "quantities": [q.to_json() for q in qs],
         "series": {"steps": [5, 10, 20], "errors": errs},
     }
+
+
+def run_carslaw_jaeger_order_bdf3(out_dir: Path | None = None) -> dict:
+    """:func:`run_carslaw_jaeger_order` with BDF3 (the default scheme of the FE solver)."""
+    return run_carslaw_jaeger_order(out_dir, scheme="bdf3")
 
 
 def bulge_error(r, uz, t, a, prm, r_far_factor: float = 3.0):

@@ -165,6 +165,7 @@ FIGURES = {
     "fe-hertz-order": _hertz_order,
     "fe-carslaw-jaeger": _cj,
     "fe-carslaw-jaeger-order": _cj_order,
+    "fe-carslaw-jaeger-order-bdf3": _cj_order,
     "fe-kummer-bulge": _bulge,
     "fe-similarity": _similarity,
     "bie-eigenvalue": _eigen,
