@@ -15,17 +15,19 @@ from typing import NamedTuple
 import numpy as np
 
 from .errors import InputError
-from .heat import TIME_SCHEMES
+from .heat import DEFAULT_SCHEME, TIME_SCHEMES
 from .parameters import Parameters
 
-#: default step at level 2 in units of a_cr^2/k; halves with every further level, for every
-#: scheme.  The T(0, t) error of the default level is the time error (the mesh's part is
+#: default step at level 2 per scheme, in units of a_cr^2/k; halves with every further
+#: level.  The T(0, t) error of the default level is the time error (the mesh's part is
 #: below 3e-5): measured against a fine BIE run (dt 0.005, 28 rings), max over t >= 0.3 of
-#: |T_FE / T_BIE - 1|, a0 = 5, t <= 3 (docs/fem-mesh.md, "Time scheme and default step"): BDF2 at
-#: dt = 0.02, 0.0125, 0.01: 8.0e-4, 3.1e-4, 1.9e-4 (a0 = 10, t <= 5: 9.8e-4, 3.7e-4,
-#: 2.4e-4); BDF3 (the default scheme) at 0.04, 0.02: 3.4e-4, 6.5e-5 on the tensor mesh.
-#: Issue 11 asks for 5e-4: BDF3 at 0.02 meets it 8 times over, with half BDF2's steps
-DT_LEVEL2 = 0.02
+#: |T_FE / T_BIE - 1|, a0 = 5, t <= 3 (docs/fem-mesh.md, "Time scheme and default step"):
+#: BDF2 at dt = 0.02, 0.0125, 0.01: 8.0e-4, 3.1e-4, 1.9e-4 (a0 = 10, t <= 5: 9.8e-4,
+#: 3.7e-4, 2.4e-4); BDF3 at 0.04, 0.02: 3.4e-4, 6.5e-5 on the tensor mesh.  Issue 11 asks
+#: for 5e-4: BDF2 at 0.01 meets it by a factor 2, BDF3 at 0.02 by 8 with half the steps
+SCHEME_DT_LEVEL2 = {"bdf2": 0.01, "bdf3": 0.02, "backward_euler": 0.01}
+#: the default scheme's (``heat.DEFAULT_SCHEME``)
+DT_LEVEL2 = SCHEME_DT_LEVEL2[DEFAULT_SCHEME]
 #: most time steps a run may ask for (as in ``bie_solver.MAX_STEPS``): every step costs at
 #: least one heat back-substitution and a dense contact solve, and at 200 000 steps even
 #: level 0 runs for hours; beyond it the ``dt`` is almost certainly a unit mistake
@@ -114,10 +116,13 @@ def validate(
     )
 
 
-def time_step(prm: Parameters, t_end: float, level: int, dt: float | None) -> tuple[float, int]:
+def time_step(
+    prm: Parameters, t_end: float, level: int, dt: float | None, scheme: str = DEFAULT_SCHEME
+) -> tuple[float, int]:
     """The step [s] and the number of steps of a run.
 
-    The default is ``DT_LEVEL2 a_cr^2/k`` at level 2, halved per further level (one step
+    The default is ``SCHEME_DT_LEVEL2[scheme] a_cr^2/k`` at level 2, halved per further
+    level (one step
     over the whole span without heating: nothing depends on time then); the step is
     rounded down so that ``t_end`` is a whole number of steps.
 
@@ -128,7 +133,8 @@ def time_step(prm: Parameters, t_end: float, level: int, dt: float | None) -> tu
     """
     heated = prm.heating > 0 and prm.alpha > 0
     if dt is None:
-        dt = DT_LEVEL2 * prm.time_scale / 2 ** (level - 2) if heated else max(t_end, 1.0)
+        dt2 = SCHEME_DT_LEVEL2[scheme]
+        dt = dt2 * prm.time_scale / 2 ** (level - 2) if heated else max(t_end, 1.0)
     n_steps = 0 if t_end == 0 else max(1, math.ceil(t_end / dt - 1e-9))
     if n_steps > MAX_STEPS:
         raise InputError(

@@ -70,17 +70,17 @@ def solve(
         Mesh level 0..6; each level halves every element (level 2: 0.2 a_cr near the
         contact for a0 >= 5).
     dt : float, optional
-        Time step [s]; default ``inputs.DT_LEVEL2 a_cr^2/k`` at level 2, halved per further
-        level; rounded down so that ``t_end`` is a whole number of steps, at most
-        ``inputs.MAX_STEPS`` of them.
+        Time step [s]; default ``inputs.SCHEME_DT_LEVEL2[scheme] a_cr^2/k`` at level 2 (0.01
+        for BDF2, 0.02 for BDF3), halved per further level; rounded down so that ``t_end``
+        is a whole number of steps, at most ``inputs.MAX_STEPS`` of them.
     pressure_times, fields_at : iterable of float
         Times [s] in [0, t_end] at which the nodal pressures / the full fields are kept
         (linear interpolation between the bracketing steps).
     temperature_radii : iterable of float
         Surface radii [m] at which T(r, 0, t) is recorded.
     scheme : str
-        Key of :data:`fem_reference.heat.TIME_SCHEMES`: "bdf3" (the default,
-        ``heat.DEFAULT_SCHEME``), "bdf2" or "backward_euler".
+        Key of :data:`fem_reference.heat.TIME_SCHEMES`: "bdf2" (the default,
+        ``heat.DEFAULT_SCHEME``), "bdf3" or "backward_euler".
     progress : callable, True or None
         ``progress(step, t, a)`` after every output step (t [s], a [m]); True: a tqdm bar.
     h_contact, r_out, z_out, r_extra : optional
@@ -121,7 +121,7 @@ def solve(
         prm, t_end, level, dt, scheme, rtol, pressure_times, fields_at, temperature_radii, progress
     )
     n_threads = blas_threads.resolve(threads)  # a bad value fails here, before any work
-    dt, n_steps = inputs.time_step(prm, inp.t_end, inp.level, inp.dt)
+    dt, n_steps = inputs.time_step(prm, inp.t_end, inp.level, inp.dt, inp.scheme)
     if inp.rtol is not None:
         dterror.check_steps(n_steps, dt)
     warned = {"done": False}  # warn at once (a later failure may follow), and once only
