@@ -124,6 +124,11 @@ class Map:
         return float(self.ds(1.0))
 
 
+#: |y - x| below which elastic_inside takes log(|r - s| / |y - x|) from the map: the direct
+#: difference of logs has a relative error of about 1e-16 / |y - x| (2e-10 here)
+NEAR_NODE = 1e-6
+
+
 def elastic_inside(Q: int, a: float, b: float, r: np.ndarray, ell=None) -> np.ndarray:
     """Boussinesq displacement at ``b < r < a`` of the node-value basis, shape (len(r), Q)."""
     mp = Map(a, b, ell)
@@ -135,18 +140,25 @@ def elastic_inside(Q: int, a: float, b: float, r: np.ndarray, ell=None) -> np.nd
     m1 = ((R_ - S_) / (R_ + S_)) ** 2
     A = -(4 * S_ / (np.pi * (R_ + S_))) * sp.ellipk(m1)
     Lk = 2 * S_ / (R_ + S_) * sp.ellipkm1(m1)
+    dyx = y[:, None] - x[None, :]
     with np.errstate(divide="ignore", invalid="ignore"):
         lnrs = np.log(np.abs(R_ - S_))
-        lnD = lnrs - np.log(np.abs(y[:, None] - x[None, :]))
+        lnD = lnrs - np.log(np.abs(dyx))
         Rr = Lk - A * lnrs
-    # A collocation radius equal to a node in floating point (it happens at large a0)
-    # leaves -inf - -inf above; the pair's limits as r -> s are finite: |r - s| / |y - x|
-    # -> s'(x), and Lk ~ ln(8 s / |r - s|) with A -> -1 cancels the log in Rr.
-    hit = ~(np.isfinite(lnD) & np.isfinite(Rr))
-    if hit.any():
-        ii, jj = np.nonzero(hit)
-        lnD[ii, jj] = np.log(mp.ds(x[jj]))
-        Rr[ii, jj] = np.log(8.0 * s[jj])
+    # A collocation radius at (or within a few ulps of) a node, which happens at large a0:
+    # r - s is exact there but y = inv(r) is not, so the log of |r - s| / |y - x| is lost
+    # (-inf - -inf at a hit).  The map gives it without the difference:
+    # (s(y) - s(x)) / (y - x) = s'(x) expm1(z) / z, z = lam (y - x) / 2.  At a hit Lk ~
+    # ln(8 s / |r - s|) and A -> -1 cancel the log in Rr, whose limit is ln(8 s).
+    ii, jj = np.nonzero(np.abs(dyx) < NEAR_NODE)
+    if ii.size:
+        z = 0.5 * mp.lam * dyx[ii, jj]
+        ratio = np.ones_like(z)
+        nz = z != 0
+        ratio[nz] = np.expm1(z[nz]) / z[nz]
+        lnD[ii, jj] = np.log(mp.ds(x[jj]) * ratio)
+    hit = ~np.isfinite(Rr) & (R_ == S_)
+    Rr[hit] = np.log(8.0 * S_[hit])
     W = _log_weights(Q, y)  # (len(r), Q) acting on F = A G
     # int G L / sqrt = int (A G) ln|y-x| + int G (A ln D + R)
     return (W * A + (np.pi / Q) * (A * lnD + Rr)) / np.pi

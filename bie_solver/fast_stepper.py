@@ -133,13 +133,15 @@ class FastStepper:
             x = lev.edges.copy()
         return ev.Trial(lev.central, x, list(self.tracks), fresh=False)
 
-    def _solve(self, trial: ev.Trial, hist_w):
-        """Converged level on the trial's topology, or (None, reason)."""
+    def _solve(self, trial: ev.Trial, hist_w, wider: bool = False):
+        """Converged level on the trial's topology, or (None, reason); ``wider``: from the
+        trial's new hole widened (``fast_events.wider_starts``) instead of its own starts."""
         sysm = self.system(trial.central, trial.K)
         starts = [(trial.x, None if trial.fresh else self.carry)]
         if not trial.fresh:  # a stale carried model: restart from level n-1
             starts.append((self.level.edges.copy(), None))
-        starts += [(x, None) for x in ev.wider_starts(trial)]  # a hole opened in this step
+        if wider:
+            starts = [(x, None) for x in ev.wider_starts(trial)]
         why = ""
         for x0, carry in starts:
             if not (x0[0] > 0 and np.all(np.diff(x0) > 0) and x0[-1] <= self.a_max):
@@ -152,6 +154,21 @@ class FastStepper:
             except SolverError as exc:
                 why = str(exc)
         return None, why, sysm
+
+    def _fallback(self, trial: ev.Trial, t_prev: float, t_n: float):
+        """After a failed solve: the trial without the feature that most likely vanished in
+        the step (a shrinking one, else an interval born in the step, else a young one) and
+        that event ``(t_e, kind, r)``, or None."""
+        shrink = (
+            self._shrinking(trial, t_prev)
+            or tr.newborn_interval(trial, t_n)
+            or tr.newborn_interval(trial, t_n, young=YOUNG_LEVELS, t_prev=t_prev)
+        )
+        if shrink is None:
+            return None
+        kind, i, j, t_e = shrink
+        trial, name, r = ev.remove_feature(trial, kind, i, j)
+        return trial, (t_e, name, r)
 
     def _shrinking(self, trial: ev.Trial, t_prev: float):
         """The feature of the trial closest to collapse (square width linear in t), with
@@ -225,6 +242,7 @@ class FastStepper:
             found.append((t_prev + frac * self.dt, name, r))
         seen: dict = {}
         widened: set = set()  # topologies whose hole was widened in this step
+        reopen, reopening = None, False  # the first failed trial with a new hole (once)
         best = None  # least violating solved candidate (see UNRESOLVED)
         for attempt in range(MAX_ATTEMPTS):
             key = trial.key()
@@ -239,19 +257,21 @@ class FastStepper:
                     f"the basis does not resolve the pressure there (rings = {self.M}; "
                     f"try more)"
                 )
-            lev, carry, sysm = self._solve(trial, hist_w)
+            lev, carry, sysm = self._solve(trial, hist_w, wider=reopening)
+            reopening = False
             if lev is None:
                 tried.append(f"{topology(_region_of(trial))}: {carry}")
-                shrink = (
-                    self._shrinking(trial, t_prev)
-                    or tr.newborn_interval(trial, t_n)
-                    or tr.newborn_interval(trial, t_n, young=YOUNG_LEVELS, t_prev=t_prev)
-                )
-                if shrink is None:
+                if reopen is None and ev.wider_starts(trial):
+                    reopen = (trial, list(found))  # a hole opened in this step
+                nxt = self._fallback(trial, t_prev, t_n)
+                if nxt is not None:
+                    trial = nxt[0]
+                    found.append(nxt[1])
+                    continue
+                if not reopen:
                     break
-                kind, i, j, t_e = shrink
-                trial, name, r = ev.remove_feature(trial, kind, i, j)
-                found.append((t_e, name, r))
+                # nothing vanished either: the hole opened wider than its asymptotic start
+                (trial, found), reopen, reopening = reopen, False, True
                 continue
             self.hist.store(n, lev)
             chk = check_level(lev, self.a0, self.hist, n, self.thermal)

@@ -388,18 +388,21 @@ def test_annulus_basis_elastic_matches_quadrature():
 
 def test_annulus_basis_elastic_at_a_node_is_the_limit_of_its_neighbours():
     # a collocation radius equal to a quadrature node in floating point makes the split
-    # log terms -inf - -inf; the operator must take their finite limit, not a NaN
+    # log terms -inf - -inf, and one a few ulps off loses them; the operator must take
+    # their finite limit, not a NaN or rounding noise
     from bie_solver import fast_annulus as fa
 
     a, b, Q = 3.3, 0.05, 33  # odd Q: x = 0 is a node
     s = fa.Map(a, b).s(fa.cheb_nodes(Q))
     for j in (0, Q // 2, Q - 1):
         r = float(s[j])
-        with np.errstate(all="raise"):
-            at = fa.elastic_inside(Q, a, b, np.array([r]))
         near = fa.elastic_inside(Q, a, b, np.array([r * (1 + 1e-9), r * (1 - 1e-9)]))
+        # the node itself and radii a few ulps off it, where y = inv(r) carries the error
+        ulps = [r] + [r + k * np.spacing(r) for k in (-100, -3, -1, 1, 2, 3, 100)]
+        with np.errstate(all="raise"):
+            at = fa.elastic_inside(Q, a, b, np.array(ulps))
         assert np.all(np.isfinite(at))
-        assert np.abs(at - near).max() <= 1e-6 * np.abs(near).max()
+        assert np.abs(at - near[0]).max() <= 1e-6 * np.abs(near).max(), j
 
 
 def test_a0_10_centre_separates_into_an_annulus():
