@@ -78,6 +78,14 @@ def _row(tag: str, mesh: str, st: dict) -> str:
 def _differences(new: Path, old: Path) -> str:
     a, b = np.load(new), np.load(old)
     acr = json.loads(new.with_suffix(".json").read_text())["a_cr"]
+    if not np.array_equal(a["t"], b["t"]):  # different steps: compare on the shared levels
+        t, ia, ib = np.intersect1d(np.round(a["t"], 12), np.round(b["t"], 12), True, True)
+        da = np.abs(a["a"][ia] - b["a"][ib]).max() / acr
+        dT = np.abs(a["T0"][ia] - b["T0"][ib]).max() / np.abs(b["T0"]).max()
+        return (
+            f"on the {t.size} shared time levels: max |a_new - a_old| = {da:.2e} a_cr, "
+            f"max |T0_new - T0_old| / max T0 = {dT:.2e} (edges not compared: other steps)"
+        )
     da = np.abs(a["a"] - b["a"]).max() / acr
     dT = np.abs(a["T0"] - b["T0"]).max() / np.abs(b["T0"]).max()
     same = np.array_equal(a["shapes"], b["shapes"])

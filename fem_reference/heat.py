@@ -22,8 +22,8 @@ the errors are functions of t/dt only, since sqrt(t) has no time scale).
 
 ``"bdf3"`` starts on the same BDF2 sub-steps (``START_SCHEME``: a BDF3 start would spend
 one more step coefficient on a single sub-step) and continues at ``dt`` from three
-levels ``T((K-2) dt) ... T(K dt)``; a start shorter than a scheme's stencil
-(``STENCIL_LEVELS``) restarts the run at ``dt`` with the Euler step.
+levels ``T((K-2) dt) ... T(K dt)``; after a start shorter than a scheme's stencil
+(``STENCIL_LEVELS``) the scheme's own count restarts from ``T(dt)`` (Euler, BDF2, ...).
 """
 
 from __future__ import annotations
@@ -47,7 +47,7 @@ START_SUBSTEPS = 8
 
 
 class StepRule(NamedTuple):
-    """Coefficient c of M in the step matrix and history weights on T^{n-1}, T^{n-2}."""
+    """Coefficient c of M in the step matrix and history weights on T^{n-1}, T^{n-2}, ..."""
 
     c: float
     history: tuple[float, ...]
@@ -129,10 +129,10 @@ def step_plan(
             PlannedStep(j, start_of(j, h), hist, j // m if j % m == 0 else None, -(-j // m), h)
         )
     # continue at dt with the scheme's own step count when the start gave the stencil its
-    # accurate levels at spacing dt (the count goes on); otherwise the run at dt restarts
-    # from T(k dt) with its Euler step (T(0) does not belong in a BDF stencil on a sqrt(t)
-    # solution)
-    skip = 0 if k >= STENCIL_LEVELS[scheme] else k
+    # accurate levels at spacing dt (the count goes on); otherwise the count restarts from
+    # T(dt), whose stencils reach back to T(dt) at most (T(0) does not belong in a BDF
+    # stencil on a sqrt(t) solution)
+    skip = 1 if 0 < k < STENCIL_LEVELS[scheme] else 0
     for i in range(k + 1, n_steps + 1):
         rule = rule_of(i - skip, dt)
         hist = tuple((i - 1 - q) * m for q in range(len(rule.history)))

@@ -174,8 +174,8 @@ def test_more_than_max_steps_is_an_input_error_naming_dt(prm):
 
 def test_bdf3_plan_starts_on_bdf2_sub_steps_and_continues_from_three_levels():
     """BDF3 at dt reads T(3 dt), T(2 dt), T(dt) of the BDF2 start sub-steps (three step
-    coefficients, as BDF2's plan); a start too short for its stencil restarts at dt with
-    Euler; without a start the plain scheme climbs Euler, BDF2, BDF3."""
+    coefficients, as BDF2's plan); a start too short for its stencil restarts the count
+    from T(dt); without a start the plain scheme climbs Euler, BDF2, BDF3."""
     from fem_reference.heat import START_SUBSTEPS as m
     from fem_reference.heat import step_plan
 
@@ -189,16 +189,20 @@ def test_bdf3_plan_starts_on_bdf2_sub_steps_and_continues_from_three_levels():
     assert all(len(ps.rule.history) <= 2 for ps in plan if ps.h < dt)
     # coefficients of a BDF rule: c - sum(beta) = 0 (a constant is a steady state)
     assert first.rule.c == pytest.approx(sum(first.rule.history))
-    short = step_plan("bdf3", 6, dt, start_steps=2)
-    assert [len(ps.rule.history) for ps in short if ps.h == dt] == [1, 2, 3, 3]
+    short = step_plan("bdf3", 6, dt, start_steps=2)  # BDF2 from T(2 dt), T(dt), then BDF3
+    assert [len(ps.rule.history) for ps in short if ps.h == dt] == [2, 3, 3, 3]
+    assert [ps.history for ps in short if ps.h == dt][:2] == [(2 * m, m), (3 * m, 2 * m, m)]
     plain = step_plan("bdf3", 4, dt, start_steps=0)
     assert [len(ps.rule.history) for ps in plain] == [1, 2, 3, 3]
     assert [ps.history for ps in plain][2:] == [(2, 1, 0), (3, 2, 1)]
 
 
 def test_default_step_follows_the_scheme(prm):
-    """BDF3's default step is twice BDF2's (the default scheme), at every level."""
-    from fem_reference import inputs
+    """BDF3's default step is twice BDF2's (the default scheme), at every level; every
+    scheme has a default step and a stencil size."""
+    from fem_reference import heat, inputs
+
+    assert set(inputs.SCHEME_DT_LEVEL2) == set(fr.TIME_SCHEMES) == set(heat.STENCIL_LEVELS)
 
     assert fr.DEFAULT_SCHEME == "bdf2" and inputs.DT_LEVEL2 == 0.01
     for level in (0, 2, 3):

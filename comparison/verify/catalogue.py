@@ -85,7 +85,7 @@ CLOSED_FORM_CASES: tuple[Case, ...] = (
     Case(
         key="fe-carslaw-jaeger-order-bdf3",
         short="Carslaw & Jaeger (1959); BDF3 order 3",
-        title="FE time integration (BDF3, the default) converges on the Carslaw-Jaeger solution",
+        title="FE time integration (BDF3, an option) converges on the Carslaw-Jaeger solution",
         group="finite elements",
         reference="Carslaw-Jaeger centre temperature (as fe-carslaw-jaeger); order 3",
         source=_CJ,
