@@ -20,7 +20,24 @@ _CJ = (
     "section 10.5 (disk source on an insulated half-space)"
 )
 _EXACT = "closed form: none beyond round-off (about 1e-15 relative)"
-_FE_IN = "fem_reference (scikit-fem, quadratic triangles, BDF2), SI units"
+_FE_IN = "fem_reference (scikit-fem, biquadratic quadrilaterals, BDF2 unless said), SI units"
+
+
+def _cj_order_case(scheme: str, name: str, order: int, how: str, run) -> Case:
+    """The Carslaw-Jaeger time-convergence case of one heat scheme."""
+    return Case(
+        key="fe-carslaw-jaeger-order" + ("" if scheme == "bdf2" else f"-{scheme}"),
+        short=f"Carslaw & Jaeger (1959); {name.split(',')[0]} order {order}",
+        title=f"FE time integration ({name}) converges on the Carslaw-Jaeger solution",
+        group="finite elements",
+        reference=f"Carslaw-Jaeger centre temperature (as fe-carslaw-jaeger); order {order}",
+        source=_CJ,
+        uncertainty=_EXACT,
+        method=f"{_FE_IN}: {how}5, 10, 20 steps to t = a^2/(4k), mesh level 1; the error "
+        "at the last step",
+        run=run,
+        cost_s=8.0,
+    )
 
 
 #: the closed-form, published-number and self-convergence cases
@@ -69,31 +86,13 @@ CLOSED_FORM_CASES: tuple[Case, ...] = (
         run=fe_cases.run_carslaw_jaeger,
         cost_s=4.0,
     ),
-    Case(
-        key="fe-carslaw-jaeger-order",
-        short="Carslaw & Jaeger (1959); BDF2 order 2",
-        title="FE time integration (BDF2) converges on the Carslaw-Jaeger solution",
-        group="finite elements",
-        reference="Carslaw-Jaeger centre temperature (as fe-carslaw-jaeger); order 2",
-        source=_CJ,
-        uncertainty=_EXACT,
-        method=f"{_FE_IN}: 5, 10, 20 steps to t = a^2/(4k), mesh level 1; the error at "
-        "the last step",
-        run=fe_cases.run_carslaw_jaeger_order,
-        cost_s=8.0,
-    ),
-    Case(
-        key="fe-carslaw-jaeger-order-bdf3",
-        short="Carslaw & Jaeger (1959); BDF3 order 3",
-        title="FE time integration (BDF3, an option) converges on the Carslaw-Jaeger solution",
-        group="finite elements",
-        reference="Carslaw-Jaeger centre temperature (as fe-carslaw-jaeger); order 3",
-        source=_CJ,
-        uncertainty=_EXACT,
-        method=f"{_FE_IN}: BDF3 after the BDF2 start sub-steps, 5, 10, 20 steps to "
-        "t = a^2/(4k), mesh level 1; the error at the last step",
-        run=fe_cases.run_carslaw_jaeger_order_bdf3,
-        cost_s=8.0,
+    _cj_order_case("bdf2", "BDF2", 2, "", fe_cases.run_carslaw_jaeger_order),
+    _cj_order_case(
+        "bdf3",
+        "BDF3, an option",
+        3,
+        "BDF3 after the BDF2 start sub-steps, ",
+        fe_cases.run_carslaw_jaeger_order_bdf3,
     ),
     Case(
         key="fe-kummer-bulge",
