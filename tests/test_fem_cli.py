@@ -56,6 +56,7 @@ def test_fem_command_writes_dimensionless_and_physical_series(tmp_path, capsys):
         (["fem", "--t-end", "zero"], "--t-end"),
         (["fem", "--level", "7"], "--level"),
         (["fem", "--dt", "0"], "--dt"),
+        (["fem", "--scheme", "rk4"], "--scheme"),
     ],
 )
 def test_fem_command_bad_input_exits_2_naming_the_option(argv, option, capsys):
@@ -79,3 +80,13 @@ def test_fem_json_events_are_dimensionless(tmp_path):
     assert d["stats"]["events"] == d["events"]
     i = int(np.searchsorted(d["t"], te))
     assert d["regions"][i][0][0] > 0.0 and d["regions"][i - 1][0][0] == 0.0
+
+
+def test_fem_command_scheme_takes_its_own_default_step(tmp_path, capsys):
+    """--scheme bdf3 runs BDF3 at its default step (twice BDF2's: 0.08 at level 0)."""
+    out = tmp_path / "b3.json"
+    argv = ["fem", "--t-end", "0.32", "--level", "0", "--scheme", "bdf3", "--json", str(out)]
+    assert main(argv) == 0
+    d = json.loads(out.read_text())
+    assert d["stats"]["scheme"] == "bdf3" and d["stats"]["steps"] == 4
+    assert "level 0  bdf3" in capsys.readouterr().out

@@ -1,7 +1,7 @@
 """``crosscheck fem``: run the finite-element reference for one ``a0`` and summarise.
 
-    crosscheck fem --a0 5 --t-end 3 [--level L] [--dt X] [--json FILE] [--vtk DIR]
-                   [--threads N] [--revolve N]
+    crosscheck fem --a0 5 --t-end 3 [--level L] [--dt X] [--scheme S] [--json FILE]
+                   [--vtk DIR] [--threads N] [--revolve N]
 
 ``--a0`` picks the documented steel-like material of ``comparison.mapping`` (``STEEL``,
 V = 0.1 m/s, R = 1 m) and the load giving that a0.  ``--t-end`` and ``--dt`` are in
@@ -27,6 +27,8 @@ from comparison.io import check_output_dir, check_output_file, jsonable, write_j
 from comparison.revolve import SEGMENTS_RANGE
 from comparison.scenes import A0_RANGE
 from comparison.vtk_outputs import check_revolve, field_times, write_fem
+from fem_reference.heat import DEFAULT_SCHEME, TIME_SCHEMES
+from fem_reference.inputs import SCHEME_DT_LEVEL2
 from fem_reference.threads import max_threads
 
 from .argtypes import add_threads_option, float_in, int_in, positive_float
@@ -67,7 +69,16 @@ def add_parser(sub):
         "--dt",
         type=positive_float,
         default=None,
-        help="time step in k t / a_cr^2 (> 0; default 0.02 at level 2, halved per level)",
+        help="time step in k t / a_cr^2 (> 0; default at level 2 "
+        + ", ".join(f"{v:g} for {k}" for k, v in SCHEME_DT_LEVEL2.items())
+        + ", halved per level)",
+    )
+    p.add_argument(
+        "--scheme",
+        choices=sorted(TIME_SCHEMES),
+        default=DEFAULT_SCHEME,
+        help=f"heat time integrator (default {DEFAULT_SCHEME}; "
+        "docs/fem-mesh.md, 'Time scheme and default step')",
     )
     p.add_argument(
         "--json",
@@ -154,7 +165,7 @@ def _summary(doc: dict, args) -> str:
     t, a, b, T = (np.asarray(doc[k], float) for k in ("t", "a", "b", "T_center"))
     lines = [
         (
-            f"fem: a0 = {args.a0:g}  level {args.level}  t_end = {t[-1]:g} "
+            f"fem: a0 = {args.a0:g}  level {args.level}  {args.scheme}  t_end = {t[-1]:g} "
             "(time unit k t / a_cr^2, length a_cr)"
         ),
         "      t        a(t)      b(t)    T(0,t)/T0",
@@ -182,6 +193,7 @@ def run(args) -> int:
         a0=args.a0,
         level=args.level,
         dt=args.dt,
+        scheme=args.scheme,
         temperature_radii=[0.0],
         pressure_times=[t for t in PRESSURE_TIMES if t <= args.t_end],
         fields_at=field_times(args.t_end) if vtk_dir else [],
