@@ -2,6 +2,7 @@
 
     python benchmarks/fem_a0_20.py [--a0 20] [--t-end 15] [--level 2]
                                    [--meshes surface tensor] [--baseline REV]
+                                   [--scheme bdf2|bdf3|backward_euler]
 
 Runs ``fem_reference.solve`` on each mesh kind (``fem_reference.model.MESH``), each run in
 its own child process (one BLAS thread), and prints unknowns, steps, wall and CPU seconds
@@ -42,7 +43,13 @@ def _child(args) -> None:
     model.MESH = args.mesh
     prm = fr.Parameters(**parameters_for_a0(args.a0))
     c0, w0 = time.process_time(), time.perf_counter()
-    res = fr.solve(prm, args.t_end * prm.time_scale, level=args.level, temperature_radii=(0.0,))
+    res = fr.solve(
+        prm,
+        args.t_end * prm.time_scale,
+        level=args.level,
+        scheme=args.scheme,
+        temperature_radii=(0.0,),
+    )
     cpu, wall = time.process_time() - c0, time.perf_counter() - w0
     flat = [x for reg in res.regions for iv in reg for x in iv]
     shapes = [len(reg) for reg in res.regions]
@@ -56,7 +63,8 @@ def _child(args) -> None:
 def _run(src: Path, mesh: str, args, out: Path) -> dict:
     env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", PYTHONPATH=str(src))
     cmd = [sys.executable, str(Path(__file__).resolve()), "--child", "--mesh", mesh, "--out"]
-    cmd += [str(out), "--a0", str(args.a0), "--t-end", str(args.t_end), "--level"]
+    cmd += [str(out), "--a0", str(args.a0), "--t-end", str(args.t_end), "--scheme"]
+    cmd += [args.scheme, "--level"]
     subprocess.run(cmd + [str(args.level)], check=True, env=env, cwd=src)
     return json.loads(out.with_suffix(".json").read_text())
 
@@ -101,6 +109,7 @@ def main() -> None:
     ap.add_argument("--a0", type=float, default=20.0)
     ap.add_argument("--t-end", type=float, default=15.0)
     ap.add_argument("--level", type=int, default=2)
+    ap.add_argument("--scheme", choices=["bdf2", "bdf3", "backward_euler"], default="bdf2")
     ap.add_argument("--meshes", nargs="+", default=["surface", "tensor"])
     ap.add_argument("--baseline", help="git revision to compare against (e.g. HEAD~3)")
     ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)

@@ -3,7 +3,7 @@ meshes side by side in one run.
 
     python benchmarks/fem_vs_bie.py [--levels 1 2 3] [--meshes tensor surface] [--a0 5]
                                     [--t-end 3] [--ref-dt 0.005] [--ref-rings 28]
-                                    [--fe-dt DT]
+                                    [--fe-dt DT] [--scheme bdf2|bdf3|backward_euler]
 
 Prints, per FE mesh kind (``fem_reference.model.MESH``: ``tensor`` the graded tensor
 product, ``surface`` the surface-graded mesh, docs/fem-mesh.md) and level: unknowns,
@@ -18,7 +18,8 @@ t = 0 and T grows like sqrt(t); see ``fem_reference.heat.step_plan``).  Then the
 ratios of wall time, CPU time and error at each level.  The load average (``uptime``) is
 printed before and after: the machine is shared, so compare ratios within one run and the
 CPU times (one BLAS thread).  ``--fe-dt`` gives every FE level one step (a_cr^2/k) instead
-of its default ``0.01 * 2^(2 - level)``.  Measures only; nothing is asserted.
+of its default (``0.01 * 2^(2 - level)`` for BDF2, twice that for BDF3); ``--scheme`` the
+FE's heat integrator.  Measures only; nothing is asserted.
 """
 
 from __future__ import annotations
@@ -68,6 +69,7 @@ def _run(fr, model, mesh, level, prm, args, times):
         args.t_end * prm.time_scale,
         level=level,
         dt=None if args.fe_dt is None else args.fe_dt * prm.time_scale,
+        scheme=args.scheme,
         temperature_radii=[0.0],
         pressure_times=[t * prm.time_scale for t in times],
     )
@@ -83,6 +85,7 @@ def main(argv=None) -> None:
     ap.add_argument("--ref-dt", dest="ref_dt", type=float, default=0.005)
     ap.add_argument("--ref-rings", dest="ref_rings", type=int, default=28)
     ap.add_argument("--fe-dt", dest="fe_dt", type=float, default=None)
+    ap.add_argument("--scheme", choices=["bdf2", "bdf3", "backward_euler"], default="bdf2")
     args = ap.parse_args(argv)
     if args.fe_dt is not None and not (math.isfinite(args.fe_dt) and args.fe_dt > 0):
         ap.error(f"--fe-dt must be a positive step in a_cr^2/k, got {args.fe_dt!r}")
