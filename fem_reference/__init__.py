@@ -9,7 +9,7 @@ Method (details in the module docstrings):
   tensor-product mesh of biquadratic quadrilaterals (``mesh``), ``level`` halves every
   element; with frictional heating the contact zone gets two extra radial bisections
   (``model.R_EXTRA``), because the contact radius is resolved by the radial node spacing;
-* heat: BDF2 (the default), BDF3 or backward Euler (``TIME_SCHEMES``); the first three output
+* heat: BDF3 (the default), BDF2 or backward Euler (``TIME_SCHEMES``); the first three output
   steps are covered by eight equal sub-steps each (Euler start, then BDF2, or the scheme if
   it is lower), because the temperature grows
   like sqrt(t) from the switch-on of the flux (``heat.step_plan``); far boundaries at

@@ -92,11 +92,10 @@ TIME_SCHEMES: dict[str, Callable[[int, float], StepRule]] = {
     "bdf3": _bdf3,
     "backward_euler": _backward_euler,
 }
-#: the scheme of :func:`fem_reference.solve` and ``prescribed_flux`` when none is given.
-#: BDF3 is more accurate per step (docs/fem-mesh.md, "Time scheme and default step") but is
-#: not the default: with it the a0-20 scene's edge check fails next to the centre opening,
-#: where BDF2's time error had offset the level-1 mesh error of the opening time
-DEFAULT_SCHEME = "bdf2"
+#: the scheme of :func:`fem_reference.solve` and ``prescribed_flux`` when none is given:
+#: third order in T, so its default step is twice BDF2's for a third of BDF2's T(0, t)
+#: error (docs/fem-mesh.md, "Time scheme and default step")
+DEFAULT_SCHEME = "bdf3"
 #: the scheme of the start sub-steps, where it is not the run's own.  BDF3's start would
 #: spend a step coefficient (one factorisation and the n responses of the candidates) on
 #: a single sub-step of BDF2; sub-stepped BDF2 already gives the start levels to well

@@ -24,7 +24,8 @@ from .parameters import Parameters
 #: |T_FE / T_BIE - 1|, a0 = 5, t <= 3 (docs/fem-mesh.md, "Time scheme and default step"):
 #: BDF2 at dt = 0.02, 0.0125, 0.01: 8.0e-4, 3.1e-4, 1.9e-4 (a0 = 10, t <= 5: 9.8e-4,
 #: 3.7e-4, 2.4e-4); BDF3 at 0.04, 0.02: 3.4e-4, 6.5e-5 on the tensor mesh.  Issue 11 asks
-#: for 5e-4: BDF2 at 0.01 meets it by a factor 2, BDF3 at 0.02 by 8 with half the steps
+#: for 5e-4: BDF2 at 0.01 meets it by a factor 2, BDF3 (the default) at 0.02 by 8 with half
+#: the steps
 SCHEME_DT_LEVEL2 = {"bdf2": 0.01, "bdf3": 0.02, "backward_euler": 0.01}
 #: the default scheme's (``heat.DEFAULT_SCHEME``)
 DT_LEVEL2 = SCHEME_DT_LEVEL2[DEFAULT_SCHEME]

@@ -70,8 +70,8 @@ def solve(
         Mesh level 0..6; each level halves every element (level 2: 0.2 a_cr near the
         contact for a0 >= 5).
     dt : float, optional
-        Time step [s]; default ``inputs.SCHEME_DT_LEVEL2[scheme] a_cr^2/k`` at level 2 (0.01
-        for BDF2, 0.02 for BDF3), halved per further level; rounded down so that ``t_end``
+        Time step [s]; default ``inputs.SCHEME_DT_LEVEL2[scheme] a_cr^2/k`` at level 2 (0.02
+        for BDF3, 0.01 for BDF2), halved per further level; rounded down so that ``t_end``
         is a whole number of steps, at most ``inputs.MAX_STEPS`` of them.
     pressure_times, fields_at : iterable of float
         Times [s] in [0, t_end] at which the nodal pressures / the full fields are kept
@@ -79,8 +79,8 @@ def solve(
     temperature_radii : iterable of float
         Surface radii [m] at which T(r, 0, t) is recorded.
     scheme : str
-        Key of :data:`fem_reference.heat.TIME_SCHEMES`: "bdf2" (the default,
-        ``heat.DEFAULT_SCHEME``), "bdf3" or "backward_euler".
+        Key of :data:`fem_reference.heat.TIME_SCHEMES`: "bdf3" (the default,
+        ``heat.DEFAULT_SCHEME``), "bdf2" or "backward_euler".
     progress : callable, True or None
         ``progress(step, t, a)`` after every output step (t [s], a [m]); True: a tqdm bar.
     h_contact, r_out, z_out, r_extra : optional

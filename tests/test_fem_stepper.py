@@ -144,7 +144,7 @@ def test_stats_repr_summarises_long_series(run):
     assert isinstance(st, Stats) and len(st["per_step_iterations"]) == 12
     text = repr(st)
     assert "'per_step_iterations': <12 values>" in text
-    assert "'steps': 12" in text and "'scheme': 'bdf2'" in text
+    assert "'steps': 12" in text and "'scheme': 'bdf3'" in text
     assert str(st) == text and len(text) < 2000
     full = dict(st)
     assert type(full) is dict and full["per_step_iterations"] == st["per_step_iterations"]
@@ -198,15 +198,15 @@ def test_bdf3_plan_starts_on_bdf2_sub_steps_and_continues_from_three_levels():
 
 
 def test_default_step_follows_the_scheme(prm):
-    """BDF3's default step is twice BDF2's (the default scheme), at every level; every
+    """BDF3's default step (the default scheme) is twice BDF2's, at every level; every
     scheme has a default step and a stencil size."""
     from fem_reference import heat, inputs
 
     assert set(inputs.SCHEME_DT_LEVEL2) == set(fr.TIME_SCHEMES) == set(heat.STENCIL_LEVELS)
 
-    assert fr.DEFAULT_SCHEME == "bdf2" and inputs.DT_LEVEL2 == 0.01
+    assert fr.DEFAULT_SCHEME == "bdf3" and inputs.DT_LEVEL2 == 0.02
     for level in (0, 2, 3):
-        d2, n2 = inputs.time_step(prm, 1.6 * prm.time_scale, level, None)
-        d3, n3 = inputs.time_step(prm, 1.6 * prm.time_scale, level, None, "bdf3")
+        d2, n2 = inputs.time_step(prm, 1.6 * prm.time_scale, level, None, "bdf2")
+        d3, n3 = inputs.time_step(prm, 1.6 * prm.time_scale, level, None)
         assert d2 == pytest.approx(0.01 * prm.time_scale / 2 ** (level - 2))
         assert d3 == pytest.approx(2 * d2) and n3 == n2 // 2

@@ -20,7 +20,7 @@ _CJ = (
     "section 10.5 (disk source on an insulated half-space)"
 )
 _EXACT = "closed form: none beyond round-off (about 1e-15 relative)"
-_FE_IN = "fem_reference (scikit-fem, biquadratic quadrilaterals, BDF2 unless said), SI units"
+_FE_IN = "fem_reference (scikit-fem, biquadratic quadrilaterals, BDF3 unless said), SI units"
 
 
 def _cj_order_case(scheme: str, name: str, order: int, how: str, run) -> Case:
@@ -86,10 +86,10 @@ CLOSED_FORM_CASES: tuple[Case, ...] = (
         run=fe_cases.run_carslaw_jaeger,
         cost_s=4.0,
     ),
-    _cj_order_case("bdf2", "BDF2", 2, "", fe_cases.run_carslaw_jaeger_order),
+    _cj_order_case("bdf2", "BDF2", 2, "BDF2, ", fe_cases.run_carslaw_jaeger_order),
     _cj_order_case(
         "bdf3",
-        "BDF3, an option",
+        "BDF3, the default",
         3,
         "BDF3 after the BDF2 start sub-steps, ",
         fe_cases.run_carslaw_jaeger_order_bdf3,

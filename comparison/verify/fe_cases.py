@@ -224,7 +224,7 @@ def run_carslaw_jaeger_order(out_dir: Path | None = None, scheme: str = "bdf2") 
 
 
 def run_carslaw_jaeger_order_bdf3(out_dir: Path | None = None) -> dict:
-    """:func:`run_carslaw_jaeger_order` with BDF3 (``scheme="bdf3"`` of the FE solver)."""
+    """:func:`run_carslaw_jaeger_order` with BDF3 (the FE solver's default scheme)."""
     return run_carslaw_jaeger_order(out_dir, scheme="bdf3")
 
 
