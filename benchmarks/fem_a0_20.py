@@ -30,6 +30,8 @@ from pathlib import Path
 
 import numpy as np
 
+from fem_reference.heat import TIME_SCHEMES
+
 ROOT = Path(__file__).resolve().parents[1]
 PARTS = ("back_substitution", "responses", "history_product", "contact_solve", "condition")
 
@@ -43,12 +45,10 @@ def _child(args) -> None:
     model.MESH = args.mesh
     prm = fr.Parameters(**parameters_for_a0(args.a0))
     c0, w0 = time.process_time(), time.perf_counter()
+    # without --scheme each revision runs its own default scheme (a --baseline compares defaults)
+    scheme = {} if args.scheme is None else {"scheme": args.scheme}
     res = fr.solve(
-        prm,
-        args.t_end * prm.time_scale,
-        level=args.level,
-        scheme=args.scheme,
-        temperature_radii=(0.0,),
+        prm, args.t_end * prm.time_scale, level=args.level, temperature_radii=(0.0,), **scheme
     )
     cpu, wall = time.process_time() - c0, time.perf_counter() - w0
     flat = [x for reg in res.regions for iv in reg for x in iv]
@@ -63,9 +63,9 @@ def _child(args) -> None:
 def _run(src: Path, mesh: str, args, out: Path) -> dict:
     env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", PYTHONPATH=str(src))
     cmd = [sys.executable, str(Path(__file__).resolve()), "--child", "--mesh", mesh, "--out"]
-    cmd += [str(out), "--a0", str(args.a0), "--t-end", str(args.t_end), "--scheme"]
-    cmd += [args.scheme, "--level"]
-    subprocess.run(cmd + [str(args.level)], check=True, env=env, cwd=src)
+    cmd += [str(out), "--a0", str(args.a0), "--t-end", str(args.t_end), "--level"]
+    cmd += [str(args.level)] + ([] if args.scheme is None else ["--scheme", args.scheme])
+    subprocess.run(cmd, check=True, env=env, cwd=src)
     return json.loads(out.with_suffix(".json").read_text())
 
 
@@ -109,7 +109,7 @@ def main() -> None:
     ap.add_argument("--a0", type=float, default=20.0)
     ap.add_argument("--t-end", type=float, default=15.0)
     ap.add_argument("--level", type=int, default=2)
-    ap.add_argument("--scheme", choices=["bdf2", "bdf3", "backward_euler"], default="bdf2")
+    ap.add_argument("--scheme", choices=sorted(TIME_SCHEMES), help="default: the solver's")
     ap.add_argument("--meshes", nargs="+", default=["surface", "tensor"])
     ap.add_argument("--baseline", help="git revision to compare against (e.g. HEAD~3)")
     ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)

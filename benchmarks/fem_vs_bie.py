@@ -36,6 +36,8 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
 
+from fem_reference.heat import TIME_SCHEMES  # noqa: E402
+
 
 def _l2(r1, p1, r2, p2):
     """Relative L2 (weight r) difference of two pressure profiles, on a fine common grid."""
@@ -69,7 +71,7 @@ def _run(fr, model, mesh, level, prm, args, times):
         args.t_end * prm.time_scale,
         level=level,
         dt=None if args.fe_dt is None else args.fe_dt * prm.time_scale,
-        scheme=args.scheme,
+        **({} if args.scheme is None else {"scheme": args.scheme}),
         temperature_radii=[0.0],
         pressure_times=[t * prm.time_scale for t in times],
     )
@@ -85,7 +87,7 @@ def main(argv=None) -> None:
     ap.add_argument("--ref-dt", dest="ref_dt", type=float, default=0.005)
     ap.add_argument("--ref-rings", dest="ref_rings", type=int, default=28)
     ap.add_argument("--fe-dt", dest="fe_dt", type=float, default=None)
-    ap.add_argument("--scheme", choices=["bdf2", "bdf3", "backward_euler"], default="bdf2")
+    ap.add_argument("--scheme", choices=sorted(TIME_SCHEMES), help="default: the solver's")
     args = ap.parse_args(argv)
     if args.fe_dt is not None and not (math.isfinite(args.fe_dt) and args.fe_dt > 0):
         ap.error(f"--fe-dt must be a positive step in a_cr^2/k, got {args.fe_dt!r}")

@@ -123,9 +123,8 @@ def time_step(
     """The step [s] and the number of steps of a run.
 
     The default is ``SCHEME_DT_LEVEL2[scheme] a_cr^2/k`` at level 2, halved per further
-    level (one step
-    over the whole span without heating: nothing depends on time then); the step is
-    rounded down so that ``t_end`` is a whole number of steps.
+    level (one step over the whole span without heating: nothing depends on time then);
+    the step is rounded down so that ``t_end`` is a whole number of steps.
 
     Raises
     ------
