@@ -133,15 +133,15 @@ class FastStepper:
             x = lev.edges.copy()
         return ev.Trial(lev.central, x, list(self.tracks), fresh=False)
 
-    def _solve(self, trial: ev.Trial, hist_w, wider: bool = False):
-        """Converged level on the trial's topology, or (None, reason); ``wider``: from the
-        trial's new hole widened (``fast_events.wider_starts``) instead of its own starts."""
+    def _solve(self, trial: ev.Trial, hist_w, edges: list | None = None):
+        """Converged level on the trial's topology, or (None, reason); ``edges``: start
+        edges to use instead of the trial's own (``fast_events.wider_starts``)."""
         sysm = self.system(trial.central, trial.K)
         starts = [(trial.x, None if trial.fresh else self.carry)]
         if not trial.fresh:  # a stale carried model: restart from level n-1
             starts.append((self.level.edges.copy(), None))
-        if wider:
-            starts = [(x, None) for x in ev.wider_starts(trial)]
+        if edges is not None:
+            starts = [(x, None) for x in edges]
         why = ""
         for x0, carry in starts:
             if not (x0[0] > 0 and np.all(np.diff(x0) > 0) and x0[-1] <= self.a_max):
@@ -242,7 +242,7 @@ class FastStepper:
             found.append((t_prev + frac * self.dt, name, r))
         seen: dict = {}
         widened: set = set()  # topologies whose hole was widened in this step
-        reopen, reopening = None, False  # the first failed trial with a new hole (once)
+        reopen, wider = None, None  # the first failed trial with a new hole (once)
         best = None  # least violating solved candidate (see UNRESOLVED)
         for attempt in range(MAX_ATTEMPTS):
             key = trial.key()
@@ -257,12 +257,12 @@ class FastStepper:
                     f"the basis does not resolve the pressure there (rings = {self.M}; "
                     f"try more)"
                 )
-            lev, carry, sysm = self._solve(trial, hist_w, wider=reopening)
-            reopening = False
+            lev, carry, sysm = self._solve(trial, hist_w, wider)
+            wider = None
             if lev is None:
                 tried.append(f"{topology(_region_of(trial))}: {carry}")
-                if reopen is None and ev.wider_starts(trial):
-                    reopen = (trial, list(found))  # a hole opened in this step
+                if reopen is None and (starts := ev.wider_starts(trial)):
+                    reopen = (trial, list(found), starts)  # a hole opened in this step
                 nxt = self._fallback(trial, t_prev, t_n)
                 if nxt is not None:
                     trial = nxt[0]
@@ -271,7 +271,7 @@ class FastStepper:
                 if not reopen:
                     break
                 # nothing vanished either: the hole opened wider than its asymptotic start
-                (trial, found), reopen, reopening = reopen, False, True
+                (trial, found, wider), reopen = reopen, False
                 continue
             self.hist.store(n, lev)
             chk = check_level(lev, self.a0, self.hist, n, self.thermal)
