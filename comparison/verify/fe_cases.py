@@ -219,7 +219,7 @@ def run_carslaw_jaeger_order(out_dir: Path | None = None, scheme: str = "bdf2") 
     ]
     return {
         "quantities": [q.to_json() for q in qs],
-        "series": {"steps": [5, 10, 20], "errors": errs},
+        "series": {"steps": [5, 10, 20], "errors": errs, "scheme": scheme, "formal_order": formal},
     }
 
 

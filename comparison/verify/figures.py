@@ -69,8 +69,10 @@ def _cj(s):
 
 def _cj_order(s):
     fig, ax = _axes("steps to t = a^2/(4k)", "|T_FE / T_exact - 1| at the end", log=True)
-    ax.plot(s["steps"], s["errors"], label="FE, BDF2", **_COMP)
-    _guide(ax, s["steps"], s["errors"][0], -2.0, "order 2")
+    # series stored before BDF3 existed carry no scheme: they are BDF2's
+    scheme, order = s.get("scheme", "bdf2"), s.get("formal_order", 2)
+    ax.plot(s["steps"], s["errors"], label=f"FE, {scheme.upper()}", **_COMP)
+    _guide(ax, s["steps"], s["errors"][0], -float(order), f"order {order:g}")
     _legend(ax)
     return [("Time-step convergence of the centre temperature.", fig)]
 
