@@ -10,6 +10,8 @@ Conditions: ``g >= 0``, ``lambda >= 0``, ``lambda g = 0``, ``sum lambda = P``.
 
 from __future__ import annotations
 
+from collections import OrderedDict
+
 import numpy as np
 from scipy.linalg import lapack
 from scipy.optimize import brentq
@@ -36,15 +38,61 @@ def _saddle(S: np.ndarray, act: np.ndarray) -> tuple[np.ndarray, float]:
     return A, sc
 
 
-def _solve_fixed(S: np.ndarray, o: np.ndarray, P: float, act: np.ndarray):
+class SaddleFactors:
+    """LU factors (LAPACK ``dgetrf``) of the dense contact systems met last, by key.
+
+    A step's active-set iteration starts from the previous step's final active set, so its
+    first solve meets the system the previous step factorised last (for the same step
+    coefficient), and the condition estimate of a new (coefficient, active set) pair needs
+    the factors its last solve just made.  At a0 = 20, level 2, the 772 contact problems
+    made 1567 solves and 589 condition estimates, each with its own factorisation.
+
+    Parameters
+    ----------
+    size : int
+        Systems kept (least recently used dropped first).
+    """
+
+    def __init__(self, size: int = 4) -> None:
+        self.size = size
+        self._store: OrderedDict = OrderedDict()
+        self.factorisations = 0
+
+    def get(self, key, S: np.ndarray, act: np.ndarray) -> tuple:
+        """``(lu, piv, sc, norm1)`` of the saddle matrix of ``S`` on ``act``; ``key`` names
+        ``S`` (the step coefficient), and the entry also checks that it is the same array."""
+        full = (key, act.tobytes())
+        hit = self._store.get(full)
+        if hit is not None and hit[0] is S:
+            self._store.move_to_end(full)
+            return hit[1]
+        A, sc = _saddle(S, act)
+        norm1 = float(np.abs(A).sum(axis=0).max()) if A.size else 0.0
+        lu, piv, info = lapack.dgetrf(A)
+        if info != 0:
+            m = int(act.sum())
+            raise SolverError(f"contact system singular on an active set of {m} nodes")
+        self.factorisations += 1
+        self._store[full] = (S, (lu, piv, sc, norm1))
+        if len(self._store) > self.size:
+            self._store.popitem(last=False)
+        return lu, piv, sc, norm1
+
+    def condition(self, key, S: np.ndarray, act: np.ndarray) -> float:
+        """:func:`condition_estimate` from the kept factors."""
+        lu, _, _, norm1 = self.get(key, S, act)
+        return _condition_from_lu(lu, norm1)
+
+
+def _solve_fixed(S: np.ndarray, o: np.ndarray, P: float, act: np.ndarray, factors, key):
     idx = np.nonzero(act)[0]
     m = idx.size
-    A, sc = _saddle(S, act)
-    rhs = np.concatenate([-o[idx], [sc * P]])
-    try:
-        sol = np.linalg.solve(A, rhs)
-    except np.linalg.LinAlgError:
-        raise SolverError(f"contact system singular on an active set of {m} nodes") from None
+    if factors is None:
+        factors = SaddleFactors(size=1)
+    lu, piv, sc, _ = factors.get(key, S, act)
+    sol, info = lapack.dgetrs(lu, piv, np.concatenate([-o[idx], [sc * P]]))
+    if info != 0 or not np.all(np.isfinite(sol)):
+        raise SolverError(f"contact system singular on an active set of {m} nodes")
     lam = np.zeros_like(o)
     lam[idx] = sol[:m]
     delta = sol[m] * sc
@@ -65,10 +113,14 @@ def condition_estimate(S: np.ndarray, act: np.ndarray) -> float:
     ``dgecon`` estimates ``||A^-1||_1`` from below, in practice within a factor 3 (Higham,
     Accuracy and Stability of Numerical Algorithms, 2002, ch. 15); for the m x m system
     ``kappa_2 / m <= kappa_1 <= m kappa_2``.  Infinite for a singular system."""
-    A, _ = _saddle(S, act)
-    norm1 = float(np.abs(A).sum(axis=0).max())
-    lu, _, info = lapack.dgetrf(A)
-    if info != 0 or norm1 == 0.0:
+    try:
+        return SaddleFactors(size=1).condition(None, S, act)
+    except SolverError:
+        return float("inf")
+
+
+def _condition_from_lu(lu: np.ndarray, norm1: float) -> float:
+    if norm1 == 0.0:
         return float("inf")
     rcond, info = lapack.dgecon(lu, norm1, norm="1")
     return 1.0 / rcond if info == 0 and rcond > 0 else float("inf")
@@ -102,6 +154,8 @@ def active_set(
     step: int,
     r: np.ndarray,
     max_iter: int = 50,
+    factors: SaddleFactors | None = None,
+    key=None,
 ):
     """Primal-dual active-set solution of the contact problem of one step.
 
@@ -129,6 +183,10 @@ def active_set(
         Candidate radii [m], for error messages.
     max_iter : int
         Bound of the iterations (both phases together).
+    factors : SaddleFactors, optional
+        Factors kept between calls (a new one per call if None).
+    key : hashable
+        Names ``S`` in ``factors`` (the step coefficient).
 
     Returns
     -------
@@ -140,13 +198,15 @@ def active_set(
         The one-node-at-a-time fallback cycles too (names step and nodes), or no
         convergence within ``max_iter``.
     """
+    if factors is None:
+        factors = SaddleFactors()
     act = start.copy()
     if not act.any():
         act[np.argmin(o)] = True
     seen = [act.copy()]
     single = False
     for it in range(1, max_iter + 1):
-        lam, delta = _solve_fixed(S, o, P, act)
+        lam, delta = _solve_fixed(S, o, P, act, factors, key)
         gap = o - delta + S @ lam
         gap[act] = 0.0
         new = np.where(act, lam > 0.0, gap < 0.0)

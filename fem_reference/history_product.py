@@ -44,7 +44,9 @@ class HistoryProduct:
     Parameters
     ----------
     VT_ordered : (n, N_T) ndarray
-        ``V_c^T`` with its columns permuted by ``order`` (``VT[:, order]``), C-contiguous.
+        ``V_c^T`` with its columns permuted by ``order`` (``VT[:, order]``), Fortran-ordered
+        (``Setup.thermal_response``), so that the prefix of columns a call reads is one
+        contiguous block.
     order : (N_T,) ndarray of int
         The permutation (:func:`distance_order`).
 

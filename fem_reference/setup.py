@@ -19,13 +19,16 @@ from .linalg import Factorised
 from .model import Model
 from .parameters import Parameters
 
-#: columns per block of the multi-right-hand-side precomputation (bounds the memory)
-CHUNK = 64
+#: columns per block of the multi-right-hand-side precomputation.  CHOLMOD's solve (as
+#: cholespy builds it) costs less per column in small blocks, which stay in cache: at
+#: a0 = 20, level 2 (tensor), 5.7-5.9 ms per heat column in blocks of 4-8 against 7.7-8.1
+#: in blocks of 64 and 9.2 in blocks of 256; elastic 20-21 against 24 and 29 ms
+CHUNK = 8
 
 
 def _blocks(n: int):
-    """Column index blocks of at most :data:`CHUNK` columns covering ``range(n)``."""
-    return (np.arange(j0, min(j0 + CHUNK, n)) for j0 in range(0, n, CHUNK))
+    """Column slices of at most :data:`CHUNK` columns covering ``range(n)``."""
+    return (slice(j0, min(j0 + CHUNK, n)) for j0 in range(0, n, CHUNK))
 
 
 @dataclass
@@ -52,7 +55,8 @@ class Setup:
         Candidates' u_z per unit nodal force [m/N] (symmetrised).
     RT : (N_T, n) ndarray or None
         ``U = Th^T X``: the candidates' u_z per unit nodal temperature, transposed [m/K];
-        None without heating.
+        None without heating.  Fortran-ordered, so that a block of its columns is
+        contiguous.
     wall_setup_s, wall_precompute_s : float
         Wall time of the model (assembly, factorisation) and of ``C``, ``RT`` [s].
     """
@@ -126,12 +130,16 @@ class Setup:
     def thermal_response(self, hs: Factorised, order: np.ndarray | None = None) -> np.ndarray:
         """``V_c^T = (A_c^-1 U)^T`` (n x N_T) [m/W]: the candidates' u_z per unit nodal heat
         load of a step with matrix ``A_c`` (``hs``, factorised), its columns in dof order or
-        in ``order``.  Stored transposed, so that the per-step product ``V_c^T (M h)``
-        reads contiguous rows."""
+        in ``order``.  Stored transposed and Fortran-ordered: the per-step product
+        ``V_c^T (M h)`` reads a prefix of its columns (``history_product``), which is then
+        one contiguous block, and a block of rows is filled from the solve's (N_T, cols)
+        result with contiguous runs on both sides (filling a C-ordered array read that
+        result with a stride of the block width: 8.3 s of the 39 s of responses at a0 = 20,
+        level 2)."""
         n = self.nodes.size
-        out = np.empty((n, self.model.disc.n_temperature))
+        out = np.empty((n, self.model.disc.n_temperature), order="F")
         for cols in _blocks(n):
-            block = hs.solve(self.RT[:, cols])  # (N_T, cols): permute whole rows, then store
+            block = hs.solve(self.RT[:, cols])
             out[cols] = (block if order is None else block[order]).T
         return out
 
@@ -162,10 +170,11 @@ def _unit_responses(model: Model, nodes: np.ndarray, heated: bool):
     n = nodes.size
     uz = 2 * nodes + 1
     C = np.empty((n, n))
-    RT = np.empty((disc.n_temperature, n)) if heated else None
+    RT = np.empty((disc.n_temperature, n), order="F") if heated else None
     for cols in _blocks(n):
-        B = np.zeros((disc.n_displacement, cols.size))
-        B[uz[cols], np.arange(cols.size)] = 1.0
+        k = cols.stop - cols.start
+        B = np.zeros((disc.n_displacement, k))
+        B[uz[cols], np.arange(k)] = 1.0
         Xc = model.elastic.solve(B)
         C[:, cols] = Xc[uz]
         if heated:

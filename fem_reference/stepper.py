@@ -173,6 +173,7 @@ class CoupledStepper:
         self._history = History(self.plan, self._T)
         self._log = EventLog(setup.r)
         self._seen: set = set()  # (c, active set) pairs whose condition is known
+        self._factors = contact.SaddleFactors()  # dense contact systems met last
         self._act = np.zeros(setup.r.size, bool)
         self.iterations = self.contact_problems = 0
         self.condition_contact_max = 1.0
@@ -252,7 +253,15 @@ class CoupledStepper:
         its dense system when the pair (coefficient, active set) is new."""
         t0 = time.process_time()
         lam, delta, act, gap, its = contact.active_set(
-            S, o, self.setup.prm.load, self._act, step, self.setup.r, self.max_iterations
+            S,
+            o,
+            self.setup.prm.load,
+            self._act,
+            step,
+            self.setup.r,
+            self.max_iterations,
+            self._factors,
+            c,
         )
         t1 = time.process_time()
         self.cpu["contact_solve"] += t1 - t0
@@ -261,7 +270,7 @@ class CoupledStepper:
         key = (c, act.tobytes())
         if key not in self._seen:  # the active set changes every few steps only
             self._seen.add(key)
-            cond = contact.condition_estimate(S, act)
+            cond = self._factors.condition(c, S, act)
             self.condition_contact_max = max(self.condition_contact_max, cond)
             self.cpu["condition"] += time.process_time() - t1
         return lam, delta, act, gap, its

@@ -1,8 +1,8 @@
 """The FE stepper's cheap forms equal the direct ones: the block-assembled stiffness
 against the vector form, the per-coefficient responses ``V_c = A_c^-1 U`` against
 ``G_c = A_c^-1 H`` computed column by column, one step against its history solve plus
-thermal update, and the 1-norm contact condition estimate against the exact 1- and 2-norm
-condition numbers."""
+thermal update, the 1-norm contact condition estimate against the exact 1- and 2-norm
+condition numbers, and kept contact factors against fresh ones."""
 
 from __future__ import annotations
 
@@ -137,3 +137,41 @@ def test_contact_condition_estimate_against_exact_norms():
     assert contact.condition(S, act) == pytest.approx(k2, rel=1e-12)
     singular = np.zeros((3, 3))
     assert contact.condition_estimate(singular, np.array([True, True, False])) == np.inf
+
+
+def test_kept_contact_factors_solve_as_a_fresh_factorisation():
+    """``contact.SaddleFactors``: a kept factorisation gives the fresh solve's result, an
+    array under the same key is never served another's factors, the least recently used
+    system is the one dropped, and the condition from kept factors is the estimate's."""
+    rng = np.random.default_rng(11)
+    m = 30
+    B = rng.standard_normal((m, m))
+    S = (B @ B.T + 0.1 * np.eye(m)) * 1e-9
+    r = np.linspace(0.0, 1.0, m)
+    o = 1e-6 * (r**2 - 0.3)
+    start = r < 0.5
+    fresh = contact.active_set(S, o, 1.0, start, 1, r)
+    kept = contact.SaddleFactors(size=2)
+    first = contact.active_set(S, o, 1.0, start, 1, r, factors=kept, key=1.0)
+    made = kept.factorisations
+    again = contact.active_set(S, o, 1.0, first[2], 1, r, factors=kept, key=1.0)
+    assert kept.factorisations == made  # the final active set's factors were kept
+    assert again[4] == 1 and first[4] == fresh[4] > 1
+    for x, y, z in zip(fresh[:4], first[:4], again[:4]):  # lam, delta, active, gap
+        np.testing.assert_array_equal(x, y)
+        np.testing.assert_array_equal(y, z)
+    # another array under the same key and active set: factorised anew, its own solution
+    S2 = 2.0 * S
+    other = contact.active_set(S2, o, 1.0, first[2], 1, r, factors=kept, key=1.0)
+    assert kept.factorisations > made
+    np.testing.assert_array_equal(other[0], contact.active_set(S2, o, 1.0, first[2], 1, r)[0])
+    # LRU (size 2): after (S, a), (S2, a) and (S, b) the oldest, (S, a), is gone
+    kept = contact.SaddleFactors(size=2)
+    a, b = first[2], first[2].copy()
+    b[np.nonzero(b)[0][-1]] = False
+    for pair in ((S, a), (S2, a), (S, b), (S2, a)):
+        kept.get(1.0, *pair)
+    assert kept.factorisations == 3
+    kept.get(1.0, S, a)
+    assert kept.factorisations == 4
+    assert kept.condition(1.0, S, first[2]) == contact.condition_estimate(S, first[2])

@@ -50,8 +50,8 @@ class Spy:
         self.records = []
         real = contact.active_set
 
-        def spy(S, o, P, start, step, r, max_iter=50):
-            lam, delta, act, gap, its = real(S, o, P, start, step, r, max_iter)
+        def spy(S, o, P, start, step, r, *args, **kwargs):
+            lam, delta, act, gap, its = real(S, o, P, start, step, r, *args, **kwargs)
             self.r = np.asarray(r)
             self.records.append((step, lam.copy(), delta, act.copy(), gap.copy(), its))
             return lam, delta, act, gap, its
