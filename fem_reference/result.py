@@ -78,7 +78,10 @@ class Result:
         ``displacement_dofs``, ``temperature_dofs``,
         ``contact_nodes``, ``factorisations``, ``contact_problems`` (t = 0 plus output
         steps plus start sub-steps), ``start_substeps``, ``step_coefficients`` (distinct
-        heat step matrices), ``condition_bound``, ``level``, ``scheme``, ``h_contact_m``,
+        heat step matrices), ``responses_computed`` (of those, the ones whose ``n``
+        responses were computed; the one-solve start coefficient is solved by a fixed
+        point on the next one's, ``proxy_iterations`` of it, ``fem_reference.stepper``),
+        ``condition_bound``, ``level``, ``scheme``, ``h_contact_m``,
         ``r_out_m``, ``z_out_m``, ``r_extra``, ``blas_threads`` (the BLAS thread count of
         the run, 0: not controlled; ``fem_reference.threads``).
     params : Parameters

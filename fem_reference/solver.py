@@ -216,6 +216,8 @@ def _stats(
             "contact_problems": stepper.contact_problems,
             "start_substeps": sum(ps.output is None for ps in plan),
             "step_coefficients": len({ps.rule.c for ps in plan}) if su.heated else 0,
+            "responses_computed": stepper.responses_computed,
+            "proxy_iterations": stepper.proxy_iterations,
             "history_columns_kept": (
                 float(np.mean(stepper.history_kept)) if stepper.history_kept else 1.0
             ),

@@ -15,6 +15,10 @@ the history, ``heat.history_vector``).  Per coefficient c the precomputation is
 * after the contact solve, ``T^n = A_c^-1 (M h + H lambda)``: the one back-substitution of
   the step.
 
+A coefficient used by a single start sub-step (the backward-Euler step that starts BDF2)
+gets no responses: its contact problem is solved by a fixed point on the next
+coefficient's (:meth:`CoupledStepper._solve_by_proxy`).
+
 :class:`~fem_reference.setup.Setup` (module ``setup``) holds what does not depend on the
 time step (mesh, factorisations, ``C``, ``U``), so the companion runs of the ``rtol``
 estimate share it with the main run.
@@ -44,6 +48,27 @@ __all__ = ["CPU_PARTS", "CoupledStepper", "Setup", "State", "StepRecord"]
 #: ``V_c``, ``S_c`` (their back-substitutions included), the per-step history product
 #: ``V_c^T (M h)``, the active-set solves, the condition estimates
 CPU_PARTS = ("responses", "history_product", "contact_solve", "condition")
+#: bound and tolerance of the fixed point that solves a one-solve coefficient on the next
+#: coefficient's responses (``CoupledStepper._solve_by_proxy``)
+PROXY_ITERATIONS = 30
+PROXY_RTOL = 1e-13
+
+
+def _proxies(plan: list[PlannedStep]) -> dict[float, float]:
+    """Coefficients used by a single inner start sub-step, with the next solve's coefficient.
+
+    The first sub-step of a BDF start is backward Euler: its coefficient would cost a set
+    of ``n`` responses for one solve.  Output levels keep their own responses (their
+    ``S_c`` is reported through the region's margins).
+    """
+    uses: dict[float, int] = {}
+    for ps in plan:
+        uses[ps.rule.c] = uses.get(ps.rule.c, 0) + 1
+    return {
+        ps.rule.c: nxt.rule.c
+        for ps, nxt in zip(plan, plan[1:])
+        if uses[ps.rule.c] == 1 and ps.output is None and nxt.rule.c != ps.rule.c
+    }
 
 
 class State(NamedTuple):
@@ -163,6 +188,9 @@ class CoupledStepper:
         start = {} if setup.heated else {"start_steps": 0}
         self.plan: list[PlannedStep] = step_plan(scheme, self.n_steps, self.dt, **start)
         self._last_use = {ps.rule.c: i for i, ps in enumerate(self.plan)}
+        self._proxy = _proxies(self.plan) if setup.heated else {}
+        self.proxy_iterations = 0
+        self.responses_computed = 0
         # the history products V_c^T (M h) and the S_c of the coefficients in use
         self._V: dict[float, HistoryProduct] = {}
         self._S: dict[float, np.ndarray] = {}
@@ -179,6 +207,7 @@ class CoupledStepper:
         self.condition_contact_max = 1.0
         # the isothermal t = 0 problem has S = C, the c = 0 key (heated steps have c > 0)
         lam, delta, act, gap, _ = self._contact(setup.C, setup.shape, 0, 0.0)
+        self.contact_problems = 1
         self._act = act
         self.state, _ = self._level(0, 0.0, lam, delta, act, gap, self._T, setup.C)
         self.status = "running" if self.plan else "finished"
@@ -223,30 +252,86 @@ class CoupledStepper:
         """One planned solve: history, contact problem, temperature update."""
         su = self.setup
         c = ps.rule.c if su.heated else 0.0
-        if su.heated:
-            hs = su.model.heat_solver(c)
-            if c not in self._V:
-                t0 = time.process_time()
-                self._S[c], self._V[c] = su.responses(hs)
-                self.cpu["responses"] += time.process_time() - t0
-            t0 = time.process_time()
-            Mh = history_vector(su.model.M, ps.rule, self._history.past(ps))
-            o = su.shape + self._V[c](Mh)
-            self.history_kept.append(self._V[c].last_kept)
-            self.cpu["history_product"] += time.process_time() - t0
-            S = self._S[c]
-        else:
-            o, S = su.shape, su.C
-        lam, delta, act, gap, its = self._contact(S, o, ps.step, c)
-        if su.heated:
-            Mh[su.nodes] += su.heat * lam
-            self._T = hs.solve(Mh)
-            self._history.add(idx, ps, self._T)
-            if self._last_use[c] == idx:  # a start coefficient is not needed again
-                del self._V[c], self._S[c]
-                su.model.drop_heat_solver(c)
+        self.contact_problems += 1  # one per planned solve, its proxy iterations included
+        if not su.heated:
+            lam, delta, act, gap, its = self._contact(su.C, su.shape, ps.step, c)
+            self._act = act
+            return lam, delta, act, gap, su.C, its
+        hs = su.model.heat_solver(c)
+        Mh = history_vector(su.model.M, ps.rule, self._history.past(ps))
+        found = self._solve_by_proxy(ps, hs, Mh) if c in self._proxy else None
+        if found is None:
+            found = self._solve_exact(ps, c, Mh)
+        lam, delta, act, gap, S, its, T = found
+        self._T = T if T is not None else hs.solve(Mh + self._heat_load(lam))
+        self._history.add(idx, ps, self._T)
+        if self._last_use[c] == idx:  # a start coefficient is not needed again
+            self._V.pop(c, None)
+            self._S.pop(c, None)
+            su.model.drop_heat_solver(c)
         self._act = act
         return lam, delta, act, gap, S, its
+
+    def _responses(self, c: float) -> None:
+        """``S_c`` and the history product of coefficient ``c``, once."""
+        if c not in self._V:
+            t0 = time.process_time()
+            self._S[c], self._V[c] = self.setup.responses(self.setup.model.heat_solver(c))
+            self.responses_computed += 1
+            self.cpu["responses"] += time.process_time() - t0
+
+    def _heat_load(self, lam: np.ndarray) -> np.ndarray:
+        """``H lambda``: the nodal frictional heat [W] of the contact forces."""
+        q = np.zeros(self.setup.model.disc.n_temperature)
+        q[self.setup.nodes] = self.setup.heat * lam
+        return q
+
+    def _solve_exact(self, ps: PlannedStep, c: float, Mh: np.ndarray):
+        """The contact problem with the coefficient's own responses."""
+        self._responses(c)
+        t0 = time.process_time()
+        o = self.setup.shape + self._V[c](Mh)
+        self.history_kept.append(self._V[c].last_kept)
+        self.cpu["history_product"] += time.process_time() - t0
+        lam, delta, act, gap, its = self._contact(self._S[c], o, ps.step, c)
+        return lam, delta, act, gap, self._S[c], its, None
+
+    def _solve_by_proxy(self, ps: PlannedStep, hs, Mh: np.ndarray):
+        """The contact problem of a coefficient used by this one solve, without its ``n``
+        responses: a fixed point on the next coefficient's ``S_p``.
+
+        With ``D(lambda) = U^T A_c^-1 H lambda - (S_p - C) lambda`` (one heat solve and one
+        product with ``U``), the true gap of forces ``lambda`` is the proxy problem's gap
+        with the obstacle moved by ``D(lambda)``; iterating ``lambda_{k+1}`` = the proxy
+        problem's solution with the obstacle moved by ``D(lambda_k)`` contracts with the
+        ratio of the two coefficients' same-step thermal responses to the compliance.
+        Converged when the move changes by less than ``PROXY_RTOL`` of the displacement
+        ``S_p lambda``; ``None`` (the exact path) if it does not within
+        ``PROXY_ITERATIONS``.  Returns what :meth:`_solve_exact` does, plus the new T.
+        """
+        su, p = self.setup, self._proxy[ps.rule.c]
+        self._responses(p)
+        S_p = self._S[p]
+        t0 = time.process_time()
+        w = hs.solve(Mh)  # the history's temperature, A_c^-1 M h
+        o = su.shape + su.RT.T @ w
+        self.cpu["history_product"] += time.process_time() - t0
+        move, its = np.zeros_like(o), 0
+        for _ in range(PROXY_ITERATIONS):
+            lam, delta, act, gap, k = self._contact(S_p, o + move, ps.step, p)
+            its += k
+            self.proxy_iterations += 1
+            t0 = time.process_time()
+            y = hs.solve(self._heat_load(lam))
+            new = su.RT.T @ y - (S_p - su.C) @ lam
+            self.cpu["history_product"] += time.process_time() - t0
+            change = float(np.max(np.abs(new - move)))
+            move = new
+            if change <= PROXY_RTOL * float(np.max(np.abs(S_p @ lam))):
+                gap = o + move - delta + S_p @ lam
+                gap[act] = 0.0
+                return lam, delta, act, gap, S_p, its, w + y
+        return None
 
     def _contact(self, S: np.ndarray, o: np.ndarray, step: int, c: float):
         """The active-set solve from the last active set, and the condition estimate of
@@ -266,7 +351,6 @@ class CoupledStepper:
         t1 = time.process_time()
         self.cpu["contact_solve"] += t1 - t0
         self.iterations += its
-        self.contact_problems += 1
         key = (c, act.tobytes())
         if key not in self._seen:  # the active set changes every few steps only
             self._seen.add(key)

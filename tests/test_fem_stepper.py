@@ -10,6 +10,7 @@ import pytest
 
 import fem_reference as fr
 from comparison.mapping import parameters_for_a0
+from fem_reference import stepper as fr_stepper
 from fem_reference import threads as fr_threads
 from fem_reference.heat import START_STEPS, START_SUBSTEPS
 from fem_reference.model import default_geometry
@@ -59,6 +60,29 @@ def test_stepper_state_after_a_few_steps(prm, setup):
     assert st.status == "finished" and st.state.t == pytest.approx(N_STEPS * dt, rel=1e-15)
     with pytest.raises(RuntimeError, match="finished"):
         st.step()
+
+
+@pytest.mark.parametrize("a0", [5.0, 20.0])
+def test_start_sub_step_on_a_proxy_equals_its_own_responses(a0, monkeypatch):
+    """The start's backward-Euler sub-step, solved by the fixed point on the next
+    coefficient's responses (``CoupledStepper._solve_by_proxy``), gives the forces,
+    approach and temperature of the solve with its own ``n`` responses, up to round-off;
+    a0 = 20 heats the most (the largest same-step thermal response)."""
+    p = fr.Parameters(**parameters_for_a0(a0))
+    dt = DT * p.time_scale
+    su = fr.Setup.build(p, default_geometry(p, 2 * dt, 0))
+    by_proxy = fr.CoupledStepper(su, "bdf3", 2, dt)
+    assert len(by_proxy._proxy) == 1
+    a = by_proxy.step().state
+    assert by_proxy.responses_computed == 1 and by_proxy.proxy_iterations >= 2
+    monkeypatch.setattr(fr_stepper, "_proxies", lambda plan: {})
+    exact = fr.CoupledStepper(su, "bdf3", 2, dt)
+    b = exact.step().state
+    assert exact.responses_computed == 2 and exact.proxy_iterations == 0
+    assert np.array_equal(a.active, b.active)
+    np.testing.assert_allclose(a.lam, b.lam, rtol=0, atol=1e-11 * p.load)
+    assert a.delta == pytest.approx(b.delta, rel=1e-11)
+    np.testing.assert_allclose(a.T, b.T, rtol=0, atol=1e-11 * np.abs(b.T).max())
 
 
 def test_stepper_iterations_add_up(prm, setup):
@@ -134,7 +158,10 @@ def test_stats_shared_names_and_aliases(run):
     assert st["unknowns"] == st["displacement_dofs"] + st["temperature_dofs"]
     assert st["steps"] == len(st["per_step_iterations"]) == len(run.t) - 1
     assert st["iterations"] > sum(st["per_step_iterations"]) > 0  # + the Hertz problem
-    assert st["solves"] >= st["contact_nodes"] * (1 + st["step_coefficients"])
+    assert st["solves"] >= st["contact_nodes"] * (1 + st["responses_computed"])
+    # the start's backward-Euler sub-step is solved on the next coefficient's responses
+    assert st["responses_computed"] == st["step_coefficients"] - 1 >= 1
+    assert st["proxy_iterations"] >= 2
     assert "dofs" not in st and "active_set_iterations" not in st  # the former aliases
     assert "back_substitutions" not in st and "contact_solves" not in st
 
