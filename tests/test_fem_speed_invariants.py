@@ -12,7 +12,7 @@ from skfem import asm
 
 import fem_reference as fr
 from comparison.mapping import parameters_for_a0
-from fem_reference import contact, elasticity, forms, history_product
+from fem_reference import contact, elasticity, forms, history_product, saddle
 from fem_reference.heat import history_vector
 from fem_reference.model import default_geometry
 
@@ -128,7 +128,7 @@ def test_contact_condition_estimate_against_exact_norms():
     S = (B @ B.T + 0.05 * np.eye(m)) * 1e-9  # SPD compliance [m/N], widely spread spectrum
     act = np.ones(m, bool)
     act[[3, 17]] = False
-    A, _ = contact._saddle(S, act)
+    A, _ = saddle._saddle(S, act)
     k1, k2 = np.linalg.cond(A, 1), np.linalg.cond(A)
     est = contact.condition_estimate(S, act)
     assert k1 / 3 <= est <= k1 * (1 + 1e-9), (est, k1)
@@ -140,7 +140,7 @@ def test_contact_condition_estimate_against_exact_norms():
 
 
 def test_kept_contact_factors_solve_as_a_fresh_factorisation():
-    """``contact.SaddleFactors``: a kept factorisation gives the fresh solve's result, an
+    """``saddle.SaddleFactors``: a kept factorisation gives the fresh solve's result, an
     array under the same key is never served another's factors, the least recently used
     system is the one dropped, and the condition from kept factors is the estimate's."""
     rng = np.random.default_rng(11)
