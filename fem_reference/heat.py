@@ -103,6 +103,9 @@ DEFAULT_SCHEME = "bdf3"
 START_SCHEME = {"bdf3": "bdf2"}
 #: accurate levels at spacing dt that the scheme's stencil needs after the start
 STENCIL_LEVELS = {"bdf2": 2, "bdf3": 3, "backward_euler": 1}
+#: order of accuracy in dt of each scheme on a smooth solution (the start's sqrt(t) keeps
+#: the observed order below it: docs/fem-mesh.md, "Time scheme and default step")
+FORMAL_ORDER = {"bdf2": 2, "bdf3": 3, "backward_euler": 1}
 
 
 def step_plan(

@@ -15,6 +15,7 @@ from comparison.convergence import (
     run_study,
     write_outputs,
 )
+from comparison.convergence.analysis import FORMAL_ORDER, formal_order
 from comparison.executor import make_executor
 
 
@@ -345,3 +346,15 @@ def test_ladder_without_a_power_law_uses_the_data_range():
     assert row["band_rule"] == "range" and row["value"] == phi[0]
     assert row["band"] == pytest.approx(1.25 * (phi[0] - phi[2]), rel=1e-9)
     assert abs(row["value"] - 2.895962) < row["band"]
+
+
+def test_fe_dt_ladder_formal_order_follows_its_scheme():
+    """The FE dt ladder's formal order (Roy's bound) is its runs' time scheme's order; the
+    level ladders and the BIE keep theirs, and a run that names no scheme keeps BDF2's."""
+    assert formal_order("fem", "dt", "bdf3") == 3.0
+    assert formal_order("fem", "dt", "bdf2") == 2.0
+    assert formal_order("fem", "dt", "backward_euler") == 1.0
+    assert formal_order("fem", "dt", None) == FORMAL_ORDER[("fem", "dt")] == 2.0
+    assert formal_order("fem", "level", "bdf3") == 1.0
+    assert formal_order("bie-fast", "dt", "bdf3") == 2.0
+    assert formal_order("bie-fast", "rings") is None

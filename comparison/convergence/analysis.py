@@ -14,8 +14,16 @@ import numpy as np
 
 from comparison.gci import ROY_SAFETY, GCIError, celik_gci, roy_gci
 from comparison.order_fit import least_squares_order
+from fem_reference.heat import FORMAL_ORDER as FE_SCHEME_ORDER
 
-__all__ = ["RANGE_SAFETY", "P_BOUNDS", "FORMAL_ORDER", "analyse", "agreement"]
+__all__ = [
+    "RANGE_SAFETY",
+    "P_BOUNDS",
+    "FORMAL_ORDER",
+    "analyse",
+    "agreement",
+    "formal_order",
+]
 
 
 # ---------------------------------------------------------------------------- analysis
@@ -24,16 +32,26 @@ RANGE_SAFETY = 1.25
 #: least-squares order search interval; an order on its bound is reported as such
 P_BOUNDS = (0.05, 12.0)
 #: formal order of each (solver, vary) ladder, for Roy's bounded-order GCI
-#: (:func:`comparison.gci.roy_gci`); ladders not listed keep Celik's band.  FE: BDF2 in dt;
-#: the contact radius is first order in the radial spacing (docs/fem-mesh.md) and bounds the
-#: level and together ladders (a faster quantity, T, then gets a wider, safe band).  BIE fast:
-#: second order in dt (trapezoidal product integration; tests/test_convergence.py)
+#: (:func:`comparison.gci.roy_gci`); ladders not listed keep Celik's band.  FE in dt: the
+#: order of the runs' time scheme (:func:`formal_order`, ``fem_reference.heat.FORMAL_ORDER``;
+#: BDF2's 2 where the runs do not name it); the contact radius is first order in the radial
+#: spacing (docs/fem-mesh.md) and bounds the level and together ladders (a faster quantity,
+#: T, then gets a wider, safe band).  BIE fast: second order in dt (trapezoidal product
+#: integration; tests/test_convergence.py)
 FORMAL_ORDER = {
     ("fem", "dt"): 2.0,
     ("fem", "level"): 1.0,
     ("fem", "dt+level"): 1.0,
     ("bie-fast", "dt"): 2.0,
 }
+
+
+def formal_order(solver: str, vary: str, scheme: str | None = None) -> float | None:
+    """Formal order of a ladder: :data:`FORMAL_ORDER`, the FE dt ladder's from the time
+    scheme its runs report (``stats["scheme"]``), if any."""
+    if (solver, vary) == ("fem", "dt") and scheme in FE_SCHEME_ORDER:
+        return float(FE_SCHEME_ORDER[scheme])
+    return FORMAL_ORDER.get((solver, vary))
 
 
 def analyse(

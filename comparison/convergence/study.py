@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from comparison.convergence.analysis import FORMAL_ORDER, agreement, analyse
+from comparison.convergence.analysis import agreement, analyse, formal_order
 from comparison.convergence.cases import case_code_version, quantities, run_case
 from comparison.convergence.ladders import Ladder
 from comparison.sweep import canonical, run_sweep
@@ -61,7 +61,7 @@ def run_study(
         names = [k for k in qs[-1] if all(k in q for q in qs)]
         for name in names:
             row = {"solver": lad.solver, "vary": lad.vary, "quantity": name}
-            p_f = FORMAL_ORDER.get((lad.solver, lad.vary))
+            p_f = formal_order(lad.solver, lad.vary, res[-1]["stats"].get("scheme"))
             row.update(analyse(lad.h, [q[name] for q in qs], p_formal=p_f))
             row["wall_s_fine"] = float(res[-1]["stats"].get("wall_s", math.nan))
             rows.append(row)
