@@ -9,6 +9,7 @@ from scipy import integrate
 from scipy.optimize import brentq
 
 import bie_solver
+from bie_solver import hertz_kernels as hk
 from bie_solver import hertz_model as hs
 from bie_solver.errors import InputError
 from comparison.verify import bie_cases
@@ -103,7 +104,7 @@ def test_history_rules_on_a_prescribed_radius_history():
         4
         / math.pi**1.5
         * integrate.quad(
-            lambda x: a(x) ** -2 * float(hs._j_kernel(np.array([math.sqrt(T - x) / a(x)]))[0]),
+            lambda x: a(x) ** -2 * float(hk._j_kernel(np.array([math.sqrt(T - x) / a(x)]))[0]),
             0,
             T,
             weight="alg",
@@ -136,7 +137,7 @@ def test_closed_forms_against_quadrature():
         w = integrate.quad(
             lambda u: 1 - (1 + A * A / (4 * u)) * math.exp(-A * A / (4 * u)), 0, U, limit=200
         )[0]
-        assert float(hs._omega(np.array(A), np.array(U))) == pytest.approx(w, rel=1e-10)
+        assert float(hk._omega(np.array(A), np.array(U))) == pytest.approx(w, rel=1e-10)
         nu = integrate.quad(
             lambda u: 1 - math.sqrt(math.pi * u) / A * math.erf(A / (2 * math.sqrt(u))),
             0,
@@ -155,7 +156,7 @@ def test_closed_forms_against_quadrature():
         assert float(hs.chi_center(lam)[0]) == pytest.approx(num, abs=1e-7)
     assert float(hs.chi_center(np.inf)[0]) == pytest.approx(math.pi / 4, rel=1e-15)
     # two branches of chi meet smoothly at lam = 1
-    eps, dchi = 1e-6, 2 / math.sqrt(math.pi) * float(hs._j_kernel(np.array([1.0]))[0])
+    eps, dchi = 1e-6, 2 / math.sqrt(math.pi) * float(hk._j_kernel(np.array([1.0]))[0])
     assert abs(hs.chi_center(1.0 - eps)[0] - hs.chi_center(1.0)[0] + eps * dchi) < 1e-11
 
 
@@ -182,7 +183,7 @@ def test_early_time_delta0_and_temperature():
         4
         / math.pi**1.5
         * integrate.quad(
-            lambda x: a(x) ** -2 * float(hs._j_kernel(np.array([math.sqrt(t_end - x) / a(x)]))[0]),
+            lambda x: a(x) ** -2 * float(hk._j_kernel(np.array([math.sqrt(t_end - x) / a(x)]))[0]),
             0,
             t_end,
             weight="alg",
