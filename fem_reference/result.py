@@ -56,7 +56,8 @@ class Result:
         ``solves`` (sparse back-substitutions: one forward/backward pair with the LU factors
         per right-hand side, precomputation and field snapshots included, the condition
         estimates' excluded), ``iterations`` (active-set iterations, the t = 0 Hertz
-        problem and the start sub-steps included), ``per_step_iterations`` (per output
+        problem, the start sub-steps and every pass of the backward-Euler sub-step's
+        fixed point included), ``per_step_iterations`` (per output
         step, its sub-steps summed; the Hertz problem's are the rest of ``iterations``),
         ``condition_max`` (max of ``condition_contact_max``, the 1-norm condition estimate
         of the scaled dense contact system per active set, LAPACK ``dgecon`` on its LU, and

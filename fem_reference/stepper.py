@@ -307,7 +307,10 @@ class CoupledStepper:
         ratio of the two coefficients' same-step thermal responses to the compliance.
         Converged when the move changes by less than ``PROXY_RTOL`` of the displacement
         ``S_p lambda``; ``None`` (the exact path) if it does not within
-        ``PROXY_ITERATIONS``.  Returns what :meth:`_solve_exact` does, plus the new T.
+        ``PROXY_ITERATIONS``, or if an active-set solve on ``S_p`` fails.  Returns what
+        :meth:`_solve_exact` does, plus the new T.  Every pass of every iteration counts in
+        ``iterations`` (also on the way to a fallback), and every iteration in
+        ``proxy_iterations``.
         """
         su, p = self.setup, self._proxy[ps.rule.c]
         self._responses(p)
@@ -318,7 +321,10 @@ class CoupledStepper:
         self.cpu["history_product"] += time.process_time() - t0
         move, its = np.zeros_like(o), 0
         for _ in range(PROXY_ITERATIONS):
-            lam, delta, act, gap, k = self._contact(S_p, o + move, ps.step, p)
+            try:
+                lam, delta, act, gap, k = self._contact(S_p, o + move, ps.step, p)
+            except SolverError:  # the exact path decides, on the true matrix
+                return None
             its += k
             self.proxy_iterations += 1
             t0 = time.process_time()

@@ -6,6 +6,7 @@ import math
 import pytest
 
 from comparison.convergence import (
+    Ladder,
     LadderPlan,
     agreement,
     analyse,
@@ -16,6 +17,7 @@ from comparison.convergence import (
     write_outputs,
 )
 from comparison.convergence.analysis import FORMAL_ORDER, formal_order
+from comparison.convergence.study import ladder_formal_order
 from comparison.executor import make_executor
 
 
@@ -358,3 +360,12 @@ def test_fe_dt_ladder_formal_order_follows_its_scheme():
     assert formal_order("fem", "level", "bdf3") == 1.0
     assert formal_order("bie-fast", "dt", "bdf3") == 2.0
     assert formal_order("bie-fast", "rings") is None
+
+
+def test_study_reads_the_formal_order_from_the_ladders_runs():
+    """``run_study`` bounds the FE dt ladder by the scheme its finest run reports."""
+    fe_dt = Ladder("fem", "dt", [], [])
+    runs = [{"stats": {"scheme": "bdf2"}}, {"stats": {"scheme": "bdf3"}}]
+    assert ladder_formal_order(fe_dt, runs) == 3.0
+    assert ladder_formal_order(fe_dt, [{"stats": {}}]) == 2.0  # a run naming no scheme
+    assert ladder_formal_order(Ladder("fem", "level", [], []), runs) == 1.0

@@ -165,13 +165,16 @@ def test_kept_contact_factors_solve_as_a_fresh_factorisation():
     other = contact.active_set(S2, o, 1.0, first[2], 1, r, factors=kept, key=1.0)
     assert kept.factorisations > made
     np.testing.assert_array_equal(other[0], contact.active_set(S2, o, 1.0, first[2], 1, r)[0])
-    # LRU (size 2): after (S, a), (S2, a) and (S, b) the oldest, (S, a), is gone
+    # LRU (size 2): A and B kept; A used again; C drops B, the least recently used
     kept = contact.SaddleFactors(size=2)
     a, b = first[2], first[2].copy()
     b[np.nonzero(b)[0][-1]] = False
-    for pair in ((S, a), (S2, a), (S, b), (S2, a)):
-        kept.get(1.0, *pair)
-    assert kept.factorisations == 3
-    kept.get(1.0, S, a)
-    assert kept.factorisations == 4
+    A, B, C = (1.0, S, a), (2.0, S2, a), (3.0, S, b)
+    for entry in (A, B, A, C):
+        kept.get(*entry)
+    assert kept.factorisations == 3  # A, B, C; the second A was kept
+    kept.get(*A)
+    assert kept.factorisations == 3  # A survived C: it was used after B
+    kept.get(*B)
+    assert kept.factorisations == 4  # B was dropped
     assert kept.condition(1.0, S, first[2]) == contact.condition_estimate(S, first[2])

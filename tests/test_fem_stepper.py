@@ -12,7 +12,7 @@ import fem_reference as fr
 from comparison.mapping import parameters_for_a0
 from fem_reference import stepper as fr_stepper
 from fem_reference import threads as fr_threads
-from fem_reference.heat import START_STEPS, START_SUBSTEPS
+from fem_reference.heat import START_STEPS, START_SUBSTEPS, history_vector
 from fem_reference.model import default_geometry
 from fem_reference.result import Stats
 
@@ -83,6 +83,35 @@ def test_start_sub_step_on_a_proxy_equals_its_own_responses(a0, monkeypatch):
     np.testing.assert_allclose(a.lam, b.lam, rtol=0, atol=1e-11 * p.load)
     assert a.delta == pytest.approx(b.delta, rel=1e-11)
     np.testing.assert_allclose(a.T, b.T, rtol=0, atol=1e-11 * np.abs(b.T).max())
+
+
+def test_proxy_fixed_point_with_a_history_equals_the_exact_solve(prm, setup):
+    """The proxy path on a solve with a nonzero history (``M h`` from three accurate levels):
+    the first BDF2 step after the start, its coefficient proxied by another one's responses
+    (1.5 times it) instead of its own.  Forces, approach, active set, the true gap and the
+    new temperature are the exact solve's.  (In a run the proxy serves only the first
+    sub-step, whose history is zero.)"""
+    st = fr.CoupledStepper(setup, "bdf2", N_STEPS, DT * prm.time_scale)
+    for _ in range(START_STEPS):
+        st.step()
+    ps = st.plan[st._next]
+    c = ps.rule.c
+    Mh = history_vector(setup.model.M, ps.rule, st._history.past(ps))
+    assert np.abs(Mh).max() > 0
+    hs = setup.model.heat_solver(c)
+    lam, delta, act, gap, _, _, T_none = st._solve_exact(ps, c, Mh)
+    assert T_none is None
+    T = hs.solve(Mh + st._heat_load(lam))
+    st._proxy = {c: 1.5 * c}
+    found = st._solve_by_proxy(ps, hs, Mh)
+    assert found is not None and st.proxy_iterations >= 2
+    lam_p, delta_p, act_p, gap_p, S_p, _, T_p = found
+    assert S_p is st._S[1.5 * c] and np.array_equal(act_p, act)
+    np.testing.assert_allclose(lam_p, lam, rtol=0, atol=1e-11 * prm.load)
+    assert delta_p == pytest.approx(delta, rel=1e-11)
+    scale = np.abs(gap).max()
+    np.testing.assert_allclose(gap_p, gap, rtol=0, atol=1e-11 * scale)
+    np.testing.assert_allclose(T_p, T, rtol=0, atol=1e-11 * np.abs(T).max())
 
 
 def test_stepper_iterations_add_up(prm, setup):

@@ -16,7 +16,7 @@ from comparison.convergence.cases import case_code_version, quantities, run_case
 from comparison.convergence.ladders import Ladder
 from comparison.sweep import canonical, run_sweep
 
-__all__ = ["Study", "run_study"]
+__all__ = ["Study", "ladder_formal_order", "run_study"]
 
 
 @dataclass
@@ -29,6 +29,13 @@ class Study:
     sweep_summary: str
     failures: dict = field(default_factory=dict)
     records: dict = field(default_factory=dict)
+
+
+def ladder_formal_order(ladder, results: list[dict]) -> float | None:
+    """Formal order of a ladder whose runs gave ``results`` (stored run dicts): the FE dt
+    ladder's is its finest run's time scheme's (``stats["scheme"]``)."""
+    scheme = results[-1].get("stats", {}).get("scheme") if results else None
+    return formal_order(ladder.solver, ladder.vary, scheme)
 
 
 def run_study(
@@ -61,7 +68,7 @@ def run_study(
         names = [k for k in qs[-1] if all(k in q for q in qs)]
         for name in names:
             row = {"solver": lad.solver, "vary": lad.vary, "quantity": name}
-            p_f = formal_order(lad.solver, lad.vary, res[-1]["stats"].get("scheme"))
+            p_f = ladder_formal_order(lad, res)
             row.update(analyse(lad.h, [q[name] for q in qs], p_formal=p_f))
             row["wall_s_fine"] = float(res[-1]["stats"].get("wall_s", math.nan))
             rows.append(row)
