@@ -29,11 +29,11 @@ __all__ = [
 ]
 
 
-def _solve_fixed(S: np.ndarray, o: np.ndarray, P: float, act: np.ndarray, factors, key):
+def _solve_fixed(
+    S: np.ndarray, o: np.ndarray, P: float, act: np.ndarray, factors: SaddleFactors, key
+):
     idx = np.nonzero(act)[0]
     m = idx.size
-    if factors is None:
-        factors = SaddleFactors(size=1)
     lu, piv, sc, _ = factors.get(key, S, act)
     sol, info = lapack.dgetrs(lu, piv, np.concatenate([-o[idx], [sc * P]]))
     if info != 0 or not np.all(np.isfinite(sol)):

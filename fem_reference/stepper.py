@@ -30,6 +30,7 @@ found, ``state`` is the solution at the last level.
 from __future__ import annotations
 
 import time
+from collections import Counter
 from typing import NamedTuple
 
 import numpy as np
@@ -61,9 +62,7 @@ def _proxies(plan: list[PlannedStep]) -> dict[float, float]:
     of ``n`` responses for one solve.  Output levels keep their own responses (their
     ``S_c`` is reported through the region's margins).
     """
-    uses: dict[float, int] = {}
-    for ps in plan:
-        uses[ps.rule.c] = uses.get(ps.rule.c, 0) + 1
+    uses = Counter(ps.rule.c for ps in plan)
     return {
         ps.rule.c: nxt.rule.c
         for ps, nxt in zip(plan, plan[1:])
@@ -319,6 +318,7 @@ class CoupledStepper:
         w = hs.solve(Mh)  # the history's temperature, A_c^-1 M h
         o = su.shape + su.RT.T @ w
         self.cpu["history_product"] += time.process_time() - t0
+        thermal_p = S_p - su.C  # the proxy's same-step thermal response
         move, its = np.zeros_like(o), 0
         for _ in range(PROXY_ITERATIONS):
             try:
@@ -329,12 +329,13 @@ class CoupledStepper:
             self.proxy_iterations += 1
             t0 = time.process_time()
             y = hs.solve(self._heat_load(lam))
-            new = su.RT.T @ y - (S_p - su.C) @ lam
+            new = su.RT.T @ y - thermal_p @ lam
             self.cpu["history_product"] += time.process_time() - t0
             change = float(np.max(np.abs(new - move)))
             move = new
-            if change <= PROXY_RTOL * float(np.max(np.abs(S_p @ lam))):
-                gap = o + move - delta + S_p @ lam
+            u = S_p @ lam
+            if change <= PROXY_RTOL * float(np.max(np.abs(u))):
+                gap = o + move - delta + u
                 gap[act] = 0.0
                 return lam, delta, act, gap, S_p, its, w + y
         return None

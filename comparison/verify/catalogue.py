@@ -11,6 +11,7 @@ from comparison.verify.case import Case
 from comparison.verify.references import BETA_PAPER
 from comparison.verify.scene_cases import scene_cases
 from comparison.verify.tables_case import table_cases
+from fem_reference.heat import FORMAL_ORDER
 
 __all__ = ["CLOSED_FORM_CASES", "all_cases", "closed_form_cases"]
 
@@ -23,8 +24,9 @@ _EXACT = "closed form: none beyond round-off (about 1e-15 relative)"
 _FE_IN = "fem_reference (scikit-fem, biquadratic quadrilaterals, BDF3 unless said), SI units"
 
 
-def _cj_order_case(scheme: str, name: str, order: int, how: str, run) -> Case:
+def _cj_order_case(scheme: str, name: str, how: str, run) -> Case:
     """The Carslaw-Jaeger time-convergence case of one heat scheme."""
+    order = FORMAL_ORDER[scheme]
     return Case(
         key="fe-carslaw-jaeger-order" + ("" if scheme == "bdf2" else f"-{scheme}"),
         short=f"Carslaw & Jaeger (1959); {name.split(',')[0]} order {order}",
@@ -86,11 +88,10 @@ CLOSED_FORM_CASES: tuple[Case, ...] = (
         run=fe_cases.run_carslaw_jaeger,
         cost_s=4.0,
     ),
-    _cj_order_case("bdf2", "BDF2", 2, "BDF2, ", fe_cases.run_carslaw_jaeger_order),
+    _cj_order_case("bdf2", "BDF2", "BDF2, ", fe_cases.run_carslaw_jaeger_order),
     _cj_order_case(
         "bdf3",
         "BDF3, the default",
-        3,
         "BDF3 after the BDF2 start sub-steps, ",
         fe_cases.run_carslaw_jaeger_order_bdf3,
     ),

@@ -15,6 +15,7 @@ from comparison.mapping import STEEL, parameters_for_a0, scales
 from comparison.verify.quantity import q_bound, q_rel, q_window
 from comparison.verify.references import carslaw_jaeger_centre, hertz_pressure, kummer_bulge
 from fem_reference import contact
+from fem_reference.heat import FORMAL_ORDER
 from fem_reference.model import Model, default_geometry
 from fem_reference.prescribed import prescribed_flux
 
@@ -192,11 +193,12 @@ def run_carslaw_jaeger(out_dir: Path | None = None) -> dict:
     return carslaw_jaeger_result(flux_run())
 
 
-#: observed-order window (lo, hi, formal) of the Carslaw-Jaeger time convergence per
-#: scheme, 10 -> 20 steps at level 1: a sub-stepped start on a sqrt(t) solution plus a
-#: fixed mesh error.  Measured: BDF2 3.5e-3, 1.7e-3, 4.7e-4 (orders 1.03, 1.85); BDF3
-#: 2.2e-3, 4.5e-4, 8.1e-5 (orders 2.33, 2.46; at 40 steps 3.0e-5, the mesh error)
-CJ_ORDER_WINDOWS = {"bdf2": (1.3, 2.6, 2.0), "bdf3": (2.0, 3.6, 3.0)}
+#: observed-order window (lo, hi) of the Carslaw-Jaeger time convergence per scheme (the
+#: formal order is ``fem_reference.heat.FORMAL_ORDER``), 10 -> 20 steps at level 1: a
+#: sub-stepped start on a sqrt(t) solution plus a fixed mesh error.  Measured: BDF2
+#: 3.5e-3, 1.7e-3, 4.7e-4 (orders 1.03, 1.85); BDF3 2.2e-3, 4.5e-4, 8.1e-5 (orders 2.33,
+#: 2.46; at 40 steps 3.0e-5, the mesh error)
+CJ_ORDER_WINDOWS = {"bdf2": (1.3, 2.6), "bdf3": (2.0, 3.6)}
 
 
 def run_carslaw_jaeger_order(out_dir: Path | None = None, scheme: str = "bdf2") -> dict:
@@ -212,7 +214,8 @@ def run_carslaw_jaeger_order(out_dir: Path | None = None, scheme: str = "bdf2") 
         )
         errs.append(float(abs(res["temperature"][0.0][-1] / exact - 1)))
     order = float(np.log2(errs[1] / errs[2]))
-    lo, hi, formal = CJ_ORDER_WINDOWS[scheme]
+    lo, hi = CJ_ORDER_WINDOWS[scheme]
+    formal = float(FORMAL_ORDER[scheme])
     qs = [
         q_window("observed order in dt (10 -> 20 steps)", order, lo, hi, formal),
         q_bound("error at 20 steps / error at 5 steps", errs[2] / errs[0], 1.0),
