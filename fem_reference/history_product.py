@@ -47,28 +47,35 @@ class HistoryProduct:
         ``V_c^T`` with its columns permuted by ``order`` (``VT[:, order]``), Fortran-ordered
         (``Setup.thermal_response``), so that the prefix of columns a call reads is one
         contiguous block.
-    order : (N_T,) ndarray of int
-        The permutation (:func:`distance_order`).
+    order : (m,) ndarray of int
+        The dofs of the columns (:func:`distance_order`): all ``N_T`` dofs, or the free
+        ones (``V_c`` is zero where the temperature is held at zero).
+    n_dofs : int or None
+        ``N_T``, the denominator of :attr:`last_kept` (None: ``order.size``).
 
     Attributes
     ----------
     last_kept : float
-        Fraction of the columns read by the last call.
+        Fraction of the ``N_T`` temperature dofs whose columns the last call read.
     """
 
-    def __init__(self, VT_ordered: np.ndarray, order: np.ndarray) -> None:
+    def __init__(
+        self, VT_ordered: np.ndarray, order: np.ndarray, n_dofs: int | None = None
+    ) -> None:
         self.VT = VT_ordered
         self.order = order
+        self.n_dofs = order.size if n_dofs is None else int(n_dofs)
         # max |V_ij| over i as two reductions, without an |V| temporary as large as V
         self.bound = np.maximum(VT_ordered.max(axis=0), -VT_ordered.min(axis=0))
         self.last_kept = 1.0
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
-        """``V_c^T x`` (n,) for a vector ``x`` (N_T,) in dof order."""
+        """``V_c^T x`` (n,) for a vector ``x`` (N_T,) in dof order (its entries off
+        ``order`` are not read)."""
         xo = x[self.order]
         terms = self.bound * np.abs(xo)
         tail = np.cumsum(terms[::-1])  # tail[i]: sum of the last i + 1 bounds
         drop = int(np.searchsorted(tail, TAIL * tail[-1], side="right")) if tail.size else 0
         k = xo.size - drop
-        self.last_kept = k / max(xo.size, 1)
+        self.last_kept = k / max(self.n_dofs, 1)
         return self.VT[:, :k] @ xo[:k]

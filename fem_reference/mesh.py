@@ -77,7 +77,8 @@ class Discretisation:
     weights : ndarray
         ``w_j = int phi_j 2 pi r dr`` on ``z = 0`` [m^2]: nodal force of a unit pressure.
     t_dirichlet, u_fixed : ndarray of int
-        Temperature dofs with T = 0 (far boundaries) and displacement dofs held at zero.
+        Temperature dofs with T = 0 (far boundaries, and every dof farther than the thermal
+        reach from the contact band, :func:`beyond_reach`) and displacement dofs held at zero.
     """
 
     mesh: MeshQuad
@@ -156,6 +157,7 @@ def build(
     grading: float = mesh_surface.GRADING,
     aspect: float = 1.0,
     heated_length: float = 0.0,
+    thermal_reach: float | None = None,
 ) -> Discretisation:
     """Build the mesh and the dof sets.
 
@@ -190,6 +192,9 @@ def build(
     heated_length : float
         Diffusion length ``sqrt(k t_end)`` of the run [m] (``"surface"``: sets the heated-zone
         cap, :func:`fem_reference.mesh_surface.heated_cap`; 0: no cap).
+    thermal_reach : float or None
+        Temperature dofs farther than this from the band ``z = 0, r <= r_contact`` [m] are
+        held at T = 0 (:func:`beyond_reach`); None: only the far boundaries are.
     """
     if mesh not in MESH_KINDS:
         raise InputError(f"mesh must be one of {', '.join(MESH_KINDS)}, got {mesh!r}")
@@ -220,10 +225,28 @@ def build(
                 f"h_contact = {h_contact:.3g} m gives {m.p.shape[1]} vertices "
                 f"(limit {MAX_VERTICES:.0e}); choose a larger h_contact or a lower level"
             )
-    return _discretise(m, r_contact, h_contact)
+    return _discretise(m, r_contact, h_contact, thermal_reach)
 
 
-def _discretise(mesh: MeshQuad, r_contact: float, h_contact: float) -> Discretisation:
+def beyond_reach(doflocs: np.ndarray, band: float, reach: float | None) -> np.ndarray:
+    """Dofs farther than ``reach`` [m] from the band ``z = 0, 0 <= r <= band`` [m].
+
+    Heat enters only through the band.  Over a run of diffusion length ``l = sqrt(k t_end)``
+    the half-space temperature at a distance ``d`` from every heated point carries the heat
+    kernel's factor ``exp(-d^2 / (4 l^2))`` at the largest age ``t_end``: below 2.3e-16
+    beyond ``d = 12 l`` (``model.THERMAL_REACH``).  Holding those dofs at zero takes them
+    out of every heat solve, heat response and history product (the change it makes is
+    measured in docs/fem-mesh.md, "The thermal reach").  None: no dof.
+    """
+    if reach is None:
+        return np.zeros(0, dtype=np.int64)
+    d = np.hypot(np.maximum(doflocs[0] - band, 0.0), doflocs[1])
+    return np.nonzero(d > reach)[0]
+
+
+def _discretise(
+    mesh: MeshQuad, r_contact: float, h_contact: float, thermal_reach: float | None = None
+) -> Discretisation:
     """Biquadratic bases, surface weights and boundary dof sets of a mesh of the
     rectangle ``[0, r_out] x [0, z_out]`` (its bounding box)."""
     r_out, z_out = (float(v) for v in mesh.p.max(axis=1))
@@ -253,7 +276,7 @@ def _discretise(mesh: MeshQuad, r_contact: float, h_contact: float) -> Discretis
         surface_all=on_top,
         surface_all_r=loc[0, on_top].copy(),
         weights_all=wvec[on_top].copy(),
-        t_dirichlet=far,
+        t_dirichlet=np.union1d(far, beyond_reach(loc, r_contact, thermal_reach)),
         u_fixed=u_fixed,
         r_out=r_out,
         z_out=z_out,

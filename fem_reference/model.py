@@ -29,6 +29,13 @@ FAR = 300.0
 #: too: the isothermal level-0 radius is 1.6% above Hertz with 0 (0.04% with 2), and the
 #: t = 0 state of a heated run is the same isothermal problem.
 R_EXTRA = 2
+#: temperature dofs farther than THERMAL_REACH diffusion lengths ``sqrt(k t_end)`` from the
+#: contact band are held at T = 0 (``mesh.beyond_reach``): the heat kernel's factor there is
+#: below ``exp(-THERMAL_REACH^2 / 4) = 2.3e-16``.  Measured against no reach at the default
+#: level: a(t) within 3.2e-13 a_cr (a0 = 5) and 4.9e-10 (a0 = 20, which amplifies
+#: round-off), about half the tensor mesh's temperature dofs left in the heat problem
+#: (docs/fem-mesh.md, "The thermal reach")
+THERMAL_REACH = 12.0
 #: level-0 geometric growth of the element size outside the fine zone (tensor mesh)
 GROWTH = 2.0
 #: mesh kind used when ``default_geometry`` is not given one (``mesh.MESH_KINDS``): read at
@@ -59,6 +66,7 @@ def default_geometry(
     mesh: str | None = None,
     grading: float | None = None,
     aspect: float | None = None,
+    thermal_reach: float | None = None,
 ) -> dict:
     """Mesh arguments sized from the Hertz radius, a_cr and the diffusion length.
 
@@ -67,6 +75,8 @@ def default_geometry(
     ``max(L, sqrt(k t_end) / 2)`` (capped at the Hertz radius) in depth.  ``mesh``
     (default :data:`MESH`) and ``grading`` (default
     :data:`fem_reference.mesh_surface.GRADING`) choose the mesh kind (``mesh.build``).
+    The temperature is held at zero farther than ``thermal_reach`` from the band (default
+    :data:`THERMAL_REACH` ``sqrt(k t_end)``; ``math.inf``, or ``t_end = 0``: nowhere inside).
     """
     a_h = prm.hertz_radius
     L = reference_length(prm)
@@ -88,6 +98,7 @@ def default_geometry(
         "grading": GRADING if grading is None else float(grading),
         "aspect": ASPECT if aspect is None else float(aspect),
         "heated_length": diff,
+        "thermal_reach": _reach(diff, thermal_reach),
     }
     for key in ("h_contact", "r_out", "z_out", "r_contact"):
         if not (math.isfinite(geo[key]) and geo[key] > 0):
@@ -96,6 +107,14 @@ def default_geometry(
         if not (math.isfinite(geo[key]) and geo[key] > 0):
             raise InputError(f"{key} must be a positive finite number, got {geo[key]!r}")
     return geo
+
+
+def _reach(diff: float, thermal_reach: float | None) -> float | None:
+    """The thermal reach [m] of a run of diffusion length ``diff`` [m]; None: no dof."""
+    reach = THERMAL_REACH * diff if thermal_reach is None else float(thermal_reach)
+    if thermal_reach is not None and not reach > 0:  # nan included
+        raise InputError(f"thermal_reach must be a positive length [m], got {thermal_reach!r}")
+    return reach if diff > 0 and math.isfinite(reach) else None
 
 
 class Model:

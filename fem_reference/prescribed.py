@@ -92,7 +92,10 @@ def prescribed_flux(
         raise InputError("t_end and dt must be positive finite times [s]")
     wall0 = time.perf_counter()
     counters: dict = {}
-    model = Model(prm, default_geometry(prm, t_end, level, **geometry), counters)
+    geo = default_geometry(prm, t_end, level, **geometry)
+    if disk_radius > geo["r_contact"]:  # the thermal reach is measured from r <= r_contact
+        geo["thermal_reach"] = None
+    model = Model(prm, geo, counters)
     d = model.disc
     Q = np.zeros(d.n_temperature)
     Q[d.surface_all] = flux * disk_load(d.surface_all_r, disk_radius)

@@ -72,19 +72,21 @@ class Result:
         its parts ``cpu_back_substitution_s`` (every sparse back-substitution, wherever
         called), ``cpu_responses_s`` (the per-step-coefficient responses ``V_c``, ``S_c``,
         their back-substitutions included), ``cpu_history_product_s`` (the per-step dense
-        product ``V_c^T (M h)``; ``history_columns_kept`` is the mean fraction of its
-        columns read, the rest being below round-off, ``fem_reference.history_product``),
+        product ``V_c^T (M h)``; ``history_columns_kept`` is the mean fraction of the
+        temperature dofs whose columns it read, the rest being below round-off or held at
+        zero, ``fem_reference.history_product``),
         ``cpu_contact_solve_s`` (active-set loops),
         ``cpu_condition_s`` (contact condition estimates; ``fem_reference.stepper``),
-        ``displacement_dofs``, ``temperature_dofs``,
-        ``contact_nodes``, ``factorisations``, ``contact_problems`` (t = 0 plus output
-        steps plus start sub-steps), ``start_substeps``, ``step_coefficients`` (distinct
-        heat step matrices), ``responses_computed`` (of those, the ones whose ``n``
-        responses were computed; the one-solve start coefficient is solved by a fixed
-        point on the next one's, ``proxy_iterations`` of it, ``fem_reference.stepper``),
-        ``condition_bound``, ``level``, ``scheme``, ``h_contact_m``,
-        ``r_out_m``, ``z_out_m``, ``r_extra``, ``blas_threads`` (the BLAS thread count of
-        the run, 0: not controlled; ``fem_reference.threads``).
+        ``displacement_dofs``, ``temperature_dofs``, ``temperature_dofs_free`` (the ones not held at
+        T = 0: the far boundaries and the dofs beyond the thermal reach,
+        ``fem_reference.model.THERMAL_REACH``), ``contact_nodes``, ``factorisations``,
+        ``contact_problems`` (t = 0 plus output steps plus start sub-steps), ``start_substeps``,
+        ``step_coefficients`` (distinct heat step matrices), ``responses_computed`` (of those, the
+        ones whose ``n`` responses were computed; the one-solve start coefficient is solved by a
+        fixed point on the next one's, ``proxy_iterations`` of it, ``fem_reference.stepper``),
+        ``condition_bound``, ``level``, ``scheme``, ``h_contact_m``, ``r_out_m``, ``z_out_m``,
+        ``r_extra``, ``blas_threads`` (the BLAS thread count of the run, 0: not controlled;
+        ``fem_reference.threads``).
     params : Parameters
     fields : dict
         ``{t [s]: {"T", "u_r", "u_z", "sigma_rr", "sigma_zz", "sigma_theta", "sigma_rz",

@@ -14,6 +14,7 @@ from functools import cached_property
 
 import numpy as np
 
+from .errors import SolverError
 from .history_product import HistoryProduct, distance_order
 from .linalg import Factorised
 from .model import Model
@@ -123,21 +124,26 @@ class Setup:
 
     @cached_property
     def temperature_order(self) -> np.ndarray:
-        """Temperature dofs by their distance to the candidates' band (the column order of
-        the truncated history product, ``fem_reference.history_product``)."""
-        return distance_order(self.model.disc.tbasis.doflocs, float(self.r.max()))
+        """The free temperature dofs (``disc.t_dirichlet`` left out: ``V_c`` is zero there)
+        by their distance to the candidates' band (the column order of the truncated
+        history product, ``fem_reference.history_product``)."""
+        disc = self.model.disc
+        free = np.setdiff1d(np.arange(disc.n_temperature), disc.t_dirichlet)
+        return free[distance_order(disc.tbasis.doflocs[:, free], float(self.r.max()))]
 
     def thermal_response(self, hs: Factorised, order: np.ndarray | None = None) -> np.ndarray:
-        """``V_c^T = (A_c^-1 U)^T`` (n x N_T) [m/W]: the candidates' u_z per unit nodal heat
-        load of a step with matrix ``A_c`` (``hs``, factorised), its columns in dof order or
-        in ``order``.  Stored transposed and Fortran-ordered: the per-step product
-        ``V_c^T (M h)`` reads a prefix of its columns (``history_product``), which is then
-        one contiguous block, and a block of rows is filled from the solve's (N_T, cols)
-        result with contiguous runs on both sides (filling a C-ordered array read that
-        result with a stride of the block width: 8.3 s of the 39 s of responses at a0 = 20,
-        level 2)."""
+        """``V_c^T = (A_c^-1 U)^T`` [m/W]: the candidates' u_z per unit nodal heat load of a
+        step with matrix ``A_c`` (``hs``, factorised); n x N_T, its columns in dof order, or
+        n x ``order.size`` with the columns ``order`` (a permutation of the free dofs: the
+        columns of the fixed ones are zero).  Stored transposed and Fortran-ordered: the
+        per-step product ``V_c^T (M h)`` reads a prefix of its columns
+        (``history_product``), which is then one contiguous block, and a block of rows is
+        filled from the solve's (N_T, cols) result with contiguous runs on both sides
+        (filling a C-ordered array read that result with a stride of the block width:
+        8.3 s of the 39 s of responses at a0 = 20, level 2)."""
         n = self.nodes.size
-        out = np.empty((n, self.model.disc.n_temperature), order="F")
+        width = self.model.disc.n_temperature if order is None else order.size
+        out = np.empty((n, width), order="F")
         for cols in _blocks(n):
             block = hs.solve(self.RT[:, cols])
             out[cols] = (block if order is None else block[order]).T
@@ -150,9 +156,12 @@ class Setup:
         ``ordered``)."""
         if not ordered:
             return self.C + VT[:, self.nodes] * self.heat
-        position = np.empty_like(self.temperature_order)
-        position[self.temperature_order] = np.arange(position.size)
-        return self.C + VT[:, position[self.nodes]] * self.heat
+        position = np.full(self.model.disc.n_temperature, -1)
+        position[self.temperature_order] = np.arange(self.temperature_order.size)
+        cols = position[self.nodes]
+        if np.any(cols < 0):  # a candidate held at T = 0: the reach would cut its own heat
+            raise SolverError("a contact candidate lies beyond the thermal reach")
+        return self.C + VT[:, cols] * self.heat
 
     def responses(self, hs: Factorised) -> tuple[np.ndarray, HistoryProduct]:
         """``S_c`` (:meth:`step_matrix`) and the truncated history product ``V_c^T (M h)``
@@ -160,7 +169,8 @@ class Setup:
         :attr:`temperature_order`."""
         order = self.temperature_order
         VT = self.thermal_response(hs, order)
-        return self.step_matrix(VT, ordered=True), HistoryProduct(VT, order)
+        n_dofs = self.model.disc.n_temperature
+        return self.step_matrix(VT, ordered=True), HistoryProduct(VT, order, n_dofs)
 
 
 def _unit_responses(model: Model, nodes: np.ndarray, heated: bool):

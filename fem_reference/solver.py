@@ -211,6 +211,7 @@ def _stats(
             **{f"cpu_{part}_s": v for part, v in stepper.cpu.items()},
             "displacement_dofs": disc.n_displacement,
             "temperature_dofs": disc.n_temperature,
+            "temperature_dofs_free": disc.n_temperature - disc.t_dirichlet.size,
             "contact_nodes": su.r.size,
             "factorisations": cnt["factorisations"],
             "contact_problems": stepper.contact_problems,

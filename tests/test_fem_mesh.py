@@ -150,3 +150,31 @@ def test_heated_zone_cap_halves_with_the_level(prm):
     hr = geo0["h_contact"] / 2 ** geo0["r_extra"]
     off = mesh_surface.surface_quads(hr, geo0["r_fine"], geo0["r_out"], geo0["z_out"])
     assert cold.p.shape == off.p.shape
+
+
+def test_thermal_reach_holds_the_far_temperature_at_zero(prm):
+    """Every temperature dof farther than ``THERMAL_REACH sqrt(k t_end)`` from the band is a
+    Dirichlet dof, every nearer one (the candidates among them) is free, and the far
+    boundaries stay Dirichlet; isothermal geometries (``t_end = 0``) and ``math.inf`` have
+    no reach, and a non-positive reach is an input error naming it."""
+    from fem_reference.model import THERMAL_REACH
+
+    t_end = 2.0 * prm.a_cr**2 / prm.diffusivity
+    geo = default_geometry(prm, t_end, 0)
+    reach = THERMAL_REACH * np.sqrt(prm.diffusivity * t_end)
+    assert geo["thermal_reach"] == pytest.approx(reach)
+    d = build(**geo)
+    x = d.tbasis.doflocs
+    dist = np.hypot(np.maximum(x[0] - geo["r_contact"], 0.0), x[1])
+    fixed = np.zeros(d.n_temperature, bool)
+    fixed[d.t_dirichlet] = True
+    far = (np.abs(x[0] - d.r_out) < 1e-9 * d.r_out) | (np.abs(x[1] - d.z_out) < 1e-9 * d.z_out)
+    assert np.array_equal(fixed, (dist > reach) | far)
+    assert 0 < fixed.sum() < d.n_temperature and not fixed[d.surface].any()
+    assert default_geometry(prm, 0.0, 0)["thermal_reach"] is None
+    assert default_geometry(prm, t_end, 0, thermal_reach=np.inf)["thermal_reach"] is None
+    unreached = build(**default_geometry(prm, t_end, 0, thermal_reach=np.inf))
+    assert unreached.t_dirichlet.size == far.sum()
+    for bad in (0.0, -1.0, float("nan")):
+        with pytest.raises(InputError, match="thermal_reach"):
+            default_geometry(prm, t_end, 0, thermal_reach=bad)

@@ -6,13 +6,15 @@ condition numbers, and kept contact factors against fresh ones."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 from skfem import asm
 
 import fem_reference as fr
 from comparison.mapping import parameters_for_a0
-from fem_reference import contact, elasticity, forms, history_product, saddle
+from fem_reference import contact, elasticity, forms, history_product, model, saddle
 from fem_reference.heat import history_vector
 from fem_reference.model import default_geometry
 
@@ -23,6 +25,15 @@ def case():
     dt = 0.05 * prm.time_scale
     setup = fr.Setup.build(prm, default_geometry(prm, 5 * dt, 0))
     return prm, dt, setup
+
+
+@pytest.fixture(scope="module")
+def unreached(case):
+    """The setup of ``case`` with no thermal reach (every temperature dof free), so that the
+    history product's own truncation is what leaves columns out."""
+    prm, dt, _ = case
+    geo = default_geometry(prm, 5 * dt, 0, thermal_reach=math.inf)
+    return prm, dt, fr.Setup.build(prm, geo)
 
 
 def test_block_assembly_equals_the_vector_forms(case):
@@ -82,12 +93,12 @@ def test_a_step_equals_history_solve_plus_update(case):
     np.testing.assert_allclose(rec.state.gap[inactive], gap[inactive], atol=1e-11 * scale)
 
 
-def test_truncated_history_product_equals_the_full_one(case):
+def test_truncated_history_product_equals_the_full_one(unreached):
     """The history product leaves out the far columns whose bounded sum is below round-off
     (``history_product``): on a real history vector it reads fewer columns and equals the
     full ``V_c^T (M h)`` to 1e-14 of its largest entry; a zero history reads none.  The
     step matrix built from the reordered columns is the one of the dof order."""
-    prm, dt, su = case
+    prm, dt, su = unreached
     st = fr.CoupledStepper(su, "bdf2", 5, dt)
     for _ in range(4):
         st.step()
@@ -119,6 +130,27 @@ def test_truncation_leaves_the_run_unchanged(monkeypatch):
     np.testing.assert_allclose(cut.a, full.a, rtol=1e-12, atol=0)
     T_cut, T_full = cut.temperature[0.0], full.temperature[0.0]
     np.testing.assert_allclose(T_cut, T_full, rtol=0, atol=1e-12 * np.abs(T_full).max())
+
+
+def test_thermal_reach_leaves_the_run_unchanged(monkeypatch):
+    """Holding the temperature at zero beyond the thermal reach (``model.THERMAL_REACH``)
+    takes dofs out of the heat problem and leaves a(t) and T(0, t) as they are.  Measured
+    at a0 = 5, t <= 3 against no reach: a(t) within 6.9e-12 a_cr at
+    level 1 and 3.2e-13 at level 2, T(0, t) within 4.2e-12 and 3.9e-14 of its maximum; at
+    level 0 1.2e-7 and 3.8e-8, the level-0 far field's own (see
+    docs/fem-mesh.md, "The thermal reach")."""
+    prm = fr.Parameters(**parameters_for_a0(5.0))
+    ts, acr = prm.time_scale, prm.a_cr
+    runs, default = {}, model.THERMAL_REACH
+    for reach in (default, math.inf):
+        monkeypatch.setattr(model, "THERMAL_REACH", reach)
+        runs[reach] = fr.solve(prm, 3.0 * ts, level=1, temperature_radii=[0.0])
+    cut, full = runs[default], runs[math.inf]
+    assert cut.stats["temperature_dofs_free"] < 0.7 * full.stats["temperature_dofs_free"]
+    assert cut.stats["history_columns_kept"] < full.stats["history_columns_kept"]
+    np.testing.assert_allclose(cut.a / acr, full.a / acr, rtol=0, atol=1e-10)
+    T_cut, T_full = cut.temperature[0.0], full.temperature[0.0]
+    np.testing.assert_allclose(T_cut, T_full, rtol=0, atol=1e-10 * np.abs(T_full).max())
 
 
 def test_contact_condition_estimate_against_exact_norms():
