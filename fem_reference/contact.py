@@ -11,7 +11,6 @@ Conditions: ``g >= 0``, ``lambda >= 0``, ``lambda g = 0``, ``sum lambda = P``.
 from __future__ import annotations
 
 import numpy as np
-from scipy.linalg import lapack
 from scipy.optimize import brentq
 
 from .errors import SolverError
@@ -32,16 +31,7 @@ __all__ = [
 def _solve_fixed(
     S: np.ndarray, o: np.ndarray, P: float, act: np.ndarray, factors: SaddleFactors, key
 ):
-    idx = np.nonzero(act)[0]
-    m = idx.size
-    lu, piv, sc, _ = factors.get(key, S, act)
-    sol, info = lapack.dgetrs(lu, piv, np.concatenate([-o[idx], [sc * P]]))
-    if info != 0 or not np.all(np.isfinite(sol)):
-        raise SolverError(f"contact system singular on an active set of {m} nodes")
-    lam = np.zeros_like(o)
-    lam[idx] = sol[:m]
-    delta = sol[m] * sc
-    return lam, delta
+    return factors.system(key, S, act).solve(o, P)
 
 
 def _violations(S, lam, gap, act):

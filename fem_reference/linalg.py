@@ -128,13 +128,24 @@ class Factorised:
         t0 = time.process_time()
         b = np.asarray(b, float)
         x = np.zeros_like(b)
-        sol = self.chol.solve(b[self.free])
-        x[self.free] = sol
-        ncols = 1 if b.ndim == 1 else b.shape[1]
+        x[self.free] = self._solve(b[self.free], t0)
+        return x
+
+    def solve_free(self, b_free: np.ndarray) -> np.ndarray:
+        """Solve on the free dofs only: ``b_free`` (m,) or (m, k) is the right-hand side
+        at ``free``, and so is the result (no gather from, nor scatter to, all N dofs:
+        for the blocks of unit responses those copies cost as much as a fifth of the
+        solve)."""
+        return self._solve(np.asarray(b_free, float), time.process_time())
+
+    def _solve(self, b_free: np.ndarray, t0: float) -> np.ndarray:
+        sol = self.chol.solve(b_free)
+        ncols = 1 if b_free.ndim == 1 else b_free.shape[1]
         self.counters["back_substitutions"] = self.counters.get("back_substitutions", 0) + ncols
         self.counters["cpu_back_substitution_s"] = (
             self.counters.get("cpu_back_substitution_s", 0.0) + time.process_time() - t0
         )
-        if not np.all(np.isfinite(sol)):
+        # one reduction instead of an elementwise test: inf and nan propagate into the sum
+        if not np.isfinite(sol.sum()):
             raise SolverError("linear solve produced non-finite values")
-        return x
+        return sol

@@ -6,6 +6,7 @@ import math
 import time
 
 import numpy as np
+import scipy.sparse as sp
 
 from . import elasticity, heat
 from .errors import InputError
@@ -136,6 +137,13 @@ class Model:
         lame, mu = prm.lame_lambda, prm.shear_modulus
         self.Ku, self.Th = elasticity.assemble(self.disc, lame, mu, prm.alpha)
         self.M, self.K = heat.assemble(self.disc, prm.conductivity, prm.diffusivity)
+        # the history M h of a step is read on the free dofs only (by the heat solve and by
+        # the history product); without the rows of the dofs held at zero its product costs
+        # half as much at a0 = 20 (the thermal reach, mesh.beyond_reach)
+        keep = np.ones(self.disc.n_temperature)
+        keep[self.disc.t_dirichlet] = 0.0
+        self.M_history = (sp.diags(keep) @ self.M).tocsr()
+        self.M_history.eliminate_zeros()
         t0 = time.perf_counter()
         self.elastic = Factorised(self.Ku, self.disc.u_fixed, counters)
         counters["wall_factorise_s"] = (

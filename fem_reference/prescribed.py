@@ -109,7 +109,7 @@ def prescribed_flux(
     ts, temps, surface = [0.0], {r: [0.0] for r in radii}, {}
     for idx, ps in enumerate(plan):
         T = model.heat_solver(ps.rule.c).solve(
-            history_vector(model.M, ps.rule, history.past(ps)) + Q
+            history_vector(model.M_history, ps.rule, history.past(ps)) + Q
         )
         history.add(idx, ps, T)
         if ps.output is None:  # inner start sub-step (heat.step_plan)

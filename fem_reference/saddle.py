@@ -1,5 +1,6 @@
 """The dense contact system of one active set: the saddle matrix, its LU factors kept
-between solves (:class:`SaddleFactors`) and its condition number.
+between solves (:class:`SaddleFactors`), the solve of a nearby active set on kept factors
+(:class:`Bordered`), and the condition number.
 
 Unknowns ``(lambda_A, Delta / s)``: the nodal forces of the active nodes and the scaled
 approach (``fem_reference.contact``).
@@ -11,8 +12,20 @@ from collections import OrderedDict
 
 import numpy as np
 from scipy.linalg import lapack
+from scipy.sparse.linalg import LinearOperator, onenormest
 
 from .errors import SolverError
+
+
+def _saddle_scaled(S: np.ndarray, act: np.ndarray, sc: float) -> tuple[np.ndarray, float]:
+    """Saddle matrix of a fixed active set with the constraint scale ``sc`` given."""
+    idx = np.nonzero(act)[0]
+    m = idx.size
+    A = np.zeros((m + 1, m + 1))
+    A[:m, :m] = S[np.ix_(idx, idx)]
+    A[:m, m] = -sc
+    A[m, :m] = sc
+    return A, sc
 
 
 def _saddle(S: np.ndarray, act: np.ndarray) -> tuple[np.ndarray, float]:
@@ -23,14 +36,8 @@ def _saddle(S: np.ndarray, act: np.ndarray) -> tuple[np.ndarray, float]:
     condition number of order 1/s^2 in SI units).
     """
     idx = np.nonzero(act)[0]
-    m = idx.size
-    sc = float(np.max(np.abs(np.diag(S)[idx]))) if m else 1.0
-    sc = sc if sc > 0 and np.isfinite(sc) else 1.0
-    A = np.zeros((m + 1, m + 1))
-    A[:m, :m] = S[np.ix_(idx, idx)]
-    A[:m, m] = -sc
-    A[m, :m] = sc
-    return A, sc
+    sc = float(np.max(np.abs(np.diag(S)[idx]))) if idx.size else 1.0
+    return _saddle_scaled(S, act, sc if sc > 0 and np.isfinite(sc) else 1.0)
 
 
 class SaddleFactors:
@@ -48,10 +55,44 @@ class SaddleFactors:
         Systems kept (least recently used dropped first).
     """
 
-    def __init__(self, size: int = 4) -> None:
+    def __init__(self, size: int = 4, max_border: int = 0) -> None:
         self.size = size
+        self.max_border = max_border
         self._store: OrderedDict = OrderedDict()
+        self._bordered: OrderedDict = OrderedDict()
         self.factorisations = 0
+        self.bordered = 0
+
+    def system(self, key, S: np.ndarray, act: np.ndarray):
+        """The solver of the saddle system of ``S`` on ``act``: :class:`Factored` (kept or
+        new LU factors) or, with ``max_border > 0`` and at least :data:`BORDER_MIN_NODES`
+        active nodes, :class:`Bordered` on the factors of a kept system of the same ``S``
+        whose active set differs in at most ``max_border`` nodes."""
+        full = (key, act.tobytes())
+        hit = self._store.get(full)
+        if hit is not None and hit[0] is S:
+            self._store.move_to_end(full)
+            return Factored(act, *hit[1])
+        hit = self._bordered.get(full)
+        if hit is not None and hit[0] is S:
+            self._bordered.move_to_end(full)
+            return hit[1]
+        big = np.count_nonzero(act) >= BORDER_MIN_NODES
+        for (k, bytes_), (S_b, factors) in reversed(self._store.items()):
+            if k != key or S_b is not S or not (self.max_border and big):
+                continue
+            base = Factored(np.frombuffer(bytes_, dtype=bool), *factors)
+            if np.count_nonzero(base.act != act) <= self.max_border:
+                try:
+                    system = Bordered(base, S, act)
+                except BorderFailed:
+                    break
+                self.bordered += 1
+                self._bordered[full] = (S, system)
+                if len(self._bordered) > self.size:
+                    self._bordered.popitem(last=False)
+                return system
+        return Factored(act, *self.get(key, S, act))
 
     def get(self, key, S: np.ndarray, act: np.ndarray) -> tuple:
         """``(lu, piv, sc, norm1)`` of the saddle matrix of ``S`` on ``act``; ``key`` names
@@ -74,9 +115,9 @@ class SaddleFactors:
         return lu, piv, sc, norm1
 
     def condition(self, key, S: np.ndarray, act: np.ndarray) -> float:
-        """:func:`condition_estimate` from the kept factors."""
-        lu, _, _, norm1 = self.get(key, S, act)
-        return _condition_from_lu(lu, norm1)
+        """:func:`condition_estimate` from the kept factors (of a :class:`Bordered`
+        system: its own estimate, without an LU)."""
+        return self.system(key, S, act).condition()
 
 
 def condition(S: np.ndarray, act: np.ndarray) -> float:
@@ -104,3 +145,174 @@ def _condition_from_lu(lu: np.ndarray, norm1: float) -> float:
         return float("inf")
     rcond, info = lapack.dgecon(lu, norm1, norm="1")
     return 1.0 / rcond if info == 0 and rcond > 0 else float("inf")
+
+
+#: fewest active nodes for which a border is used: below, the new system's own LU costs
+#: no more than the border's solves and bookkeeping (an LU of 200 x 200 takes 0.3 ms)
+BORDER_MIN_NODES = 256
+#: largest 2-norm condition number of the row-scaled k x k border complement of a
+#: :class:`Bordered` system; beyond it the system gets a fresh LU (whose dgetrf decides
+#: whether it is singular)
+BORDER_CONDITION = 1e12
+
+
+class BorderFailed(Exception):
+    """The border complement of a :class:`Bordered` system is (nearly) singular."""
+
+
+class Factored:
+    """The saddle system of an active set with its own LU factors.
+
+    Attributes
+    ----------
+    act : ndarray of bool
+    lu, piv : ndarray
+        LAPACK ``dgetrf`` factors of the scaled saddle matrix.
+    sc : float
+        Scale of its constraint row and column (:func:`_saddle`).
+    norm1 : float
+        Its 1-norm.
+    """
+
+    def __init__(self, act, lu, piv, sc, norm1) -> None:
+        self.act, self.lu, self.piv, self.sc, self.norm1 = act, lu, piv, sc, norm1
+        self.idx = np.nonzero(act)[0]
+
+    def solve_matrix(self, rhs: np.ndarray, trans: int = 0) -> np.ndarray:
+        """``A^-1 rhs`` (``trans = 1``: ``A^-T rhs``) for one or several columns."""
+        sol, info = lapack.dgetrs(self.lu, self.piv, rhs, trans=trans)
+        if info != 0 or not np.all(np.isfinite(sol)):
+            raise SolverError(f"contact system singular on an active set of {self.idx.size} nodes")
+        return sol
+
+    def solve(self, o: np.ndarray, P: float) -> tuple[np.ndarray, float]:
+        """Forces (n,) [N] and approach [m] of gaps ``o`` [m] and load ``P`` [N]."""
+        sol = self.solve_matrix(np.concatenate([-o[self.idx], [self.sc * P]]))
+        lam = np.zeros_like(o)
+        lam[self.idx] = sol[:-1]
+        return lam, sol[-1] * self.sc
+
+    def condition(self) -> float:
+        """1-norm condition estimate from the factors (LAPACK ``dgecon``)."""
+        return _condition_from_lu(self.lu, self.norm1)
+
+
+class Bordered:
+    """The saddle system of an active set ``act`` solved with the LU factors of a nearby
+    one (``base``): the added nodes become a border of the base system, and each removed
+    node a border pair (a free slack on its gap row, a zero constraint on its force).
+
+    With ``k`` nodes changed, a solve costs one base solve and a k x k one, against the
+    O(m^3) LU of the new m x m system: at a0 = 20 a step's active set differs from the
+    previous one's in a node or two.  The border's Schur complement ``D - C A^-1 B`` is
+    LU-factorised once; it is singular exactly when the new system is (its determinant is
+    the new one's over the base's).  The constraint scale ``sc`` is the base's (any
+    positive scale gives the same forces and approach).
+    """
+
+    def __init__(self, base: Factored, S: np.ndarray, act: np.ndarray) -> None:
+        self.base, self.act, self.sc = base, act, base.sc
+        self.idx = np.nonzero(act)[0]
+        self.added = np.nonzero(act & ~base.act)[0]
+        removed = np.nonzero(base.act & ~act)[0]
+        self.removed = np.searchsorted(base.idx, removed)  # their rows in the base system
+        self._S = S
+        self._schur = {trans: self._border(trans) for trans in (0, 1)}
+
+    def _border_matrices(self, trans: int):
+        """``B`` (M x k), ``C`` (k x M) and ``D`` (k x k) of the bordered system of the
+        matrix (``trans = 1``: of its transpose, whose gap column is ``+sc`` and load row
+        ``-sc``)."""
+        S = self._S.T if trans else self._S
+        b_idx, add, rem = self.base.idx, self.added, self.removed
+        M, na, nr = b_idx.size + 1, add.size, rem.size
+        col, row = (self.sc, -self.sc) if trans else (-self.sc, self.sc)
+        B = np.zeros((M, na + nr))
+        B[:-1, :na] = S[np.ix_(b_idx, add)]
+        B[-1, :na] = row
+        B[rem, na + np.arange(nr)] = 1.0
+        C = np.zeros((na + nr, M))
+        C[:na, :-1] = S[np.ix_(add, b_idx)]
+        C[:na, -1] = col
+        C[na + np.arange(nr), rem] = 1.0
+        D = np.zeros((na + nr, na + nr))
+        D[:na, :na] = S[np.ix_(add, add)]
+        return B, C, D
+
+    def _border(self, trans: int):
+        B, C, D = self._border_matrices(trans)
+        Z = self.base.solve_matrix(B, trans) if B.shape[1] else B
+        schur = D - C @ Z
+        if schur.size:
+            # rows in force and in constraint units: judge the rows' directions, not their
+            # sizes; a near-singular complement goes back to a fresh LU, which decides
+            rows = np.abs(schur).max(axis=1, keepdims=True)
+            if not np.all(rows > 0) or np.linalg.cond(schur / rows) > BORDER_CONDITION:
+                raise BorderFailed
+        lu, piv, info = lapack.dgetrf(schur)
+        if info != 0:
+            raise BorderFailed
+        return C, Z, lu, piv
+
+    def _solve_bordered(self, b_u: np.ndarray, b_y: np.ndarray, trans: int):
+        C, Z, lu, piv = self._schur[trans]
+        w = self.base.solve_matrix(b_u, trans)
+        if not b_y.size:
+            return w, b_y
+        y, info = lapack.dgetrs(lu, piv, b_y - C @ w)
+        if info != 0 or not np.all(np.isfinite(y)):
+            raise SolverError(f"contact system singular on an active set of {self.idx.size} nodes")
+        return w - Z @ y, y
+
+    def solve_matrix(self, rhs: np.ndarray, trans: int = 0) -> np.ndarray:
+        """``A^-1 rhs`` (``trans = 1``: ``A^-T rhs``) of the new (m + 1) saddle system, its
+        unknowns ``(lambda_act, Delta / sc)`` in node order."""
+        rhs = np.asarray(rhs, float)
+        vec = rhs.ndim == 1
+        rhs = rhs[:, None] if vec else rhs
+        n_b = self.base.idx.size
+        slot = np.full(self._S.shape[0], -1)
+        slot[self.idx] = np.arange(self.idx.size)
+        b_u = np.zeros((n_b + 1, rhs.shape[1]))
+        kept = slot[self.base.idx]  # each base node's row in the new system (-1: removed)
+        stay = kept >= 0
+        b_u[:-1][stay] = rhs[kept[stay]]
+        b_u[-1] = rhs[-1]
+        b_y = np.zeros((self.added.size + self.removed.size, rhs.shape[1]))
+        b_y[: self.added.size] = rhs[slot[self.added]]
+        u, y = self._solve_bordered(b_u, b_y, trans)
+        out = np.empty_like(rhs)
+        out[kept[stay]] = u[:-1][stay]
+        out[slot[self.added]] = y[: self.added.size]
+        out[-1] = u[-1]
+        return out[:, 0] if vec else out
+
+    def solve(self, o: np.ndarray, P: float) -> tuple[np.ndarray, float]:
+        """Forces (n,) [N] and approach [m] of gaps ``o`` [m] and load ``P`` [N]."""
+        sol = self.solve_matrix(np.concatenate([-o[self.idx], [self.sc * P]]))
+        lam = np.zeros_like(o)
+        lam[self.idx] = sol[:-1]
+        return lam, sol[-1] * self.sc
+
+    def condition(self) -> float:
+        """1-norm condition estimate ``||A||_1 ||A^-1||_1`` of the new saddle matrix (scaled
+        by the base's ``sc``), the inverse's norm by Higham's block estimator
+        (``scipy.sparse.linalg.onenormest``) on bordered solves: no LU of its own."""
+        A, _ = _saddle_scaled(self._S, self.act, self.sc)
+        norm1 = float(np.abs(A).sum(axis=0).max())
+        m = A.shape[0]
+
+        def inv(x, trans=0):
+            return self.solve_matrix(np.asarray(x, float), trans)
+
+        op = LinearOperator(
+            (m, m),
+            dtype=float,
+            matvec=inv,
+            matmat=inv,
+            rmatvec=lambda x: inv(x, 1),
+            rmatmat=lambda x: inv(x, 1),
+        )
+        est = float(onenormest(op)) if m > 4 else float(np.abs(inv(np.eye(m))).sum(0).max())
+        value = norm1 * est
+        return value if np.isfinite(value) else float("inf")

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
+import scipy.sparse as sp
 
 from .errors import SolverError
 from .history_product import HistoryProduct, distance_order
@@ -55,9 +56,9 @@ class Setup:
     C : (n, n) ndarray
         Candidates' u_z per unit nodal force [m/N] (symmetrised).
     RT : (N_T, n) ndarray or None
-        ``U = Th^T X``: the candidates' u_z per unit nodal temperature, transposed [m/K];
-        None without heating.  Fortran-ordered, so that a block of its columns is
-        contiguous.
+        ``U = Th^T X``: the candidates' u_z per unit nodal temperature, transposed [m/K]
+        (zero on the temperature dofs held at zero); None without heating.  Fortran-ordered,
+        so that a block of its columns is contiguous.
     wall_setup_s, wall_precompute_s : float
         Wall time of the model (assembly, factorisation) and of ``C``, ``RT`` [s].
     """
@@ -174,19 +175,29 @@ class Setup:
 
 
 def _unit_responses(model: Model, nodes: np.ndarray, heated: bool):
-    """``C`` (n x n) and ``RT = U = Th^T X`` (N_T x n) in column blocks; the full
+    """``C`` (n x n) and ``RT = U = Th^T X`` (N_T x n, zero on the temperature dofs held at
+    zero: their T is 0) in column blocks, solved on the free displacement dofs; the full
     ``X = K^-1 E_z`` is never stored."""
-    disc = model.disc
+    disc, fe = model.disc, model.elastic
     n = nodes.size
-    uz = 2 * nodes + 1
+    position = np.full(disc.n_displacement, -1)
+    position[fe.free] = np.arange(fe.free.size)
+    uz = position[2 * nodes + 1]
+    if np.any(uz < 0):  # the axis fixes u_r only, the far boundaries lie beyond the band
+        raise SolverError("a contact candidate's u_z is held fixed")
     C = np.empty((n, n))
-    RT = np.empty((disc.n_temperature, n), order="F") if heated else None
+    RT, t_free = None, None
+    if heated:
+        RT = np.zeros((disc.n_temperature, n), order="F")
+        t_free = np.setdiff1d(np.arange(disc.n_temperature), disc.t_dirichlet)
+        # Th^T restricted to the free displacement rows and free temperature columns, once
+        thermal = sp.csr_matrix(model.Th[fe.free][:, t_free].T)
     for cols in _blocks(n):
         k = cols.stop - cols.start
-        B = np.zeros((disc.n_displacement, k))
+        B = np.zeros((fe.free.size, k))
         B[uz[cols], np.arange(k)] = 1.0
-        Xc = model.elastic.solve(B)
+        Xc = fe.solve_free(B)
         C[:, cols] = Xc[uz]
         if heated:
-            RT[:, cols] = model.Th.T @ Xc
+            RT[t_free, cols] = thermal @ Xc
     return 0.5 * (C + C.T), RT  # C is symmetric up to round-off

@@ -53,6 +53,10 @@ CPU_PARTS = ("responses", "history_product", "contact_solve", "condition")
 #: coefficient's responses (``CoupledStepper._solve_by_proxy``)
 PROXY_ITERATIONS = 30
 PROXY_RTOL = 1e-13
+#: most nodes in which an active set may differ from a kept factorised one to be solved on
+#: its factors (``saddle.Bordered``): a step's active set differs from the previous one's
+#: in a node or two, and a border of 16 costs 16 base solves against the new LU's O(m^3)
+MAX_BORDER = 16
 
 
 def _proxies(plan: list[PlannedStep]) -> dict[float, float]:
@@ -200,7 +204,9 @@ class CoupledStepper:
         self._history = History(self.plan, self._T)
         self._log = EventLog(setup.r)
         self._seen: set = set()  # (c, active set) pairs whose condition is known
-        self._factors = contact.SaddleFactors()  # dense contact systems met last
+        # dense contact systems met last; a new active set near a kept one is solved on its
+        # factors (saddle.Bordered) instead of its own LU
+        self._factors = contact.SaddleFactors(max_border=MAX_BORDER)
         self._act = np.zeros(setup.r.size, bool)
         self.iterations = self.contact_problems = 0
         self.condition_contact_max = 1.0
@@ -257,7 +263,7 @@ class CoupledStepper:
             self._act = act
             return lam, delta, act, gap, su.C, its
         hs = su.model.heat_solver(c)
-        Mh = history_vector(su.model.M, ps.rule, self._history.past(ps))
+        Mh = history_vector(su.model.M_history, ps.rule, self._history.past(ps))
         found = self._solve_by_proxy(ps, hs, Mh) if c in self._proxy else None
         if found is None:
             found = self._solve_exact(ps, c, Mh)

@@ -15,6 +15,7 @@ from skfem import asm
 import fem_reference as fr
 from comparison.mapping import parameters_for_a0
 from fem_reference import contact, elasticity, forms, history_product, model, saddle
+from fem_reference.errors import SolverError
 from fem_reference.heat import history_vector
 from fem_reference.model import default_geometry
 
@@ -153,6 +154,39 @@ def test_thermal_reach_leaves_the_run_unchanged(monkeypatch):
     np.testing.assert_allclose(T_cut, T_full, rtol=0, atol=1e-10 * np.abs(T_full).max())
 
 
+def test_bordered_contact_solves_leave_the_run_unchanged(monkeypatch):
+    """A run whose new active sets are solved on kept factors (``saddle.Bordered``, here
+    from 10 active nodes on) and one that factorises every new set agree in a(t), the
+    approach and T(0, t) to round-off, with fewer factorisations and a condition estimate
+    of the same size."""
+    from fem_reference import stepper
+
+    prm = fr.Parameters(**parameters_for_a0(5.0))
+    ts, acr = prm.time_scale, prm.a_cr
+    monkeypatch.setattr(saddle, "BORDER_MIN_NODES", 10)
+    runs, made, default = {}, {}, stepper.MAX_BORDER
+    for border in (default, 0):
+        monkeypatch.setattr(stepper, "MAX_BORDER", border)
+        made[border] = []
+        orig = saddle.SaddleFactors.get
+
+        def counting(self, *args, _orig=orig, _log=made[border]):
+            _log.append(1)
+            return _orig(self, *args)
+
+        monkeypatch.setattr(saddle.SaddleFactors, "get", counting)
+        runs[border] = fr.solve(prm, 2.0 * ts, level=1, temperature_radii=[0.0])
+        monkeypatch.setattr(saddle.SaddleFactors, "get", orig)
+    cut, full = runs[default], runs[0]
+    assert len(made[default]) < 0.5 * len(made[0])
+    np.testing.assert_allclose(cut.a / acr, full.a / acr, rtol=0, atol=1e-11)
+    np.testing.assert_allclose(cut.approach, full.approach, rtol=1e-11)
+    T_cut, T_full = cut.temperature[0.0], full.temperature[0.0]
+    np.testing.assert_allclose(T_cut, T_full, rtol=0, atol=1e-11 * np.abs(T_full).max())
+    ratio = cut.stats["condition_contact_max"] / full.stats["condition_contact_max"]
+    assert 1 / 3 < ratio < 3, ratio
+
+
 def test_contact_condition_estimate_against_exact_norms():
     rng = np.random.default_rng(7)
     m = 40
@@ -210,3 +244,50 @@ def test_kept_contact_factors_solve_as_a_fresh_factorisation():
     kept.get(*B)
     assert kept.factorisations == 4  # B was dropped
     assert kept.condition(1.0, S, first[2]) == contact.condition_estimate(S, first[2])
+
+
+def test_bordered_contact_system_equals_a_fresh_factorisation(monkeypatch):
+    """``saddle.Bordered``: the saddle system of an active set solved on the factors of one
+    that differs in a few nodes (added and removed) gives the fresh LU's forces, approach,
+    inverse and transposed inverse to round-off, and a condition estimate within the
+    estimators' factor 3 of the fresh ``dgecon`` one; a singular new system is an error."""
+    monkeypatch.setattr(saddle, "BORDER_MIN_NODES", 10)
+    rng = np.random.default_rng(5)
+    m = 40
+    B = rng.standard_normal((m, m))
+    S = (B @ B.T + 0.5 * np.eye(m) + 0.2 * rng.standard_normal((m, m))) * 1e-9  # unsymmetric
+    o = 1e-6 * rng.standard_normal(m)
+    base_act = np.zeros(m, bool)
+    base_act[5:30] = True
+    kept = saddle.SaddleFactors(size=4, max_border=6)
+    kept.system(1.0, S, base_act)
+    assert kept.factorisations == 1
+    new = base_act.copy()
+    new[[5, 6, 17]] = False  # removed, one of them inside the set
+    new[[30, 31, 2]] = True  # added
+    system = kept.system(1.0, S, new)
+    assert isinstance(system, saddle.Bordered) and kept.factorisations == 1
+    fresh = saddle.SaddleFactors().system(None, S, new)
+    lam_b, d_b = system.solve(o, 2.0)
+    lam_f, d_f = fresh.solve(o, 2.0)
+    np.testing.assert_allclose(lam_b, lam_f, rtol=0, atol=1e-10 * np.abs(lam_f).max())
+    assert abs(d_b - d_f) <= 1e-10 * abs(d_f)
+    A, _ = saddle._saddle_scaled(S, new, system.sc)
+    eye = np.eye(A.shape[0])
+    np.testing.assert_allclose(system.solve_matrix(eye) @ A, eye, atol=1e-9)
+    np.testing.assert_allclose(system.solve_matrix(eye, 1) @ A.T, eye, atol=1e-9)
+    exact = np.abs(A).sum(0).max() * np.abs(np.linalg.inv(A)).sum(0).max()
+    assert exact / 3 <= system.condition() <= exact * (1 + 1e-9)
+    assert kept.system(1.0, S, new) is system  # kept, not built again
+    far = np.zeros(m, bool)
+    far[20:40] = True  # 15 nodes from the base: more than max_border, a new LU
+    assert isinstance(kept.system(1.0, S, far), saddle.Factored) and kept.factorisations == 2
+    # a border that makes the new system singular: two added nodes whose rows and columns
+    # vanish (both gap rows then read -Delta = -o_j)
+    Z = S.copy()
+    Z[[30, 31], :] = 0.0
+    Z[:, [30, 31]] = 0.0
+    k2 = saddle.SaddleFactors(max_border=6)
+    k2.system(2.0, Z, base_act)
+    with pytest.raises(SolverError, match="singular"):
+        k2.system(2.0, Z, new)
