@@ -72,16 +72,15 @@ class SaddleFactors:
         hit = self._store.get(full)
         if hit is not None and hit[0] is S:
             self._store.move_to_end(full)
-            return Factored(act, *hit[1])
+            return hit[1]
         hit = self._bordered.get(full)
         if hit is not None and hit[0] is S:
             self._bordered.move_to_end(full)
             return hit[1]
         big = np.count_nonzero(act) >= BORDER_MIN_NODES
-        for (k, bytes_), (S_b, factors) in reversed(self._store.items()):
+        for (k, _), (S_b, base) in reversed(self._store.items()):
             if k != key or S_b is not S or not (self.max_border and big):
                 continue
-            base = Factored(np.frombuffer(bytes_, dtype=bool), *factors)
             if np.count_nonzero(base.act != act) <= self.max_border:
                 try:
                     system = Bordered(base, S, act)
@@ -92,7 +91,8 @@ class SaddleFactors:
                 if len(self._bordered) > self.size:
                     self._bordered.popitem(last=False)
                 return system
-        return Factored(act, *self.get(key, S, act))
+        self.get(key, S, act)
+        return self._store[full][1]
 
     def get(self, key, S: np.ndarray, act: np.ndarray) -> tuple:
         """``(lu, piv, sc, norm1)`` of the saddle matrix of ``S`` on ``act``; ``key`` names
@@ -101,23 +101,27 @@ class SaddleFactors:
         hit = self._store.get(full)
         if hit is not None and hit[0] is S:
             self._store.move_to_end(full)
-            return hit[1]
+            f = hit[1]
+            return f.lu, f.piv, f.sc, f.norm1
         A, sc = _saddle(S, act)
-        norm1 = float(np.abs(A).sum(axis=0).max()) if A.size else 0.0
+        colsum = np.abs(A).sum(axis=0)
         lu, piv, info = lapack.dgetrf(A)
         if info != 0:
             m = int(act.sum())
             raise SolverError(f"contact system singular on an active set of {m} nodes")
         self.factorisations += 1
-        self._store[full] = (S, (lu, piv, sc, norm1))
+        f = Factored(act.copy(), lu, piv, sc, colsum)
+        self._store[full] = (S, f)
         if len(self._store) > self.size:
             self._store.popitem(last=False)
-        return lu, piv, sc, norm1
+        return f.lu, f.piv, f.sc, f.norm1
 
-    def condition(self, key, S: np.ndarray, act: np.ndarray) -> float:
-        """:func:`condition_estimate` from the kept factors (of a :class:`Bordered`
-        system: its own estimate, without an LU)."""
-        return self.system(key, S, act).condition()
+    def condition(self, key, S: np.ndarray, act: np.ndarray, below: float | None = None) -> float:
+        """:func:`condition_estimate` from the kept factors; of a :class:`Bordered` system,
+        its own estimate without an LU, or only an upper bound if that does not exceed
+        ``below`` (:meth:`Bordered.condition`)."""
+        system = self.system(key, S, act)
+        return system.condition(below) if isinstance(system, Bordered) else system.condition()
 
 
 def condition(S: np.ndarray, act: np.ndarray) -> float:
@@ -170,13 +174,15 @@ class Factored:
         LAPACK ``dgetrf`` factors of the scaled saddle matrix.
     sc : float
         Scale of its constraint row and column (:func:`_saddle`).
-    norm1 : float
-        Its 1-norm.
+    colsum : ndarray
+        Column sums of its absolute values (``norm1`` is their maximum).
     """
 
-    def __init__(self, act, lu, piv, sc, norm1) -> None:
-        self.act, self.lu, self.piv, self.sc, self.norm1 = act, lu, piv, sc, norm1
+    def __init__(self, act, lu, piv, sc, colsum) -> None:
+        self.act, self.lu, self.piv, self.sc, self.colsum = act, lu, piv, sc, colsum
+        self.norm1 = float(colsum.max()) if colsum.size else 0.0
         self.idx = np.nonzero(act)[0]
+        self._condition: float | None = None
 
     def solve_matrix(self, rhs: np.ndarray, trans: int = 0) -> np.ndarray:
         """``A^-1 rhs`` (``trans = 1``: ``A^-T rhs``) for one or several columns."""
@@ -193,8 +199,14 @@ class Factored:
         return lam, sol[-1] * self.sc
 
     def condition(self) -> float:
-        """1-norm condition estimate from the factors (LAPACK ``dgecon``)."""
-        return _condition_from_lu(self.lu, self.norm1)
+        """1-norm condition estimate from the factors (LAPACK ``dgecon``), once."""
+        if self._condition is None:
+            self._condition = _condition_from_lu(self.lu, self.norm1)
+        return self._condition
+
+    def inverse_norm(self) -> float:
+        """The estimate of ``||A^-1||_1`` behind :meth:`condition`."""
+        return self.condition() / self.norm1 if self.norm1 > 0 else float("inf")
 
 
 class Bordered:
@@ -230,11 +242,13 @@ class Bordered:
         B = np.zeros((M, na + nr))
         B[:-1, :na] = S[np.ix_(b_idx, add)]
         B[-1, :na] = row
-        B[rem, na + np.arange(nr)] = 1.0
+        # the slack and the zero-force constraint of a removed node carry the scale of a
+        # compliance entry, so that the border is as well scaled as the system it borders
+        B[rem, na + np.arange(nr)] = self.sc
         C = np.zeros((na + nr, M))
         C[:na, :-1] = S[np.ix_(add, b_idx)]
         C[:na, -1] = col
-        C[na + np.arange(nr), rem] = 1.0
+        C[na + np.arange(nr), rem] = self.sc
         D = np.zeros((na + nr, na + nr))
         D[:na, :na] = S[np.ix_(add, add)]
         return B, C, D
@@ -294,13 +308,35 @@ class Bordered:
         lam[self.idx] = sol[:-1]
         return lam, sol[-1] * self.sc
 
-    def condition(self) -> float:
-        """1-norm condition estimate ``||A||_1 ||A^-1||_1`` of the new saddle matrix (scaled
-        by the base's ``sc``), the inverse's norm by Higham's block estimator
-        (``scipy.sparse.linalg.onenormest``) on bordered solves: no LU of its own."""
-        A, _ = _saddle_scaled(self._S, self.act, self.sc)
-        norm1 = float(np.abs(A).sum(axis=0).max())
-        m = A.shape[0]
+    def norm1(self) -> float:
+        """``||A||_1`` of the new saddle matrix (scale ``sc``), updated from the base's
+        column sums in O(k m) instead of summed anew in O(m^2)."""
+        S, base, sc = self._S, self.base, self.sc
+        rem_nodes = base.idx[self.removed]
+        kept = base.idx[np.isin(base.idx, self.idx)]
+        pos = np.searchsorted(base.idx, kept)
+        cols = base.colsum[pos].copy()
+        if rem_nodes.size:
+            cols -= np.abs(S[np.ix_(rem_nodes, kept)]).sum(axis=0)
+        if self.added.size:
+            cols += np.abs(S[np.ix_(self.added, kept)]).sum(axis=0)
+            new = np.abs(S[np.ix_(self.idx, self.added)]).sum(axis=0) + sc
+            cols = np.concatenate([cols, new])
+        return float(max(cols.max(initial=0.0), sc * self.idx.size))
+
+    def condition(self, below: float | None = None) -> float:
+        """1-norm condition estimate ``||A||_1 ||A^-1||_1`` of the new saddle matrix (scale
+        ``sc``) without an LU of its own.
+
+        First an upper bound, :meth:`condition_bound`; if it does not exceed ``below``
+        (the caller's running maximum), the bound is returned: no estimate could raise
+        that maximum.  Otherwise the inverse's norm is estimated by Higham's block
+        estimator (``scipy.sparse.linalg.onenormest``) on bordered solves.
+        """
+        bound = self.condition_bound()
+        if below is not None and bound <= below:
+            return bound
+        m = self.idx.size + 1
 
         def inv(x, trans=0):
             return self.solve_matrix(np.asarray(x, float), trans)
@@ -314,5 +350,26 @@ class Bordered:
             rmatmat=lambda x: inv(x, 1),
         )
         est = float(onenormest(op)) if m > 4 else float(np.abs(inv(np.eye(m))).sum(0).max())
-        value = norm1 * est
+        value = self.norm1() * est
+        return value if np.isfinite(value) else float("inf")
+
+    def condition_bound(self) -> float:
+        """Upper bound of ``||A||_1 ||A^-1||_1`` (up to the base's estimate of its own
+        inverse's norm): the new system's inverse is a part of the bordered system's,
+        whose block form ``[[A^-1 + Z G C A^-1, -Z G], [-G C A^-1, G]]`` (``G`` the inverse
+        of the border complement, ``Z = A^-1 B``) bounds it.  Loose (a factor of about
+        40 on the a0 = 5 run of ``test_bordered_contact_solves_leave_the_run_unchanged``),
+        but O(k m) to evaluate."""
+        C, Z, lu, piv = self._schur[0]
+        inv_a = self.base.inverse_norm()
+        k = lu.shape[0]
+        if k:
+            G = lapack.dgetrs(lu, piv, np.eye(k))[0]
+            g = float(np.abs(G).sum(axis=0).max())
+            z = float(np.abs(Z).sum(axis=0).max())
+            ca = float(np.abs(C).sum(axis=0).max()) * inv_a
+            inv = max(inv_a + z * g * ca + g * ca, z * g + g)
+        else:
+            inv = inv_a
+        value = self.norm1() * inv
         return value if np.isfinite(value) else float("inf")

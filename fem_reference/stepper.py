@@ -367,7 +367,8 @@ class CoupledStepper:
         key = (c, act.tobytes())
         if key not in self._seen:  # the active set changes every few steps only
             self._seen.add(key)
-            cond = self._factors.condition(c, S, act)
+            # a bordered system's estimate is skipped when its bound cannot raise the max
+            cond = self._factors.condition(c, S, act, below=self.condition_contact_max)
             self.condition_contact_max = max(self.condition_contact_max, cond)
             self.cpu["condition"] += time.process_time() - t1
         return lam, delta, act, gap, its

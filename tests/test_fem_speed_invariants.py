@@ -278,6 +278,8 @@ def test_bordered_contact_system_equals_a_fresh_factorisation(monkeypatch):
     np.testing.assert_allclose(system.solve_matrix(eye, 1) @ A.T, eye, atol=1e-9)
     exact = np.abs(A).sum(0).max() * np.abs(np.linalg.inv(A)).sum(0).max()
     assert exact / 3 <= system.condition() <= exact * (1 + 1e-9)
+    assert system.condition_bound() >= exact
+    assert system.condition(below=system.condition_bound()) == system.condition_bound()
     assert kept.system(1.0, S, new) is system  # kept, not built again
     far = np.zeros(m, bool)
     far[20:40] = True  # 15 nodes from the base: more than max_border, a new LU
