@@ -168,8 +168,9 @@ class CoupledStepper:
     iterations, contact_problems : int
         Active-set iterations and contact problems so far (the t = 0 problem included).
     condition_contact_max : float
-        Largest 1-norm condition estimate (``saddle.condition_estimate``) of the scaled
-        dense contact system over the (coefficient, active set) pairs met so far.
+        Largest 1-norm condition estimate (``saddle.condition_estimate``, or
+        ``saddle.Bordered.condition``) of the scaled dense contact system over the
+        (coefficient, active set) pairs met so far.
     cpu : dict
         CPU seconds of the parts :data:`CPU_PARTS` so far.
     history_kept : list of float
