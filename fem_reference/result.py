@@ -76,7 +76,9 @@ class Result:
         their back-substitutions included), ``cpu_history_product_s`` (the per-step dense
         product ``V_c^T (M h)``; ``history_columns_kept`` is the mean fraction of the
         temperature dofs whose columns it read, the rest being below round-off or held at
-        zero, ``fem_reference.history_product``),
+        zero, ``fem_reference.history_product``; ``history_rows_kept`` the mean fraction of its
+        rows computed, the candidates far beyond the contact being bounded instead,
+        ``fem_reference.stepper``),
         ``cpu_contact_solve_s`` (active-set loops),
         ``cpu_condition_s`` (contact condition estimates; ``fem_reference.stepper``),
         ``displacement_dofs``, ``temperature_dofs``, ``temperature_dofs_free`` (the ones not held at

@@ -222,6 +222,9 @@ def _stats(
             "history_columns_kept": (
                 float(np.mean(stepper.history_kept)) if stepper.history_kept else 1.0
             ),
+            "history_rows_kept": (
+                float(np.mean(stepper.history_rows)) if stepper.history_rows else 1.0
+            ),
             "condition_contact_max": stepper.condition_contact_max,
             "condition_factorised_max": cond_f,
             "condition_bound": CONDITION_BOUND,

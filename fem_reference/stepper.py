@@ -53,6 +53,14 @@ CPU_PARTS = ("responses", "history_product", "contact_solve", "condition")
 #: coefficient's responses (``CoupledStepper._solve_by_proxy``)
 PROXY_ITERATIONS = 30
 PROXY_RTOL = 1e-13
+#: rows beyond the last active node of the previous solve that the history product always
+#: computes (``_far_rows``), and rows next to a candidate left at the reference that must
+#: stay inactive (the edge estimate's gap fit reads up to ``contact.GAP_FIT_SKIP +
+#: GAP_FIT_NODES`` inactive nodes beyond an edge).  Measured at a0 = 20, level 2, t <= 15
+#: (tensor, 1024 column blocks): 16 rows: history product 13.0 s (18.1 s computing every
+#: row); 32 rows: 11.9 s, 44% of the rows computed on average; 64 rows: 12.0 s, 45%
+HISTORY_GUARD = 32
+HISTORY_EDGE_ROWS = 8
 #: most nodes in which an active set may differ from a kept factorised one to be solved on
 #: its factors (``saddle.Bordered``): a step's active set differs from the previous one's
 #: in a node or two, and a border of 16 costs 16 base solves against the new LU's O(m^3)
@@ -174,8 +182,10 @@ class CoupledStepper:
     cpu : dict
         CPU seconds of the parts :data:`CPU_PARTS` so far.
     history_kept : list of float
-        Fraction of the columns of ``V_c^T`` read by each heated solve's history product
-        (``fem_reference.history_product``).
+        Fraction of the temperature dofs whose columns of ``V_c^T`` each heated solve's
+        history product read (``fem_reference.history_product``).
+    history_rows : list of float
+        Fraction of its rows (candidates) that product computed (:meth:`_solve_exact`).
 
     Raises
     ------
@@ -200,6 +210,7 @@ class CoupledStepper:
         self._S: dict[float, np.ndarray] = {}
         self.cpu = dict.fromkeys(CPU_PARTS, 0.0)
         self.history_kept: list[float] = []  # fraction of V_c^T read, per heated solve
+        self.history_rows: list[float] = []  # fraction of its rows computed, per solve
         self._next = 0  # index of the next planned solve
         self._T = np.zeros(setup.model.disc.n_temperature)
         self._history = History(self.plan, self._T)
@@ -293,14 +304,46 @@ class CoupledStepper:
         return q
 
     def _solve_exact(self, ps: PlannedStep, c: float, Mh: np.ndarray):
-        """The contact problem with the coefficient's own responses."""
+        """The contact problem with the coefficient's own responses.
+
+        The history's displacement of the candidates far beyond the last contact
+        (:meth:`_far_rows`) is taken from the last step that computed every row, with a
+        bound of its error (``HistoryProduct.partial``).  Those candidates never enter the
+        active set's equations: the solution stands if each of them ends inactive with a
+        gap above its bound (then its true gap is positive too), and no active node lies
+        within ``HISTORY_EDGE_ROWS`` of them (the edge estimate reads the gaps there).
+        Otherwise their rows are computed and the problem solved again.
+        """
         self._responses(c)
+        V, S, shape = self._V[c], self._S[c], self.setup.shape
         t0 = time.process_time()
-        o = self.setup.shape + self._V[c](Mh)
-        self.history_kept.append(self._V[c].last_kept)
+        far = self._far_rows(V)
+        if far is None:
+            u, error = V(Mh), None
+        else:
+            u, error = V.partial(Mh, far)
         self.cpu["history_product"] += time.process_time() - t0
-        lam, delta, act, gap, its = self._contact(self._S[c], o, ps.step, c)
-        return lam, delta, act, gap, self._S[c], its, None
+        lam, delta, act, gap, its = self._contact(S, shape + u, ps.step, c)
+        if error is not None and not (
+            not act[max(far - HISTORY_EDGE_ROWS, 0) :].any() and np.all(gap[far:] > error)
+        ):
+            t0 = time.process_time()
+            u = V.complete(u)
+            self.cpu["history_product"] += time.process_time() - t0
+            lam, delta, act, gap, more = self._contact(S, shape + u, ps.step, c)
+            its += more
+        self.history_kept.append(V.last_kept)
+        self.history_rows.append(V.last_rows)
+        return lam, delta, act, gap, S, its, None
+
+    def _far_rows(self, V: HistoryProduct) -> int | None:
+        """First candidate row left at the history product's reference: ``HISTORY_GUARD``
+        rows beyond the last active node of the last solve; None (every row) without a
+        reference or when that is past the last candidate."""
+        if V.reference is None or not self._act.any():
+            return None
+        far = int(np.nonzero(self._act)[0][-1]) + 1 + HISTORY_GUARD
+        return far if far < self._act.size else None
 
     def _solve_by_proxy(self, ps: PlannedStep, hs, Mh: np.ndarray):
         """The contact problem of a coefficient used by this one solve, without its ``n``

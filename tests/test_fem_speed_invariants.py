@@ -187,6 +187,56 @@ def test_bordered_contact_solves_leave_the_run_unchanged(monkeypatch):
     assert 1 / 3 < ratio < 3, ratio
 
 
+def test_partial_history_product_bounds_the_rows_it_leaves(unreached):
+    """``HistoryProduct.partial``: the rows before ``far`` are the full product's, the rows
+    from ``far`` on keep the reference's values within the bound it returns, and
+    ``complete`` gives the full product (which becomes the new reference)."""
+    prm, dt, su = unreached
+    st = fr.CoupledStepper(su, "bdf2", 5, dt)
+    for _ in range(3):  # past the start sub-steps
+        st.step()
+    ps = st.plan[st._next]
+    hs = su.model.heat_solver(ps.rule.c)
+    _, prod = su.responses(hs)
+    Mh0 = history_vector(su.model.M_history, ps.rule, st._history.past(ps))
+    prod(Mh0)  # the reference
+    st.step()
+    ps1 = st.plan[st._next]
+    assert ps1.rule == ps.rule  # the same step matrix, a later history
+    Mh1 = history_vector(su.model.M_history, ps1.rule, st._history.past(ps1))
+    full = prod.VT @ Mh1[prod.order]
+    n = full.size
+    far = n // 2
+    u, error = prod.partial(Mh1, far)
+    scale = np.abs(full).max()
+    np.testing.assert_allclose(u[:far], full[:far], rtol=0, atol=1e-14 * scale)
+    true = np.abs(u[far:] - full[far:])
+    assert np.all(true <= error + 1e-14 * scale) and np.any(true > 0)
+    assert prod.last_rows == pytest.approx(far / n)
+    done = prod.complete(u)
+    np.testing.assert_allclose(done, full, rtol=0, atol=1e-14 * scale)
+    assert prod.last_rows == 1.0 and np.array_equal(prod.reference[1], done)
+
+
+def test_rows_left_at_the_reference_leave_the_run_unchanged(monkeypatch):
+    """Candidates far beyond the contact keep the history product's reference rows
+    (``stepper.HISTORY_GUARD``): the run is the one that computes every row, exactly (they
+    never enter the active set's equations), with fewer rows computed."""
+    from fem_reference import stepper
+
+    prm = fr.Parameters(**parameters_for_a0(5.0))
+    ts = prm.time_scale
+    runs, default = {}, stepper.HISTORY_GUARD
+    for guard in (default, 10**9):
+        monkeypatch.setattr(stepper, "HISTORY_GUARD", guard)
+        runs[guard] = fr.solve(prm, 3.0 * ts, level=1, temperature_radii=[0.0])
+    cut, full = runs[default], runs[10**9]
+    assert cut.stats["history_rows_kept"] < 0.8 and full.stats["history_rows_kept"] == 1.0
+    np.testing.assert_array_equal(cut.a, full.a)
+    np.testing.assert_array_equal(cut.temperature[0.0], full.temperature[0.0])
+    assert cut.regions == full.regions and cut.stats["events"] == full.stats["events"]
+
+
 def test_contact_condition_estimate_against_exact_norms():
     rng = np.random.default_rng(7)
     m = 40
