@@ -164,7 +164,25 @@ class BorderFailed(Exception):
     """The border complement of a :class:`Bordered` system is (nearly) singular."""
 
 
-class Factored:
+class _System:
+    """What both kinds of saddle system share: the contact solve from ``solve_matrix``,
+    the active nodes ``idx`` and the constraint scale ``sc``."""
+
+    idx: np.ndarray
+    sc: float
+
+    def solve_matrix(self, rhs: np.ndarray, trans: int = 0) -> np.ndarray:
+        raise NotImplementedError
+
+    def solve(self, o: np.ndarray, P: float) -> tuple[np.ndarray, float]:
+        """Forces (n,) [N] and approach [m] of gaps ``o`` [m] and load ``P`` [N]."""
+        sol = self.solve_matrix(np.concatenate([-o[self.idx], [self.sc * P]]))
+        lam = np.zeros_like(o)
+        lam[self.idx] = sol[:-1]
+        return lam, sol[-1] * self.sc
+
+
+class Factored(_System):
     """The saddle system of an active set with its own LU factors.
 
     Attributes
@@ -191,13 +209,6 @@ class Factored:
             raise SolverError(f"contact system singular on an active set of {self.idx.size} nodes")
         return sol
 
-    def solve(self, o: np.ndarray, P: float) -> tuple[np.ndarray, float]:
-        """Forces (n,) [N] and approach [m] of gaps ``o`` [m] and load ``P`` [N]."""
-        sol = self.solve_matrix(np.concatenate([-o[self.idx], [self.sc * P]]))
-        lam = np.zeros_like(o)
-        lam[self.idx] = sol[:-1]
-        return lam, sol[-1] * self.sc
-
     def condition(self) -> float:
         """1-norm condition estimate from the factors (LAPACK ``dgecon``), once."""
         if self._condition is None:
@@ -209,7 +220,7 @@ class Factored:
         return self.condition() / self.norm1 if self.norm1 > 0 else float("inf")
 
 
-class Bordered:
+class Bordered(_System):
     """The saddle system of an active set ``act`` solved with the LU factors of a nearby
     one (``base``): the added nodes become a border of the base system, and each removed
     node a border pair (a free slack on its gap row, a zero constraint on its force).
@@ -300,13 +311,6 @@ class Bordered:
         out[slot[self.added]] = y[: self.added.size]
         out[-1] = u[-1]
         return out[:, 0] if vec else out
-
-    def solve(self, o: np.ndarray, P: float) -> tuple[np.ndarray, float]:
-        """Forces (n,) [N] and approach [m] of gaps ``o`` [m] and load ``P`` [N]."""
-        sol = self.solve_matrix(np.concatenate([-o[self.idx], [self.sc * P]]))
-        lam = np.zeros_like(o)
-        lam[self.idx] = sol[:-1]
-        return lam, sol[-1] * self.sc
 
     def norm1(self) -> float:
         """``||A||_1`` of the new saddle matrix (scale ``sc``), updated from the base's
