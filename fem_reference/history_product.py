@@ -100,7 +100,7 @@ class HistoryProduct:
         )
         self.last_kept = self.last_rows = 1.0
         self.reference = None
-        self._pending = None
+        self._pending = self._last = None
 
     def _prefix(self, x: np.ndarray) -> tuple[np.ndarray, int, float]:
         """The ordered vector, the columns kept and the bound of the dropped terms."""
@@ -140,9 +140,21 @@ class HistoryProduct:
         u[:far] = self.VT[:far, :k] @ xo[:k]
         change = np.add.reduceat(np.abs(xo - x_ref), self._edges[:-1])
         error = (self._block_max[far:] @ change + tail + tail_ref) * (1.0 + 1e-9)
-        self._pending = (xo, k, tail, far)
+        self._pending = self._last = (xo, k, tail, far)
         self.last_rows = far / max(u.size, 1)
         return u, error
+
+    @property
+    def last_partial(self) -> tuple[np.ndarray, int]:
+        """``(x, k)`` of the last :meth:`partial` call: its ordered vector and columns."""
+        xo, k, _, _ = self._last
+        return xo, k
+
+    def rows_of(self, product: tuple[np.ndarray, int], rows: np.ndarray) -> np.ndarray:
+        """Rows ``rows`` of a product (:attr:`last_partial` of an earlier call), computed:
+        the ones :meth:`partial` left at the reference.  Not a new reference."""
+        xo, k = product
+        return self.VT[rows, :k] @ xo[:k]
 
     def complete(self, u: np.ndarray) -> np.ndarray:
         """The rows :meth:`partial` left at the reference computed too (the same ``x``);

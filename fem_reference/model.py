@@ -112,7 +112,10 @@ def default_geometry(
 
 def _reach(diff: float, thermal_reach: float | None) -> float | None:
     """The thermal reach [m] of a run of diffusion length ``diff`` [m]; None: no dof."""
-    reach = THERMAL_REACH * diff if thermal_reach is None else float(thermal_reach)
+    try:
+        reach = THERMAL_REACH * diff if thermal_reach is None else float(thermal_reach)
+    except (TypeError, ValueError):
+        reach = math.nan
     if thermal_reach is not None and not reach > 0:  # nan included
         raise InputError(f"thermal_reach must be a positive length [m], got {thermal_reach!r}")
     return reach if diff > 0 and math.isfinite(reach) else None

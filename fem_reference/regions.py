@@ -321,6 +321,17 @@ class EventLog:
         self._last = (float(t), region, np.array(active, bool), np.array(mu, float))
         return step
 
+    def shift_previous_gaps(self, rows: np.ndarray, shift: np.ndarray, diag: np.ndarray) -> None:
+        """Correct the previous level's margins at inactive ``rows`` whose gaps were off by
+        ``shift`` [m] (``diag``: their ``S_jj`` [m/N]; :func:`margin`'s ``-g / S_jj``)."""
+        if self._last is None:
+            return
+        t0, region0, act0, mu0 = self._last
+        c = np.abs(np.asarray(diag, float))
+        c = np.where(c > 0, c, 1.0)
+        fix = ~act0[rows] & np.isfinite(mu0[rows])
+        mu0[rows[fix]] -= np.asarray(shift, float)[fix] / c[fix]
+
 
 def is_region(region) -> bool:
     """Whether ``region`` obeys the contract: a tuple of (float, float) tuples, each

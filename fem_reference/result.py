@@ -61,8 +61,9 @@ class Result:
         step, its sub-steps summed; the Hertz problem's are the rest of ``iterations``),
         ``condition_max`` (max of ``condition_contact_max``, the 1-norm condition estimate
         of the scaled dense contact system per active set, LAPACK ``dgecon`` on its LU, or
-        for a system solved on kept factors Higham's estimator where an upper bound does
-        not already rule out a new maximum (``fem_reference.saddle.Bordered``), and
+        for a system solved on kept factors Higham's estimator where a bound (exact up to
+        the kept system's own estimate, taken 3x) does not already rule out a new maximum
+        (``fem_reference.saddle.Bordered``), and
         ``condition_factorised_max``, the 1-norm estimate of every Jacobi-scaled sparse
         factorisation; for the m x m contact system ``kappa_2 / m <= kappa_1 <= m kappa_2``),
         ``events`` (a list

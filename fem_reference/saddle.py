@@ -154,6 +154,9 @@ def _condition_from_lu(lu: np.ndarray, norm1: float) -> float:
 #: fewest active nodes for which a border is used: below, the new system's own LU costs
 #: no more than the border's solves and bookkeeping (an LU of 200 x 200 takes 0.3 ms)
 BORDER_MIN_NODES = 256
+#: how far a ``dgecon`` estimate of ``||A^-1||_1`` may lie below the true norm, taken into
+#: :meth:`Bordered.condition_bound` (Higham 2002, ch. 15: in practice within a factor 3)
+ESTIMATE_FACTOR = 3.0
 #: largest 2-norm condition number of the row-scaled k x k border complement of a
 #: :class:`Bordered` system; beyond it the system gets a fresh LU (whose dgetrf decides
 #: whether it is singular)
@@ -358,14 +361,16 @@ class Bordered(_System):
         return value if np.isfinite(value) else float("inf")
 
     def condition_bound(self) -> float:
-        """Upper bound of ``||A||_1 ||A^-1||_1`` (up to the base's estimate of its own
-        inverse's norm): the new system's inverse is a part of the bordered system's,
-        whose block form ``[[A^-1 + Z G C A^-1, -Z G], [-G C A^-1, G]]`` (``G`` the inverse
-        of the border complement, ``Z = A^-1 B``) bounds it.  Loose (a factor of about
-        40 on the a0 = 5 run of ``test_bordered_contact_solves_leave_the_run_unchanged``),
-        but O(k m) to evaluate."""
+        """Bound of ``||A||_1 ||A^-1||_1``: the new system's inverse is a part of the
+        bordered system's, whose block form ``[[A^-1 + Z G C A^-1, -Z G], [-G C A^-1,
+        G]]`` (``G`` the inverse of the border complement, ``Z = A^-1 B``) bounds it.  The
+        base's ``||A^-1||_1`` is its ``dgecon`` estimate times
+        :data:`ESTIMATE_FACTOR` (the estimate is a lower bound, in practice within a
+        factor 3), so the bound holds as far as that factor does.  Loose (a factor of
+        about 40 on the a0 = 5 run of
+        ``test_bordered_contact_solves_leave_the_run_unchanged``), but O(k m)."""
         C, Z, lu, piv = self._schur[0]
-        inv_a = self.base.inverse_norm()
+        inv_a = ESTIMATE_FACTOR * self.base.inverse_norm()
         k = lu.shape[0]
         if k:
             G = lapack.dgetrs(lu, piv, np.eye(k))[0]

@@ -211,6 +211,9 @@ class CoupledStepper:
         self.cpu = dict.fromkeys(CPU_PARTS, 0.0)
         self.history_kept: list[float] = []  # fraction of V_c^T read, per heated solve
         self.history_rows: list[float] = []  # fraction of its rows computed, per solve
+        # (V, far, u, diag S, product) of the last solve / output level whose history
+        # product left rows at its reference (their gaps are bounded, not computed)
+        self._bounded = self._bounded_level = None
         self._next = 0  # index of the next planned solve
         self._T = np.zeros(setup.model.disc.n_temperature)
         self._history = History(self.plan, self._T)
@@ -275,6 +278,7 @@ class CoupledStepper:
             self._act = act
             return lam, delta, act, gap, su.C, its
         hs = su.model.heat_solver(c)
+        self._bounded = None  # set by _solve_exact when it leaves rows at the reference
         Mh = history_vector(su.model.M_history, ps.rule, self._history.past(ps))
         found = self._solve_by_proxy(ps, hs, Mh) if c in self._proxy else None
         if found is None:
@@ -323,15 +327,24 @@ class CoupledStepper:
         else:
             u, error = V.partial(Mh, far)
         self.cpu["history_product"] += time.process_time() - t0
-        lam, delta, act, gap, its = self._contact(S, shape + u, ps.step, c)
-        if error is not None and not (
-            not act[max(far - HISTORY_EDGE_ROWS, 0) :].any() and np.all(gap[far:] > error)
-        ):
+        try:
+            lam, delta, act, gap, its = self._contact(S, shape + u, ps.step, c)
+            stands = error is None or (
+                not act[max(far - HISTORY_EDGE_ROWS, 0) :].any() and np.all(gap[far:] > error)
+            )
+        except SolverError:  # on the bounded rows: the exact rows decide
+            if error is None:
+                raise
+            stands, its = False, 0
+        if not stands:
             t0 = time.process_time()
             u = V.complete(u)
             self.cpu["history_product"] += time.process_time() - t0
             lam, delta, act, gap, more = self._contact(S, shape + u, ps.step, c)
             its += more
+        # the rows left at the reference, for the event timing of the next level (_level)
+        bounded = V.last_rows < 1.0
+        self._bounded = (V, far, u, np.diag(S), V.last_partial) if bounded else None
         self.history_kept.append(V.last_kept)
         self.history_rows.append(V.last_rows)
         return lam, delta, act, gap, S, its, None
@@ -421,5 +434,20 @@ class CoupledStepper:
         """The state of an output level, its region, and its events (logged)."""
         su = self.setup
         reg = contact.region(su.r, lam, gap, su.weights, act, su.prm.plane_modulus)
+        self._exact_previous_margins(act)
         events = self._log.add(t, reg, act, margin(lam, gap, act, np.diag(S), su.weights))
+        self._bounded_level, self._bounded = self._bounded, None
         return State(step, t, lam, delta, act, gap, T, reg), events
+
+    def _exact_previous_margins(self, act: np.ndarray) -> None:
+        """Give the event log the exact margins of the previous level's bounded rows that
+        are active now: an event timed by such a node interpolates from its margin there.
+        Those rows' gaps were shown positive, not computed (``_solve_exact``); their
+        history rows are computed now from the previous level's product."""
+        if self._bounded_level is None:
+            return
+        V, far, u_old, diag, product = self._bounded_level
+        rows = far + np.nonzero(act[far:])[0]
+        if rows.size:
+            exact = V.rows_of(product, rows)
+            self._log.shift_previous_gaps(rows, (exact - u_old[rows]), diag[rows])

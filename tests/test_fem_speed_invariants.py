@@ -237,6 +237,62 @@ def test_rows_left_at_the_reference_leave_the_run_unchanged(monkeypatch):
     assert cut.regions == full.regions and cut.stats["events"] == full.stats["events"]
 
 
+def test_rejected_far_rows_are_computed_and_the_run_stays_the_same(monkeypatch):
+    """With no guard rows (the bounded rows start next to the edge) many steps fail the
+    check and compute their far rows (``HistoryProduct.complete``); the run still equals
+    the one that computes every row, to round-off."""
+    from fem_reference import stepper
+
+    prm = fr.Parameters(**parameters_for_a0(5.0))
+    ts = prm.time_scale
+    calls = []
+    orig = history_product.HistoryProduct.complete
+
+    def counting(self, u):
+        calls.append(1)
+        return orig(self, u)
+
+    monkeypatch.setattr(history_product.HistoryProduct, "complete", counting)
+    runs = {}
+    for guard in (0, 10**9):
+        monkeypatch.setattr(stepper, "HISTORY_GUARD", guard)
+        runs[guard] = fr.solve(prm, 3.0 * ts, level=1, temperature_radii=[0.0])
+    cut, full = runs[0], runs[10**9]
+    assert len(calls) > 10  # steps whose bounded rows failed the check
+    np.testing.assert_allclose(cut.a, full.a, rtol=1e-12, atol=0)
+    T_cut, T_full = cut.temperature[0.0], full.temperature[0.0]
+    np.testing.assert_allclose(T_cut, T_full, rtol=0, atol=1e-12 * np.abs(T_full).max())
+    assert [len(x) for x in cut.regions] == [len(x) for x in full.regions]
+    edges = [np.ravel(x) for x in cut.regions], [np.ravel(x) for x in full.regions]
+    np.testing.assert_allclose(np.concatenate(edges[0]), np.concatenate(edges[1]), rtol=1e-12)
+
+
+def test_bounded_rows_that_close_get_exact_margins(unreached, monkeypatch):
+    """A node whose gap the previous level only bounded and which is active now: the
+    event log's previous margin there becomes the one of the exact history product
+    (``CoupledStepper._exact_previous_margins``)."""
+    from fem_reference import stepper
+
+    # level 0 has 56 candidates: 10 guard rows (more than HISTORY_EDGE_ROWS) leave a few
+    monkeypatch.setattr(stepper, "HISTORY_GUARD", 10)
+    prm, dt, su = unreached
+    st = fr.CoupledStepper(su, "bdf2", 6, dt)
+    for _ in range(5):
+        st.step()
+    assert st._bounded_level is not None, "the last level left rows at the reference"
+    V, far, u_old, diag, (xo, k) = st._bounded_level
+    full = V.VT @ xo  # every row of that level's product (its dropped terms are zero)
+    rows = np.arange(far, min(far + 3, u_old.size))
+    mu_before = st._log._last[3][rows].copy()
+    act = np.zeros_like(st.state.active)
+    act[rows] = True
+    st._exact_previous_margins(act)
+    c = np.abs(diag[rows])
+    expected = mu_before - (full[rows] - u_old[rows]) / c
+    np.testing.assert_allclose(st._log._last[3][rows], expected, rtol=1e-12, atol=0)
+    assert np.any(st._log._last[3][rows] != mu_before)
+
+
 def test_contact_condition_estimate_against_exact_norms():
     rng = np.random.default_rng(7)
     m = 40
