@@ -100,7 +100,7 @@ class HistoryProduct:
         )
         self.last_kept = self.last_rows = 1.0
         self.reference = None
-        self._pending = self._last = None
+        self._last = None  # (x, k, tail, far) of the last partial call
 
     def _prefix(self, x: np.ndarray) -> tuple[np.ndarray, int, float]:
         """The ordered vector, the columns kept and the bound of the dropped terms."""
@@ -140,7 +140,7 @@ class HistoryProduct:
         u[:far] = self.VT[:far, :k] @ xo[:k]
         change = np.add.reduceat(np.abs(xo - x_ref), self._edges[:-1])
         error = (self._block_max[far:] @ change + tail + tail_ref) * (1.0 + 1e-9)
-        self._pending = self._last = (xo, k, tail, far)
+        self._last = (xo, k, tail, far)
         self.last_rows = far / max(u.size, 1)
         return u, error
 
@@ -159,8 +159,8 @@ class HistoryProduct:
     def complete(self, u: np.ndarray) -> np.ndarray:
         """The rows :meth:`partial` left at the reference computed too (the same ``x``);
         the result becomes the :attr:`reference`."""
-        xo, k, tail, far = self._pending
+        xo, k, tail, far = self._last
         u = u.copy()
         u[far:] = self.VT[far:, :k] @ xo[:k]
-        self.reference, self.last_rows, self._pending = (xo, u.copy(), tail), 1.0, None
+        self.reference, self.last_rows = (xo, u.copy(), tail), 1.0
         return u

@@ -27,6 +27,24 @@ from .errors import SolverError
 SYMMETRY_TOL = 1e-10
 
 
+def inverse_onenorm(m: int, solve, solve_transposed) -> float:
+    """``||A^-1||_1`` of an m x m matrix known by its solves (``solve(x)`` is ``A^-1 x``,
+    ``solve_transposed(x)`` is ``A^-T x``, for vectors and blocks of columns): Higham's
+    block estimator (``scipy.sparse.linalg.onenormest``, a few solves), or the exact
+    column sums of ``A^-1`` for m <= 4, where the estimator has no room to work."""
+    if m <= 4:
+        return float(np.abs(solve(np.eye(m))).sum(axis=0).max())
+    op = LinearOperator(
+        (m, m),
+        dtype=float,
+        matvec=solve,
+        matmat=solve,
+        rmatvec=solve_transposed,
+        rmatmat=solve_transposed,
+    )
+    return float(onenormest(op))
+
+
 class _Cholesky:
     """CHOLMOD factor of a symmetric positive definite CSC matrix; ``solve(b)`` for one
     vector (m,) or several columns (m, k)."""
@@ -115,12 +133,7 @@ class Factorised:
             sc = s if x.ndim == 1 else s[:, None]
             return self.chol.solve(x / sc) / sc
 
-        op = LinearOperator((m, m), dtype=float, matvec=inv, rmatvec=inv, matmat=inv, rmatmat=inv)
-        if m > 4:
-            est = float(onenormest(op))
-        else:
-            est = float(np.abs(np.linalg.inv(As.toarray())).sum(0).max())
-        value = norm_a * est
+        value = norm_a * inverse_onenorm(m, inv, inv)
         return value if np.isfinite(value) else float("inf")
 
     def solve(self, b: np.ndarray) -> np.ndarray:

@@ -104,6 +104,11 @@ class Discretisation:
     def n_displacement(self) -> int:
         return self.ubasis.N
 
+    @property
+    def t_free(self) -> np.ndarray:
+        """Temperature dofs not held at zero (the complement of ``t_dirichlet``)."""
+        return np.setdiff1d(np.arange(self.n_temperature), self.t_dirichlet)
+
 
 @LinearForm
 def _unit_pressure(v, w):

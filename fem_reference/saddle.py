@@ -12,9 +12,23 @@ from collections import OrderedDict
 
 import numpy as np
 from scipy.linalg import lapack
-from scipy.sparse.linalg import LinearOperator, onenormest
 
 from .errors import SolverError
+from .linalg import inverse_onenorm
+
+
+def _lookup(store: OrderedDict, full: tuple, S: np.ndarray):
+    """The system kept under ``full`` if it was made from this very array ``S`` (marked
+    as just used), else None."""
+    hit = store.get(full)
+    if hit is None or hit[0] is not S:
+        return None
+    store.move_to_end(full)
+    return hit[1]
+
+
+def _singular(m: int) -> SolverError:
+    return SolverError(f"contact system singular on an active set of {m} nodes")
 
 
 def _saddle_scaled(S: np.ndarray, act: np.ndarray, sc: float) -> tuple[np.ndarray, float]:
@@ -69,19 +83,15 @@ class SaddleFactors:
         active nodes, :class:`Bordered` on the factors of a kept system of the same ``S``
         whose active set differs in at most ``max_border`` nodes."""
         full = (key, act.tobytes())
-        hit = self._store.get(full)
-        if hit is not None and hit[0] is S:
-            self._store.move_to_end(full)
-            return hit[1]
-        hit = self._bordered.get(full)
-        if hit is not None and hit[0] is S:
-            self._bordered.move_to_end(full)
-            return hit[1]
-        big = np.count_nonzero(act) >= BORDER_MIN_NODES
-        for (k, _), (S_b, base) in reversed(self._store.items()):
-            if k != key or S_b is not S or not (self.max_border and big):
-                continue
-            if np.count_nonzero(base.act != act) <= self.max_border:
+        kept = _lookup(self._store, full, S) or _lookup(self._bordered, full, S)
+        if kept is not None:
+            return kept
+        if self.max_border and np.count_nonzero(act) >= BORDER_MIN_NODES:
+            for (k, _), (S_b, base) in reversed(self._store.items()):
+                if k != key or S_b is not S:
+                    continue
+                if np.count_nonzero(base.act != act) > self.max_border:
+                    continue
                 try:
                     system = Bordered(base, S, act)
                 except BorderFailed:
@@ -91,30 +101,31 @@ class SaddleFactors:
                 if len(self._bordered) > self.size:
                     self._bordered.popitem(last=False)
                 return system
-        self.get(key, S, act)
-        return self._store[full][1]
+        return self._factored(key, S, act)
 
     def get(self, key, S: np.ndarray, act: np.ndarray) -> tuple:
         """``(lu, piv, sc, norm1)`` of the saddle matrix of ``S`` on ``act``; ``key`` names
         ``S`` (the step coefficient), and the entry also checks that it is the same array."""
+        f = self._factored(key, S, act)
+        return f.lu, f.piv, f.sc, f.norm1
+
+    def _factored(self, key, S: np.ndarray, act: np.ndarray) -> Factored:
+        """The kept :class:`Factored` system of ``S`` on ``act``, or a new LU of it."""
         full = (key, act.tobytes())
-        hit = self._store.get(full)
-        if hit is not None and hit[0] is S:
-            self._store.move_to_end(full)
-            f = hit[1]
-            return f.lu, f.piv, f.sc, f.norm1
+        kept = _lookup(self._store, full, S)
+        if kept is not None:
+            return kept
         A, sc = _saddle(S, act)
         colsum = np.abs(A).sum(axis=0)
         lu, piv, info = lapack.dgetrf(A)
         if info != 0:
-            m = int(act.sum())
-            raise SolverError(f"contact system singular on an active set of {m} nodes")
+            raise _singular(int(act.sum()))
         self.factorisations += 1
         f = Factored(act.copy(), lu, piv, sc, colsum)
         self._store[full] = (S, f)
         if len(self._store) > self.size:
             self._store.popitem(last=False)
-        return f.lu, f.piv, f.sc, f.norm1
+        return f
 
     def condition(self, key, S: np.ndarray, act: np.ndarray, below: float | None = None) -> float:
         """:func:`condition_estimate` from the kept factors; of a :class:`Bordered` system,
@@ -209,7 +220,7 @@ class Factored(_System):
         """``A^-1 rhs`` (``trans = 1``: ``A^-T rhs``) for one or several columns."""
         sol, info = lapack.dgetrs(self.lu, self.piv, rhs, trans=trans)
         if info != 0 or not np.all(np.isfinite(sol)):
-            raise SolverError(f"contact system singular on an active set of {self.idx.size} nodes")
+            raise _singular(self.idx.size)
         return sol
 
     def condition(self) -> float:
@@ -243,6 +254,11 @@ class Bordered(_System):
         removed = np.nonzero(base.act & ~act)[0]
         self.removed = np.searchsorted(base.idx, removed)  # their rows in the base system
         self._S = S
+        slot = np.full(S.shape[0], -1)
+        slot[self.idx] = np.arange(self.idx.size)
+        self._kept = slot[base.idx]  # each base node's row in the new system (-1: removed)
+        self._stay = self._kept >= 0
+        self._added_rows = slot[self.added]
         self._schur = {trans: self._border(trans) for trans in (0, 1)}
 
     def _border_matrices(self, trans: int):
@@ -289,7 +305,7 @@ class Bordered(_System):
             return w, b_y
         y, info = lapack.dgetrs(lu, piv, b_y - C @ w)
         if info != 0 or not np.all(np.isfinite(y)):
-            raise SolverError(f"contact system singular on an active set of {self.idx.size} nodes")
+            raise _singular(self.idx.size)
         return w - Z @ y, y
 
     def solve_matrix(self, rhs: np.ndarray, trans: int = 0) -> np.ndarray:
@@ -298,20 +314,16 @@ class Bordered(_System):
         rhs = np.asarray(rhs, float)
         vec = rhs.ndim == 1
         rhs = rhs[:, None] if vec else rhs
-        n_b = self.base.idx.size
-        slot = np.full(self._S.shape[0], -1)
-        slot[self.idx] = np.arange(self.idx.size)
-        b_u = np.zeros((n_b + 1, rhs.shape[1]))
-        kept = slot[self.base.idx]  # each base node's row in the new system (-1: removed)
-        stay = kept >= 0
+        kept, stay, na = self._kept, self._stay, self.added.size
+        b_u = np.zeros((self.base.idx.size + 1, rhs.shape[1]))
         b_u[:-1][stay] = rhs[kept[stay]]
         b_u[-1] = rhs[-1]
-        b_y = np.zeros((self.added.size + self.removed.size, rhs.shape[1]))
-        b_y[: self.added.size] = rhs[slot[self.added]]
+        b_y = np.zeros((na + self.removed.size, rhs.shape[1]))
+        b_y[:na] = rhs[self._added_rows]
         u, y = self._solve_bordered(b_u, b_y, trans)
         out = np.empty_like(rhs)
         out[kept[stay]] = u[:-1][stay]
-        out[slot[self.added]] = y[: self.added.size]
+        out[self._added_rows] = y[:na]
         out[-1] = u[-1]
         return out[:, 0] if vec else out
 
@@ -320,9 +332,8 @@ class Bordered(_System):
         column sums in O(k m) instead of summed anew in O(m^2)."""
         S, base, sc = self._S, self.base, self.sc
         rem_nodes = base.idx[self.removed]
-        kept = base.idx[np.isin(base.idx, self.idx)]
-        pos = np.searchsorted(base.idx, kept)
-        cols = base.colsum[pos].copy()
+        kept = base.idx[self._stay]
+        cols = base.colsum[:-1][self._stay].copy()
         if rem_nodes.size:
             cols -= np.abs(S[np.ix_(rem_nodes, kept)]).sum(axis=0)
         if self.added.size:
@@ -343,20 +354,11 @@ class Bordered(_System):
         bound = self.condition_bound()
         if below is not None and bound <= below:
             return bound
-        m = self.idx.size + 1
-
-        def inv(x, trans=0):
-            return self.solve_matrix(np.asarray(x, float), trans)
-
-        op = LinearOperator(
-            (m, m),
-            dtype=float,
-            matvec=inv,
-            matmat=inv,
-            rmatvec=lambda x: inv(x, 1),
-            rmatmat=lambda x: inv(x, 1),
+        est = inverse_onenorm(
+            self.idx.size + 1,
+            lambda x: self.solve_matrix(np.asarray(x, float)),
+            lambda x: self.solve_matrix(np.asarray(x, float), 1),
         )
-        est = float(onenormest(op)) if m > 4 else float(np.abs(inv(np.eye(m))).sum(0).max())
         value = self.norm1() * est
         return value if np.isfinite(value) else float("inf")
 

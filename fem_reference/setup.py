@@ -129,7 +129,7 @@ class Setup:
         by their distance to the candidates' band (the column order of the truncated
         history product, ``fem_reference.history_product``)."""
         disc = self.model.disc
-        free = np.setdiff1d(np.arange(disc.n_temperature), disc.t_dirichlet)
+        free = disc.t_free
         return free[distance_order(disc.tbasis.doflocs[:, free], float(self.r.max()))]
 
     def thermal_response(self, hs: Factorised, order: np.ndarray | None = None) -> np.ndarray:
@@ -189,7 +189,7 @@ def _unit_responses(model: Model, nodes: np.ndarray, heated: bool):
     RT, t_free = None, None
     if heated:
         RT = np.zeros((disc.n_temperature, n), order="F")
-        t_free = np.setdiff1d(np.arange(disc.n_temperature), disc.t_dirichlet)
+        t_free = disc.t_free
         # Th^T restricted to the free displacement rows and free temperature columns, once
         thermal = sp.csr_matrix(model.Th[fe.free][:, t_free].T)
     for cols in _blocks(n):

@@ -168,15 +168,15 @@ def test_bordered_contact_solves_leave_the_run_unchanged(monkeypatch):
     for border in (default, 0):
         monkeypatch.setattr(stepper, "MAX_BORDER", border)
         made[border] = []
-        orig = saddle.SaddleFactors.get
+        orig = saddle.SaddleFactors._factored
 
         def counting(self, *args, _orig=orig, _log=made[border]):
             _log.append(1)
             return _orig(self, *args)
 
-        monkeypatch.setattr(saddle.SaddleFactors, "get", counting)
+        monkeypatch.setattr(saddle.SaddleFactors, "_factored", counting)
         runs[border] = fr.solve(prm, 2.0 * ts, level=1, temperature_radii=[0.0])
-        monkeypatch.setattr(saddle.SaddleFactors, "get", orig)
+        monkeypatch.setattr(saddle.SaddleFactors, "_factored", orig)
     cut, full = runs[default], runs[0]
     assert len(made[default]) < 0.5 * len(made[0])
     np.testing.assert_allclose(cut.a / acr, full.a / acr, rtol=0, atol=1e-11)
