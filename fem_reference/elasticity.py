@@ -11,9 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.sparse as sp
-from skfem import asm
 
-from .forms import elasticity_blocks, thermal_load_blocks
+from .assembly import features, integral, scatter
 from .mesh import Discretisation
 
 
@@ -22,37 +21,33 @@ def assemble(
 ) -> tuple[sp.csr_matrix, sp.csr_matrix]:
     """Stiffness K [N/m] and thermal-load operator Th [N/K] (K u = f + Th T).
 
-    Assembled block by block on the scalar basis and interleaved into the vector basis's
-    numbering (displacement dof ``2 i + a`` is component ``a`` at scalar dof ``i``); the
-    result equals the vector forms ``forms.elasticity`` and ``forms.thermal_load``.  Of the
-    two off-diagonal blocks only ``(0, 1)`` is assembled: ``(1, 0)`` is its transpose.
+    The weak forms ``forms.elasticity`` and ``forms.thermal_load`` (``sigma(u) : eps(v)
+    2 pi r`` and ``(3 lambda + 2 mu) alpha T tr(eps(v)) 2 pi r``), written block by block
+    on the scalar basis (test component, trial component; 0: r, 1: z) and contracted over
+    the quadrature points (``fem_reference.assembly``: one contraction per block instead
+    of skfem's 81 form calls).  Displacement dof ``2 i + a`` is component ``a`` at scalar
+    dof ``i``.  The ``(1, 0)`` block is the ``(0, 1)`` one transposed: K is symmetric.
     """
-    tb = disc.tbasis
-    n = tb.N
-    rows, cols, vals = [], [], []
-    blocks = elasticity_blocks(lame, mu)
-    for (a, b), form in blocks.items():
-        blk = asm(form, tb).tocoo()
-        rows.append(2 * blk.row + a)
-        cols.append(2 * blk.col + b)
-        vals.append(blk.data)
-        if a != b:  # the (b, a) block is this one transposed: the stiffness is symmetric
-            rows.append(2 * blk.col + b)
-            cols.append(2 * blk.row + a)
-            vals.append(blk.data)
-    K = sp.coo_matrix(
-        (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(2 * n, 2 * n)
-    )
-    rows, cols, vals = [], [], []
-    for a, form in thermal_load_blocks(lame, mu, alpha).items():
-        blk = asm(form, tb).tocoo()
-        rows.append(2 * blk.row + a)
-        cols.append(blk.col)
-        vals.append(blk.data)
-    Th = sp.coo_matrix(
-        (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(2 * n, n)
-    )
-    return K.tocsr(), Th.tocsr()
+    f = features(disc.tbasis)
+    R, H, Z, P = f.d_r, f.over_r, f.d_z, f.value
+    c = lame + 2.0 * mu
+    # eps = (du_r/dr, u_r/r, du_z/dz, (du_r/dz + du_z/dr)/2); hoop strain u_r / r
+    rz = integral([R + H, Z], [lame * Z, mu * R], f.weight)
+    blocks = {
+        (0, 0): integral([R, H, Z], [c * R + lame * H, c * H + lame * R, mu * Z], f.weight),
+        (1, 1): integral([Z, R], [c * Z, mu * R], f.weight),
+        (0, 1): rz,
+        (1, 0): rz.swapaxes(1, 2),
+    }
+    n = disc.tbasis.N
+    K = scatter(blocks, f.dofs, f.dofs, (2 * n, 2 * n), stride=(2, 2))
+    ct = (3.0 * lame + 2.0 * mu) * alpha
+    thermal = {
+        (0, 0): integral([R + H], [ct * P], f.weight),
+        (1, 0): integral([Z], [ct * P], f.weight),
+    }
+    Th = scatter(thermal, f.dofs, f.dofs, (2 * n, n), stride=(2, 1))
+    return K, Th
 
 
 def vertex_fields(

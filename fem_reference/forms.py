@@ -2,6 +2,11 @@
 
 Coordinates: ``x[0] = r``, ``x[1] = z``.  Vector fields: ``u[0] = u_r``, ``u[1] = u_z``.
 Material constants enter through closures, as in scikit-fem's ``models``.
+
+These are the definitions.  The model assembles the same forms by one contraction over
+the quadrature points per block (``fem_reference.assembly``, ``elasticity.assemble``,
+``heat.assemble``), which is several times faster than ``skfem.asm`` on Q2;
+``tests/test_fem_speed_invariants.py`` checks the two against each other.
 """
 
 from __future__ import annotations
@@ -75,51 +80,3 @@ def thermal_load(lame: float, mu: float, alpha: float) -> BilinearForm:
         return c * T * (ev[0] + ev[1] + ev[2]) * 2.0 * np.pi * r
 
     return form
-
-
-def elasticity_blocks(lame: float, mu: float) -> dict[tuple[int, int], BilinearForm]:
-    """Three of the four scalar blocks of :func:`elasticity` on a scalar basis: ``(a, b)``
-    couples test component ``a`` with trial component ``b`` (0: r, 1: z); the fourth,
-    ``(1, 0)``, is the transpose of ``(0, 1)`` (``zr(u, v) = rz(v, u)``).
-
-    A vector basis function has one non-zero component, so the vector form evaluated on
-    all pairs spends most of its work on zeros; the blocks give the same matrix for about
-    a fifth of the assembly time (``elasticity.assemble`` interleaves them).
-    """
-    c = lame + 2.0 * mu
-
-    @BilinearForm
-    def rr(u, v, w):
-        r = w.x[0]
-        du, dv = grad(u), grad(v)
-        return (
-            c * (du[0] * dv[0] + u * v / r**2) + lame * (du[0] * v + u * dv[0]) / r
-        ) * 2.0 * np.pi * r + mu * du[1] * dv[1] * 2.0 * np.pi * r
-
-    @BilinearForm
-    def zz(u, v, w):
-        du, dv = grad(u), grad(v)
-        return (c * du[1] * dv[1] + mu * du[0] * dv[0]) * 2.0 * np.pi * w.x[0]
-
-    @BilinearForm
-    def rz(u, v, w):  # test r, trial z
-        r = w.x[0]
-        du, dv = grad(u), grad(v)
-        return (lame * du[1] * (dv[0] + v / r) + mu * du[0] * dv[1]) * 2.0 * np.pi * r
-
-    return {(0, 0): rr, (1, 1): zz, (0, 1): rz}
-
-
-def thermal_load_blocks(lame: float, mu: float, alpha: float) -> dict[int, BilinearForm]:
-    """The two scalar blocks of :func:`thermal_load`: test component ``a`` (0: r, 1: z)."""
-    c = (3.0 * lame + 2.0 * mu) * alpha
-
-    @BilinearForm
-    def tr(T, v, w):
-        return c * T * (grad(v)[0] + v / w.x[0]) * 2.0 * np.pi * w.x[0]
-
-    @BilinearForm
-    def tz(T, v, w):
-        return c * T * grad(v)[1] * 2.0 * np.pi * w.x[0]
-
-    return {0: tr, 1: tz}

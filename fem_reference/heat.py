@@ -33,9 +33,8 @@ from typing import NamedTuple
 
 import numpy as np
 import scipy.sparse as sp
-from skfem import asm
 
-from .forms import heat_capacity, heat_conduction
+from .assembly import features, integral, scatter
 from .mesh import Discretisation
 
 #: output intervals at the start that are sub-stepped (>= 2, so that BDF2 at dt starts from
@@ -145,10 +144,16 @@ def step_plan(
 def assemble(
     disc: Discretisation, conductivity: float, diffusivity: float
 ) -> tuple[sp.csr_matrix, sp.csr_matrix]:
-    """Capacity M [J/K] and conduction K [W/K] matrices on the temperature basis."""
-    M = asm(heat_capacity(conductivity, diffusivity), disc.tbasis)
-    K = asm(heat_conduction(conductivity), disc.tbasis)
-    return M.tocsr(), K.tocsr()
+    """Capacity M [J/K] and conduction K [W/K] matrices on the temperature basis: the weak
+    forms ``forms.heat_capacity`` (``rho c T v 2 pi r``, ``rho c = lambda / k``) and
+    ``forms.heat_conduction`` (``lambda grad T . grad v 2 pi r``), contracted over the
+    quadrature points (``fem_reference.assembly``)."""
+    f = features(disc.tbasis)
+    rho_c = conductivity / diffusivity
+    shape = (disc.tbasis.N,) * 2
+    M = scatter({(0, 0): integral([f.value], [rho_c * f.value], f.weight)}, f.dofs, f.dofs, shape)
+    grad = integral([f.d_r, f.d_z], [conductivity * f.d_r, conductivity * f.d_z], f.weight)
+    return M, scatter({(0, 0): grad}, f.dofs, f.dofs, shape)
 
 
 def history_vector(M: sp.spmatrix, rule: StepRule, past: Sequence[np.ndarray]) -> np.ndarray:

@@ -145,9 +145,16 @@ class Setup:
         n = self.nodes.size
         width = self.model.disc.n_temperature if order is None else order.size
         out = np.empty((n, width), order="F")
+        if order is None:
+            for cols in _blocks(n):
+                out[cols] = hs.solve(self.RT[:, cols]).T
+            return out
+        # on the free dofs only: no scatter to all N_T dofs and gather back per block
+        at = np.minimum(np.searchsorted(hs.free, order), hs.free.size - 1)
+        if not np.array_equal(hs.free[at], order):
+            raise ValueError("order must list free temperature dofs of the heat operator")
         for cols in _blocks(n):
-            block = hs.solve(self.RT[:, cols])
-            out[cols] = (block if order is None else block[order]).T
+            out[cols] = hs.solve_free(self.RT[hs.free, cols])[at].T
         return out
 
     def step_matrix(self, VT: np.ndarray, ordered: bool = False) -> np.ndarray:

@@ -10,11 +10,11 @@ import math
 
 import numpy as np
 import pytest
-from skfem import asm
+from skfem import Basis, ElementQuad2, ElementVector, asm
 
 import fem_reference as fr
 from comparison.mapping import parameters_for_a0
-from fem_reference import contact, elasticity, forms, history_product, model, saddle
+from fem_reference import contact, elasticity, forms, heat, history_product, model, saddle
 from fem_reference.errors import SolverError
 from fem_reference.heat import history_vector
 from fem_reference.model import default_geometry
@@ -37,17 +37,25 @@ def unreached(case):
     return prm, dt, fr.Setup.build(prm, geo)
 
 
-def test_block_assembly_equals_the_vector_forms(case):
-    """``elasticity.assemble`` (three scalar blocks, the fourth transposed, interleaved)
-    gives the stiffness and thermal-load operator of the vector forms on the run's mesh."""
+def test_contracted_assembly_equals_the_skfem_forms(case):
+    """``elasticity.assemble`` and ``heat.assemble`` (``fem_reference.assembly``: the weak
+    forms contracted over the quadrature points) give the matrices of ``skfem.asm`` on the
+    vector and scalar forms of ``fem_reference.forms``, on the run's mesh."""
     prm, _, su = case
     disc = su.model.disc
     lame, mu, alpha = prm.lame_lambda, prm.shear_modulus, prm.alpha
     K, Th = elasticity.assemble(disc, lame, mu, alpha)
-    Kv = asm(forms.elasticity(lame, mu), disc.ubasis)
-    Thv = asm(forms.thermal_load(lame, mu, alpha), disc.tbasis, disc.ubasis)
-    assert abs(K - Kv).max() <= 1e-13 * abs(Kv).max()
-    assert abs(Th - Thv).max() <= 1e-13 * abs(Thv).max()
+    M, Kh = heat.assemble(disc, prm.conductivity, prm.diffusivity)
+    ub = Basis(disc.mesh, ElementVector(ElementQuad2()))
+    reference = [
+        (K, asm(forms.elasticity(lame, mu), ub)),
+        (Th, asm(forms.thermal_load(lame, mu, alpha), disc.tbasis, ub)),
+        (M, asm(forms.heat_capacity(prm.conductivity, prm.diffusivity), disc.tbasis)),
+        (Kh, asm(forms.heat_conduction(prm.conductivity), disc.tbasis)),
+    ]
+    for ours, theirs in reference:
+        assert ours.shape == theirs.shape
+        assert abs(ours - theirs).max() <= 1e-13 * abs(theirs).max()
     assert abs(K - K.T).max() <= 1e-13 * abs(K).max()
 
 
