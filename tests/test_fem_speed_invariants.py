@@ -141,13 +141,17 @@ def test_truncation_leaves_the_run_unchanged(monkeypatch):
     np.testing.assert_allclose(T_cut, T_full, rtol=0, atol=1e-12 * np.abs(T_full).max())
 
 
-def test_thermal_reach_leaves_the_run_unchanged(monkeypatch):
+@pytest.mark.parametrize(("mesh", "kept"), [("tensor", 0.7), ("surface", 0.85)])
+def test_thermal_reach_leaves_the_run_unchanged(monkeypatch, mesh, kept):
     """Holding the temperature at zero beyond the thermal reach (``model.THERMAL_REACH``)
     takes dofs out of the heat problem and leaves a(t) and T(0, t) as they are.  Measured
-    at a0 = 5, t <= 3 against no reach: a(t) within 6.9e-12 a_cr at
+    at a0 = 5, t <= 3 against no reach (tensor mesh): a(t) within 6.9e-12 a_cr at
     level 1 and 3.2e-13 at level 2, T(0, t) within 4.2e-12 and 3.9e-14 of its maximum; at
     level 0 1.2e-7 and 3.8e-8, the level-0 far field's own (see
-    docs/fem-mesh.md, "The thermal reach")."""
+    docs/fem-mesh.md, "The thermal reach").  The tensor mesh's fine columns run to the far
+    boundary, so the reach frees more of its dofs (level 1: 0.47 of them stay) than of the
+    surface mesh's, whose far elements are few (0.79)."""
+    monkeypatch.setattr(model, "MESH", mesh)
     prm = fr.Parameters(**parameters_for_a0(5.0))
     ts, acr = prm.time_scale, prm.a_cr
     runs, default = {}, model.THERMAL_REACH
@@ -155,7 +159,7 @@ def test_thermal_reach_leaves_the_run_unchanged(monkeypatch):
         monkeypatch.setattr(model, "THERMAL_REACH", reach)
         runs[reach] = fr.solve(prm, 3.0 * ts, level=1, temperature_radii=[0.0])
     cut, full = runs[default], runs[math.inf]
-    assert cut.stats["temperature_dofs_free"] < 0.7 * full.stats["temperature_dofs_free"]
+    assert cut.stats["temperature_dofs_free"] < kept * full.stats["temperature_dofs_free"]
     assert cut.stats["history_columns_kept"] < full.stats["history_columns_kept"]
     np.testing.assert_allclose(cut.a / acr, full.a / acr, rtol=0, atol=1e-10)
     T_cut, T_full = cut.temperature[0.0], full.temperature[0.0]
