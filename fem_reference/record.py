@@ -16,7 +16,7 @@ import numpy as np
 from . import contact
 from .result import Result
 from .setup import Setup
-from .stepper import State
+from .state import State
 
 
 class Recorder:
