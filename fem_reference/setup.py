@@ -55,12 +55,13 @@ class Setup:
         Initial gap ``r^2 / (2 R)`` [m].
     C : (n, n) ndarray
         Candidates' u_z per unit nodal force [m/N] (symmetrised).
-    RT : (N_T, n) ndarray or None
-        ``U = Th^T X``: the candidates' u_z per unit nodal temperature, transposed [m/K]
-        (zero on the temperature dofs held at zero); None without heating.  Fortran-ordered,
-        so that a block of its columns is contiguous.
+    U : (N_free, n) ndarray or None
+        ``U = Th^T X`` on the free temperature dofs (``model.disc.t_free``, the rows): the
+        candidates' u_z per unit nodal temperature is ``U^T T[t_free]`` [m/K]
+        (:meth:`thermal_gap`; the dofs held at zero have no rows, their T is 0); None
+        without heating.  Fortran-ordered, so that a block of its columns is contiguous.
     wall_setup_s, wall_precompute_s : float
-        Wall time of the model (assembly, factorisation) and of ``C``, ``RT`` [s].
+        Wall time of the model (assembly, factorisation) and of ``C``, ``U`` [s].
     """
 
     prm: Parameters
@@ -72,7 +73,7 @@ class Setup:
     nodes: np.ndarray
     shape: np.ndarray
     C: np.ndarray
-    RT: np.ndarray | None
+    U: np.ndarray | None
     wall_setup_s: float
     wall_precompute_s: float
 
@@ -85,7 +86,7 @@ class Setup:
         t1 = time.perf_counter()
         disc = model.disc
         heated = prm.heating > 0 and prm.alpha > 0
-        C, RT = _unit_responses(model, disc.surface, heated)
+        C, U = _unit_responses(model, disc.surface, heated)
         return cls(
             prm,
             geometry,
@@ -96,7 +97,7 @@ class Setup:
             disc.surface,
             disc.surface_r**2 / (2.0 * prm.radius),
             C,
-            RT,
+            U,
             t1 - t0,
             time.perf_counter() - t1,
         )
@@ -104,7 +105,7 @@ class Setup:
     @property
     def heated(self) -> bool:
         """Whether there is frictional heating with thermal expansion."""
-        return self.RT is not None
+        return self.U is not None
 
     @property
     def uz(self) -> np.ndarray:
@@ -145,17 +146,25 @@ class Setup:
         n = self.nodes.size
         width = self.model.disc.n_temperature if order is None else order.size
         out = np.empty((n, width), order="F")
+        t_free = self.model.disc.t_free
+        if not np.array_equal(hs.free, t_free):
+            raise ValueError("the heat operator's free dofs are not the model's")
+        # solved on the free dofs only: no scatter to all N_T dofs and gather back per block
         if order is None:
+            out[:] = 0.0
             for cols in _blocks(n):
-                out[cols] = hs.solve(self.RT[:, cols]).T
+                out[cols, t_free] = hs.solve_free(self.U[:, cols]).T
             return out
-        # on the free dofs only: no scatter to all N_T dofs and gather back per block
-        at = np.minimum(np.searchsorted(hs.free, order), hs.free.size - 1)
-        if not np.array_equal(hs.free[at], order):
-            raise ValueError("order must list free temperature dofs of the heat operator")
+        at = np.minimum(np.searchsorted(t_free, order), t_free.size - 1)
+        if not np.array_equal(t_free[at], order):
+            raise ValueError("order must list free temperature dofs")
         for cols in _blocks(n):
-            out[cols] = hs.solve_free(self.RT[hs.free, cols])[at].T
+            out[cols] = hs.solve_free(self.U[:, cols])[at].T
         return out
+
+    def thermal_gap(self, T: np.ndarray) -> np.ndarray:
+        """``U^T T``: the candidates' u_z [m] of the temperature dofs ``T`` (N_T,) [K]."""
+        return self.U.T @ T[self.model.disc.t_free]
 
     def step_matrix(self, VT: np.ndarray, ordered: bool = False) -> np.ndarray:
         """``S_c = C + V_c^T H`` [m/N]: the candidates' u_z per unit nodal force, thermal
@@ -182,9 +191,9 @@ class Setup:
 
 
 def _unit_responses(model: Model, nodes: np.ndarray, heated: bool):
-    """``C`` (n x n) and ``RT = U = Th^T X`` (N_T x n, zero on the temperature dofs held at
-    zero: their T is 0) in column blocks, solved on the free displacement dofs; the full
-    ``X = K^-1 E_z`` is never stored."""
+    """``C`` (n x n) and ``U = Th^T X`` on the free temperature dofs (N_free x n; the dofs
+    held at zero have T = 0 and need no rows) in column blocks, solved on the free
+    displacement dofs; the full ``X = K^-1 E_z`` is never stored."""
     disc, fe = model.disc, model.elastic
     n = nodes.size
     position = np.full(disc.n_displacement, -1)
@@ -193,10 +202,10 @@ def _unit_responses(model: Model, nodes: np.ndarray, heated: bool):
     if np.any(uz < 0):  # the axis fixes u_r only, the far boundaries lie beyond the band
         raise SolverError("a contact candidate's u_z is held fixed")
     C = np.empty((n, n))
-    RT, t_free = None, None
+    U = None
     if heated:
-        RT = np.zeros((disc.n_temperature, n), order="F")
         t_free = disc.t_free
+        U = np.empty((t_free.size, n), order="F")
         # Th^T restricted to the free displacement rows and free temperature columns, once
         thermal = sp.csr_matrix(model.Th[fe.free][:, t_free].T)
     for cols in _blocks(n):
@@ -206,5 +215,5 @@ def _unit_responses(model: Model, nodes: np.ndarray, heated: bool):
         Xc = fe.solve_free(B)
         C[:, cols] = Xc[uz]
         if heated:
-            RT[t_free, cols] = thermal @ Xc
-    return 0.5 * (C + C.T), RT  # C is symmetric up to round-off
+            U[:, cols] = thermal @ Xc
+    return 0.5 * (C + C.T), U  # C is symmetric up to round-off

@@ -314,7 +314,7 @@ class CoupledStepper:
         S_p = self._S[p]
         t0 = time.process_time()
         w = hs.solve(Mh)  # the history's temperature, A_c^-1 M h
-        o = su.shape + su.RT.T @ w
+        o = su.shape + su.thermal_gap(w)
         self.cpu["history_product"] += time.process_time() - t0
         thermal_p = S_p - su.C  # the proxy's same-step thermal response
         move, its = np.zeros_like(o), 0
@@ -327,7 +327,7 @@ class CoupledStepper:
             self.proxy_iterations += 1
             t0 = time.process_time()
             y = hs.solve(self._heat_load(lam))
-            new = su.RT.T @ y - thermal_p @ lam
+            new = su.thermal_gap(y) - thermal_p @ lam
             self.cpu["history_product"] += time.process_time() - t0
             change = float(np.max(np.abs(new - move)))
             move = new

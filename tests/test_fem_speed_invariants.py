@@ -67,7 +67,7 @@ def test_step_matrix_is_the_direct_thermal_response(case):
     N = su.model.disc.n_temperature
     H = np.zeros((N, su.nodes.size))
     H[su.nodes, np.arange(su.nodes.size)] = su.heat
-    direct = su.C + su.RT.T @ hs.solve(H)
+    direct = su.C + su.thermal_gap(hs.solve(H))
     S = su.step_matrix(VT)
     thermal = direct - su.C
     assert np.abs(thermal).max() > 1e-3 * np.abs(su.C).max()  # the heat term is not small
@@ -94,8 +94,8 @@ def test_a_step_equals_history_solve_plus_update(case):
     expect_T = T_hist + hs.solve(H @ lam)
     np.testing.assert_allclose(rec.state.T, expect_T, rtol=0, atol=1e-12 * expect_T.max())
     # the gaps of the step follow from the direct offset and the step matrix
-    o = su.shape + su.RT.T @ T_hist
-    S = su.C + su.RT.T @ hs.solve(H)
+    o = su.shape + su.thermal_gap(T_hist)
+    S = su.C + su.thermal_gap(hs.solve(H))
     gap = o - rec.state.delta + S @ lam
     inactive = ~rec.state.active
     scale = np.abs(o).max()
