@@ -4,14 +4,16 @@ The weak forms of ``fem_reference.forms`` (axisymmetric heat conduction and
 thermoelasticity, weight ``2 pi r``) are written here once more, on the values of the
 biquadratic scalar basis at the quadrature points: each term is an integral
 ``int A_a B_b w`` of two per-function arrays (value, ``d/dr``, ``d/dz`` or value ``/ r``),
-contracted for all elements and all 9 x 9 function pairs in one ``einsum``.
+contracted for all elements and all 9 x 9 function pairs in one batched product.
 
 Why not ``skfem.asm``: it evaluates a form once per pair of basis functions (81 calls
 for Q2), each on every element and quadrature point, so the arithmetic of a form with
-many terms is repeated 81 times.  At a0 = 20, level 2 (tensor mesh, 31 680 elements) the
-stiffness and thermal-load operator took 4.7 s and the heat matrices 1.2 s that way,
-against 1.2 s and 0.3 s here, with the same matrices to 3e-16 of their largest entry
-(the same quadrature and basis values, summed in another order).
+many terms is repeated 81 times.  At a0 = 20, level 2 (tensor mesh, 31 680 elements, 25
+points each) the stiffness and thermal-load operator took 4.8-5.6 s and the heat
+matrices 1.2-1.4 s that way, against 2.4-2.8 s and 0.5-0.6 s here, with the same
+matrices to 3e-16 of their largest entry (the same quadrature and basis values, summed in
+another order; see docs/fem-mesh.md, "Assembly by contraction").  What is left is memory
+traffic: each per-function array holds 7 million values there.
 ``tests/test_fem_speed_invariants.py`` checks the result against ``skfem.asm`` of the
 vector forms.
 """
