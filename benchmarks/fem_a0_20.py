@@ -2,7 +2,7 @@
 
     python benchmarks/fem_a0_20.py [--a0 20] [--t-end 15] [--level 2]
                                    [--meshes surface tensor] [--baseline REV]
-                                   [--scheme bdf2|bdf3|backward_euler]
+                                   [--scheme bdf2|bdf3|backward_euler] [--repeat N]
 
 Runs ``fem_reference.solve`` on each mesh kind (``fem_reference.model.MESH``), each run in
 its own child process (one BLAS thread), and prints unknowns, steps, wall and CPU seconds
@@ -13,8 +13,12 @@ also run on the package as committed at git revision ``REV`` (extracted with
 ``git archive`` into a temporary folder), interleaved with the current runs, and the
 new/old ratios of wall and CPU seconds are printed with the largest differences of a(t),
 T(0, t) and the region edges between the two.  The machine is shared: the load average is
-printed before and after; compare the CPU seconds and the ratios within one run.
-Measures only; nothing is asserted.
+printed before and after; compare the CPU seconds and the ratios within one run.  With
+``--repeat N`` every case runs N times, the code versions interleaved in each round, and
+the medians and minima of the CPU seconds are printed with the ratio of the medians: on
+this 2-core machine one pair's ratio spread from 0.82 to 0.99 for the same two commits
+(docs/fem-mesh.md, "Assembly by contraction"), so a single pair says little about a
+change of a few percent.  Measures only; nothing is asserted.
 """
 
 from __future__ import annotations
@@ -104,6 +108,30 @@ def _differences(new: Path, old: Path) -> str:
     )
 
 
+def _positive(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text!r}")
+    return value
+
+
+def _summary(cpu: dict, meshes: list[str], baseline: bool) -> None:
+    """Median and minimum CPU seconds per case over the rounds, and new/old of the medians."""
+    for mesh in meshes:
+        parts = []
+        for tag in ("new", "old") if baseline else ("new",):
+            v = cpu[tag, mesh]
+            parts.append(f"{tag} median {np.median(v):.1f} s, min {min(v):.1f} s")
+        line = f"{mesh} over {len(cpu['new', mesh])} rounds: " + "; ".join(parts)
+        if baseline:
+            ratio = np.median(cpu["new", mesh]) / np.median(cpu["old", mesh])
+            line += f"; new/old of the medians {ratio:.3f}"
+        print(line)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--a0", type=float, default=20.0)
@@ -112,6 +140,9 @@ def main() -> None:
     ap.add_argument("--scheme", choices=sorted(TIME_SCHEMES), help="default: the solver's")
     ap.add_argument("--meshes", nargs="+", default=["surface", "tensor"])
     ap.add_argument("--baseline", help="git revision to compare against (e.g. HEAD~3)")
+    ap.add_argument(
+        "--repeat", type=_positive, default=1, help="rounds of interleaved runs (default 1)"
+    )
     ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--mesh", help=argparse.SUPPRESS)
     ap.add_argument("--out", help=argparse.SUPPRESS)
@@ -136,15 +167,19 @@ def main() -> None:
             f"{'code':8s} {'mesh':8s} {'unknowns':>9s} {'cand':>5s} {'steps':>6s} {'wall s':>7s} "
             f"{'CPU s':>7s} " + " ".join(f"{p[:7]:>7s}" for p in PARTS)
         )
-        stats = {}
-        for mesh in args.meshes:
-            for tag, src in srcs.items():
-                stats[tag, mesh] = _run(src, mesh, args, tmp / f"{tag}_{mesh}.npz")
-                print(_row(tag, mesh, stats[tag, mesh]), flush=True)
+        stats, cpu = {}, {}
+        for _ in range(args.repeat):
+            for mesh in args.meshes:
+                for tag, src in srcs.items():
+                    stats[tag, mesh] = _run(src, mesh, args, tmp / f"{tag}_{mesh}.npz")
+                    cpu.setdefault((tag, mesh), []).append(stats[tag, mesh]["cpu_outer_s"])
+                    print(_row(tag, mesh, stats[tag, mesh]), flush=True)
         print(f"load average at end: {_load()}")
         print("CPU parts: sparse back-substitutions (all), per-coefficient responses (their")
         print("back-substitutions included), per-step history product, active-set solves,")
         print("contact condition estimates")
+        if args.repeat > 1:
+            _summary(cpu, args.meshes, "old" in srcs)
         if args.baseline:
             for mesh in args.meshes:
                 n, o = stats["new", mesh], stats["old", mesh]
