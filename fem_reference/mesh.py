@@ -110,10 +110,14 @@ class Discretisation:
     def ubasis(self) -> Basis:
         return Basis(self.mesh, ElementVector(ElementQuad2()))
 
-    @property
+    @cached_property
     def t_free(self) -> np.ndarray:
-        """Temperature dofs not held at zero (the complement of ``t_dirichlet``)."""
-        return np.setdiff1d(np.arange(self.n_temperature), self.t_dirichlet)
+        """Temperature dofs not held at zero (the complement of ``t_dirichlet``), sorted;
+        made once (the start sub-step's fixed point reads it on every iteration) and
+        read-only."""
+        free = np.setdiff1d(np.arange(self.n_temperature), self.t_dirichlet)
+        free.setflags(write=False)
+        return free
 
 
 @LinearForm
