@@ -72,21 +72,22 @@ def integral(test: Sequence[np.ndarray], trial: Sequence[np.ndarray], weight: np
 
 def scatter(
     blocks: dict[tuple[int, int], np.ndarray],
-    rows: np.ndarray,
-    cols: np.ndarray,
-    shape: tuple[int, int],
+    dofs: np.ndarray,
+    n: int,
     stride: tuple[int, int] = (1, 1),
 ) -> sp.csr_matrix:
-    """Sum element matrices into a sparse matrix.
+    """Sum element matrices on one scalar basis into a ``(stride[0] n, stride[1] n)`` sparse
+    matrix.
 
     Parameters
     ----------
     blocks : dict
         ``(i, j) -> (elements, a, b)``: the block of test component ``i`` and trial
         component ``j``.
-    rows, cols : ndarray of int (a, elements), (b, elements)
-        Scalar dofs of the test and trial functions.
-    shape : tuple of int
+    dofs : ndarray of int (functions, elements)
+        Scalar dofs of the element's functions (:attr:`Features.dofs`), test and trial.
+    n : int
+        Number of scalar dofs.
     stride : tuple of int
         Components per scalar dof of the test and trial spaces: global dof
         ``stride * dof + component`` (the interleaved vector numbering).
@@ -94,8 +95,9 @@ def scatter(
     rr, cc, vv = [], [], []
     for (i, j), blk in blocks.items():
         ne, na, nb = blk.shape
-        rr.append(np.broadcast_to(stride[0] * rows.T[:, :, None] + i, (ne, na, nb)).ravel())
-        cc.append(np.broadcast_to(stride[1] * cols.T[:, None, :] + j, (ne, na, nb)).ravel())
+        rr.append(np.broadcast_to(stride[0] * dofs.T[:, :, None] + i, (ne, na, nb)).ravel())
+        cc.append(np.broadcast_to(stride[1] * dofs.T[:, None, :] + j, (ne, na, nb)).ravel())
         vv.append(blk.ravel())
     data = np.concatenate(vv)
+    shape = (stride[0] * n, stride[1] * n)
     return sp.csr_matrix((data, (np.concatenate(rr), np.concatenate(cc))), shape=shape)

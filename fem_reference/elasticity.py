@@ -40,13 +40,13 @@ def assemble(
         (1, 0): rz.swapaxes(1, 2),
     }
     n = disc.tbasis.N
-    K = scatter(blocks, f.dofs, f.dofs, (2 * n, 2 * n), stride=(2, 2))
+    K = scatter(blocks, f.dofs, n, stride=(2, 2))
     ct = (3.0 * lame + 2.0 * mu) * alpha
     thermal = {
         (0, 0): integral([R + H], [ct * P], f.weight),
         (1, 0): integral([Z], [ct * P], f.weight),
     }
-    Th = scatter(thermal, f.dofs, f.dofs, (2 * n, n), stride=(2, 1))
+    Th = scatter(thermal, f.dofs, n, stride=(2, 1))
     return K, Th
 
 

@@ -150,10 +150,10 @@ def assemble(
     quadrature points (``fem_reference.assembly``)."""
     f = features(disc.tbasis)
     rho_c = conductivity / diffusivity
-    shape = (disc.tbasis.N,) * 2
-    M = scatter({(0, 0): integral([f.value], [rho_c * f.value], f.weight)}, f.dofs, f.dofs, shape)
+    n = disc.tbasis.N
+    M = scatter({(0, 0): integral([f.value], [rho_c * f.value], f.weight)}, f.dofs, n)
     grad = integral([f.d_r, f.d_z], [conductivity * f.d_r, conductivity * f.d_z], f.weight)
-    return M, scatter({(0, 0): grad}, f.dofs, f.dofs, shape)
+    return M, scatter({(0, 0): grad}, f.dofs, n)
 
 
 def history_vector(M: sp.spmatrix, rule: StepRule, past: Sequence[np.ndarray]) -> np.ndarray:
