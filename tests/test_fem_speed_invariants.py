@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 import pytest
-from skfem import Basis, ElementQuad2, ElementVector, asm
+from skfem import asm
 
 import fem_reference as fr
 from comparison.mapping import parameters_for_a0
@@ -46,7 +46,7 @@ def test_contracted_assembly_equals_the_skfem_forms(case):
     lame, mu, alpha = prm.lame_lambda, prm.shear_modulus, prm.alpha
     K, Th = elasticity.assemble(disc, lame, mu, alpha)
     M, Kh = heat.assemble(disc, prm.conductivity, prm.diffusivity)
-    ub = Basis(disc.mesh, ElementVector(ElementQuad2()))
+    ub = disc.ubasis  # the vector basis, built on this first read
     reference = [
         (K, asm(forms.elasticity(lame, mu), ub)),
         (Th, asm(forms.thermal_load(lame, mu, alpha), disc.tbasis, ub)),
