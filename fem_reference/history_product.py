@@ -56,9 +56,9 @@ class HistoryProduct:
     Parameters
     ----------
     VT_ordered : (n, m) ndarray
-        ``V_c^T`` with its columns permuted by ``order`` (``VT[:, order]``), Fortran-ordered
+        ``V_c^T`` with its columns permuted by ``order`` (``VT[:, order]``), C-ordered
         (``Setup.thermal_response``), so that the prefix of columns a call reads is one
-        contiguous block.
+        contiguous run in each of the rows it computes.
     order : (m,) ndarray of int
         The dofs of the columns (:func:`distance_order`): all ``N_T`` dofs, or the free
         ones (``V_c`` is zero where the temperature is held at zero).

@@ -137,15 +137,17 @@ class Setup:
         """``V_c^T = (A_c^-1 U)^T`` [m/W]: the candidates' u_z per unit nodal heat load of a
         step with matrix ``A_c`` (``hs``, factorised); n x N_T, its columns in dof order, or
         n x ``order.size`` with the columns ``order`` (a permutation of the free dofs: the
-        columns of the fixed ones are zero).  Stored transposed and Fortran-ordered: the
-        per-step product ``V_c^T (M h)`` reads a prefix of its columns
-        (``history_product``), which is then one contiguous block, and a block of rows is
-        filled from the solve's (N_T, cols) result with contiguous runs on both sides
-        (filling a C-ordered array read that result with a stride of the block width:
-        8.3 s of the 39 s of responses at a0 = 20, level 2)."""
+        columns of the fixed ones are zero).  Stored transposed and C-ordered: the per-step
+        product ``V_c^T (M h)`` (``history_product``) reads a prefix of the columns of the
+        rows next to the contact, i.e. one contiguous run per row; on Fortran order those
+        rows are a short run per column, and the product took 1.3 to 2.8 times as long
+        (7.7 against 4.6 ms for 400 rows and 31 000 columns at a0 = 20, level 2).  A block
+        of :data:`CHUNK` rows is filled from the solve's (N_free, CHUNK) result, which
+        stays in cache while it is read with a stride of the block width.
+        """
         n = self.nodes.size
         width = self.model.disc.n_temperature if order is None else order.size
-        out = np.empty((n, width), order="F")
+        out = np.empty((n, width))
         t_free = self.model.disc.t_free
         if not np.array_equal(hs.free, t_free):
             raise ValueError("the heat operator's free dofs are not the model's")
