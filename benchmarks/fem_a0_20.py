@@ -34,6 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
+from comparison.commands.argtypes import int_in
 from fem_reference.heat import TIME_SCHEMES
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -108,16 +109,6 @@ def _differences(new: Path, old: Path) -> str:
     )
 
 
-def _positive(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text!r}")
-    return value
-
-
 def _summary(cpu: dict, meshes: list[str], baseline: bool) -> None:
     """Median and minimum CPU seconds per case over the rounds, and new/old of the medians."""
     for mesh in meshes:
@@ -141,7 +132,7 @@ def main() -> None:
     ap.add_argument("--meshes", nargs="+", default=["surface", "tensor"])
     ap.add_argument("--baseline", help="git revision to compare against (e.g. HEAD~3)")
     ap.add_argument(
-        "--repeat", type=_positive, default=1, help="rounds of interleaved runs (default 1)"
+        "--repeat", type=int_in(1), default=1, help="rounds of interleaved runs (default 1)"
     )
     ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--mesh", help=argparse.SUPPRESS)
