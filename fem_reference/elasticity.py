@@ -12,12 +12,12 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-from .assembly import features, integral, scatter
+from .assembly import Features, features, integral, scatter
 from .mesh import Discretisation
 
 
 def assemble(
-    disc: Discretisation, lame: float, mu: float, alpha: float
+    disc: Discretisation, lame: float, mu: float, alpha: float, f: Features | None = None
 ) -> tuple[sp.csr_matrix, sp.csr_matrix]:
     """Stiffness K [N/m] and thermal-load operator Th [N/K] (K u = f + Th T).
 
@@ -27,8 +27,10 @@ def assemble(
     the quadrature points (``fem_reference.assembly``: one contraction per block instead
     of skfem's 81 form calls).  Displacement dof ``2 i + a`` is component ``a`` at scalar
     dof ``i``.  The ``(1, 0)`` block is the ``(0, 1)`` one transposed: K is symmetric.
+    ``f``: the scalar basis's :class:`~.assembly.Features`, when the caller has them
+    (``Model`` shares one set with ``heat.assemble``); built here otherwise.
     """
-    f = features(disc.tbasis)
+    f = features(disc.tbasis) if f is None else f
     R, H, Z, P = f.d_r, f.over_r, f.d_z, f.value
     c = lame + 2.0 * mu
     # eps = (du_r/dr, u_r/r, du_z/dz, (du_r/dz + du_z/dr)/2); hoop strain u_r / r

@@ -34,7 +34,7 @@ from typing import NamedTuple
 import numpy as np
 import scipy.sparse as sp
 
-from .assembly import features, integral, scatter
+from .assembly import Features, features, integral, scatter
 from .mesh import Discretisation
 
 #: output intervals at the start that are sub-stepped (>= 2, so that BDF2 at dt starts from
@@ -142,13 +142,14 @@ def step_plan(
 
 
 def assemble(
-    disc: Discretisation, conductivity: float, diffusivity: float
+    disc: Discretisation, conductivity: float, diffusivity: float, f: Features | None = None
 ) -> tuple[sp.csr_matrix, sp.csr_matrix]:
     """Capacity M [J/K] and conduction K [W/K] matrices on the temperature basis: the weak
     forms ``forms.heat_capacity`` (``rho c T v 2 pi r``, ``rho c = lambda / k``) and
     ``forms.heat_conduction`` (``lambda grad T . grad v 2 pi r``), contracted over the
-    quadrature points (``fem_reference.assembly``)."""
-    f = features(disc.tbasis)
+    quadrature points (``fem_reference.assembly``).  ``f``: the temperature basis's
+    :class:`~.assembly.Features` when the caller has them, built here otherwise."""
+    f = features(disc.tbasis) if f is None else f
     rho_c = conductivity / diffusivity
     n = disc.tbasis.N
     M = scatter({(0, 0): integral([f.value], [rho_c * f.value], f.weight)}, f.dofs, n)

@@ -9,6 +9,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from . import elasticity, heat
+from .assembly import features
 from .errors import InputError
 from .linalg import Factorised
 from .mesh import Discretisation, build
@@ -138,8 +139,11 @@ class Model:
         self.counters = counters
         self.disc: Discretisation = build(**geometry)
         lame, mu = prm.lame_lambda, prm.shear_modulus
-        self.Ku, self.Th = elasticity.assemble(self.disc, lame, mu, prm.alpha)
-        self.M, self.K = heat.assemble(self.disc, prm.conductivity, prm.diffusivity)
+        # both assemblies read the same basis values at the quadrature points: built once
+        f = features(self.disc.tbasis)
+        self.Ku, self.Th = elasticity.assemble(self.disc, lame, mu, prm.alpha, f)
+        self.M, self.K = heat.assemble(self.disc, prm.conductivity, prm.diffusivity, f)
+        del f  # about 230 MB at a0 = 20, level 2: freed before the factorisation
         # the history M h of a step is read on the free dofs only (by the heat solve and by
         # the history product); without the rows of the dofs held at zero its product costs
         # half as much at a0 = 20 (the thermal reach, mesh.beyond_reach)
